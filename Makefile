@@ -1,0 +1,39 @@
+# Two commands do all the set-up: `make demo` and `make test` create .venv when missing.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: venv test demo bench train-demo sample-bags clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt setup.py
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	@touch $(STAMP)
+
+test: venv
+	$(PY) -m pytest -q test
+
+demo: venv
+	$(PY) -m occ_forecast_ros.demo --out demo_out
+
+bench: venv
+	$(PY) bench/run.py --out bench/results.json
+
+# Regenerates the bundled simulated bags (deterministic by seed).
+sample-bags: venv
+	$(PY) -m occ_forecast_ros.cli simulate --seed 0 --duration 60 --out bags/sim_train.mcap
+	$(PY) -m occ_forecast_ros.cli simulate --seed 1 --duration 20 --out bags/sim_heldout.mcap
+
+# Trains the shipped CPU checkpoint on the bundled training bag.
+train-demo: venv
+	$(PY) -m occ_forecast_ros.cli train --preset cpu-1s --out runs/train-demo bags/sim_train.mcap
+	cp runs/train-demo/checkpoint.pt models/cpu-1s.pt
+
+clean:
+	rm -rf $(VENV) build install log demo_out .pytest_cache

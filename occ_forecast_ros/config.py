@@ -1,0 +1,346 @@
+"""Typed configuration: grid, horizon, model and training settings, YAML I/O and presets.
+
+Every value is checked on construction; a bad value raises ConfigError naming the key
+(dotted, e.g. ``grid.voxel_size``), the value and the allowed range.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, of the wrong type, or out of range."""
+
+
+def _check_range(key: str, value: float, low: float | None = None, high: float | None = None,
+                 low_open: bool = False) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+        raise ConfigError(f"{key} = {value!r} is not a finite number")
+    too_low = low is not None and (value <= low if low_open else value < low)
+    too_high = high is not None and value > high
+    if too_low or too_high:
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        bracket = "(" if low_open else "["
+        raise ConfigError(f"{key} = {value!r} is out of range: allowed {bracket}{lo}, {hi}]")
+
+
+def _check_int(key: str, value: Any, low: int, high: int) -> None:
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise ConfigError(f"{key} = {value!r} must be an integer in [{low}, {high}]")
+    if not low <= value <= high:
+        raise ConfigError(f"{key} = {value!r} is out of range: allowed [{low}, {high}]")
+
+
+def _check_choice(key: str, value: Any, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ConfigError(f"{key} = {value!r} is not one of {', '.join(choices)}")
+
+
+@dataclass(frozen=True)
+class GridConfig:
+    """Axis-aligned voxel grid in the reference frame (the LiDAR frame at t0), metres.
+
+    The voxel size is the same along x, y and z, so renderer distances in voxel units
+    convert to metres by one factor. Tensors index it as [..., Z, Y, X].
+    """
+
+    x_range: tuple[float, float] = (-70.0, 70.0)
+    y_range: tuple[float, float] = (-70.0, 70.0)
+    z_range: tuple[float, float] = (-4.5, 4.5)
+    voxel_size: float = 0.2
+
+    def __post_init__(self) -> None:
+        _check_range("grid.voxel_size", self.voxel_size, 0.0, 10.0, low_open=True)
+        for name in ("x_range", "y_range", "z_range"):
+            rng = getattr(self, name)
+            if len(rng) != 2:
+                raise ConfigError(f"grid.{name} = {rng!r} must be [min, max]")
+            lo, hi = rng
+            _check_range(f"grid.{name}[0]", lo, -1000.0, 1000.0)
+            _check_range(f"grid.{name}[1]", hi, lo, 1000.0, low_open=True)
+            n = (hi - lo) / self.voxel_size
+            if abs(n - round(n)) > 1e-6:
+                raise ConfigError(
+                    f"grid.{name} = {list(rng)} is not a whole number of voxels of "
+                    f"grid.voxel_size = {self.voxel_size} ({n:.4f})")
+            object.__setattr__(self, name, (float(lo), float(hi)))
+
+    @property
+    def shape_zyx(self) -> tuple[int, int, int]:
+        v = self.voxel_size
+        return (round((self.z_range[1] - self.z_range[0]) / v),
+                round((self.y_range[1] - self.y_range[0]) / v),
+                round((self.x_range[1] - self.x_range[0]) / v))
+
+    @property
+    def lower(self) -> tuple[float, float, float]:
+        """Lower corner (x, y, z) in metres."""
+        return (self.x_range[0], self.y_range[0], self.z_range[0])
+
+    @property
+    def upper(self) -> tuple[float, float, float]:
+        return (self.x_range[1], self.y_range[1], self.z_range[1])
+
+
+@dataclass(frozen=True)
+class HorizonConfig:
+    """Which frames make a sample: n_input past frames ending at t0, n_output after it.
+
+    Input frames are at t0 - k * input_period_s (k = n_input-1 .. 0), output frames at
+    t0 + k * output_period_s (k = 1 .. n_output). A frame matches a wanted time when its
+    stamp is within tolerance_s of it.
+    """
+
+    n_input: int = 5
+    n_output: int = 5
+    input_period_s: float = 0.2
+    output_period_s: float = 0.2
+    tolerance_s: float = 0.03
+
+    def __post_init__(self) -> None:
+        _check_int("horizon.n_input", self.n_input, 1, 32)
+        _check_int("horizon.n_output", self.n_output, 1, 32)
+        _check_range("horizon.input_period_s", self.input_period_s, 0.0, 10.0, low_open=True)
+        _check_range("horizon.output_period_s", self.output_period_s, 0.0, 10.0, low_open=True)
+        half = min(self.input_period_s, self.output_period_s) / 2
+        _check_range("horizon.tolerance_s", self.tolerance_s, 0.0, half)
+
+    @property
+    def output_times_s(self) -> tuple[float, ...]:
+        """Future times after t0, seconds."""
+        return tuple(self.output_period_s * (k + 1) for k in range(self.n_output))
+
+    @property
+    def input_times_s(self) -> tuple[float, ...]:
+        """Past times relative to t0 (<= 0), oldest first."""
+        return tuple(-self.input_period_s * k for k in reversed(range(self.n_input)))
+
+
+MODEL_VARIANTS = ("static", "dynamic", "residual")
+PAPER_ENCODER_WIDTHS = (32, 64, 128, 256, 256)
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """The occupancy network (paper appendix); widths are configurable for CPU presets."""
+
+    variant: str = "dynamic"
+    encoder_widths: tuple[int, ...] = PAPER_ENCODER_WIDTHS
+    encoder_layers: tuple[int, ...] = (2, 2, 3, 6, 5)
+    decoder_widths: tuple[int, ...] = (128, 64)
+
+    def __post_init__(self) -> None:
+        _check_choice("model.variant", self.variant, MODEL_VARIANTS)
+        if len(self.encoder_widths) != 5:
+            raise ConfigError(f"model.encoder_widths = {list(self.encoder_widths)} must have 5 entries")
+        if len(self.encoder_layers) != 5:
+            raise ConfigError(f"model.encoder_layers = {list(self.encoder_layers)} must have 5 entries")
+        if len(self.decoder_widths) != 2:
+            raise ConfigError(f"model.decoder_widths = {list(self.decoder_widths)} must have 2 entries")
+        for i, w in enumerate(self.encoder_widths):
+            _check_int(f"model.encoder_widths[{i}]", w, 1, 4096)
+        for i, n in enumerate(self.encoder_layers):
+            _check_int(f"model.encoder_layers[{i}]", n, 1, 64)
+        for i, w in enumerate(self.decoder_widths):
+            _check_int(f"model.decoder_widths[{i}]", w, 1, 4096)
+        object.__setattr__(self, "encoder_widths", tuple(self.encoder_widths))
+        object.__setattr__(self, "encoder_layers", tuple(self.encoder_layers))
+        object.__setattr__(self, "decoder_widths", tuple(self.decoder_widths))
+
+
+LOSSES = ("l1", "l2", "absrel")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimisation settings. Defaults follow the paper: Adam, step decay of the rate."""
+
+    loss: str = "l1"
+    learning_rate: float = 5e-4
+    lr_decay_epochs: int = 5
+    lr_decay: float = 0.1
+    epochs: int = 15
+    batch_size: int = 4
+    rays_per_sample: int = 0  # 0 = every future return; >0 = random subset per sample
+    weight_decay: float = 0.0
+    num_workers: int = 0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        _check_choice("train.loss", self.loss, LOSSES)
+        _check_range("train.learning_rate", self.learning_rate, 0.0, 1.0, low_open=True)
+        _check_int("train.lr_decay_epochs", self.lr_decay_epochs, 1, 10000)
+        _check_range("train.lr_decay", self.lr_decay, 0.0, 1.0, low_open=True)
+        _check_int("train.epochs", self.epochs, 1, 100000)
+        _check_int("train.batch_size", self.batch_size, 1, 4096)
+        _check_int("train.rays_per_sample", self.rays_per_sample, 0, 10_000_000)
+        _check_range("train.weight_decay", self.weight_decay, 0.0, 1.0)
+        _check_int("train.num_workers", self.num_workers, 0, 64)
+        _check_int("train.seed", self.seed, 0, 2**31 - 1)
+
+
+@dataclass(frozen=True)
+class SampleConfig:
+    """How frames become samples: the ego-vehicle box (sensor frame) whose points are dropped."""
+
+    ego_box_min: tuple[float, float, float] = (-3.0, -1.5, -3.0)
+    ego_box_max: tuple[float, float, float] = (3.0, 1.5, 1.0)
+
+    def __post_init__(self) -> None:
+        for key in ("ego_box_min", "ego_box_max"):
+            v = getattr(self, key)
+            if len(v) != 3:
+                raise ConfigError(f"samples.{key} = {v!r} must be [x, y, z]")
+            for i, c in enumerate(v):
+                _check_range(f"samples.{key}[{i}]", c, -100.0, 100.0)
+            object.__setattr__(self, key, tuple(float(c) for c in v))
+        for i in range(3):
+            if self.ego_box_min[i] > self.ego_box_max[i]:
+                raise ConfigError(
+                    f"samples.ego_box_min[{i}] = {self.ego_box_min[i]} is above "
+                    f"samples.ego_box_max[{i}] = {self.ego_box_max[i]}")
+
+
+@dataclass(frozen=True)
+class Config:
+    """Everything that defines a model and its samples; stored inside checkpoints."""
+
+    name: str = "custom"
+    grid: GridConfig = field(default_factory=GridConfig)
+    horizon: HorizonConfig = field(default_factory=HorizonConfig)
+    model: ModelConfig = field(default_factory=ModelConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+    samples: SampleConfig = field(default_factory=SampleConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        return _to_plain(dataclasses.asdict(self))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Config":
+        return _from_dict(cls, data, "")
+
+    def replace(self, **sections: Any) -> "Config":
+        return dataclasses.replace(self, **sections)
+
+    def save_yaml(self, path: str | Path) -> None:
+        Path(path).write_text(yaml.safe_dump(self.to_dict(), sort_keys=False))
+
+    @classmethod
+    def load_yaml(cls, path: str | Path) -> "Config":
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise ConfigError(f"{path}: no such config file") from None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"{path}: expected a mapping at the top level")
+        try:
+            return cls.from_dict(data)
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: {exc}") from None
+
+    def differences(self, other: "Config", sections: tuple[str, ...] = ("grid", "horizon")) -> list[str]:
+        """Human-readable 'key: mine != theirs' lines for the given sections."""
+        mine, theirs = self.to_dict(), other.to_dict()
+        out = []
+        for sec in sections:
+            for key in mine[sec]:
+                if mine[sec][key] != theirs[sec].get(key):
+                    out.append(f"{sec}.{key}: {mine[sec][key]!r} != {theirs[sec].get(key)!r}")
+        return out
+
+
+def _to_plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _to_plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_to_plain(v) for v in value]
+    return value
+
+
+def _from_dict(cls: type, data: Mapping[str, Any], prefix: str) -> Any:
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{prefix.rstrip('.') or 'config'} must be a mapping, got {data!r}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        raise ConfigError(
+            f"unknown key {prefix}{unknown[0]} (allowed: {', '.join(prefix + k for k in fields)})")
+    kwargs = {}
+    for name, value in data.items():
+        sub = _SECTIONS.get(name) if cls is Config else None
+        if sub is not None:
+            kwargs[name] = _from_dict(sub, value, f"{name}.")
+        elif isinstance(value, list):
+            kwargs[name] = tuple(value)
+        else:
+            kwargs[name] = value
+    try:
+        return cls(**kwargs)
+    except TypeError as exc:
+        raise ConfigError(f"{prefix.rstrip('.') or 'config'}: {exc}") from None
+
+
+_SECTIONS = {"grid": GridConfig, "horizon": HorizonConfig, "model": ModelConfig,
+             "train": TrainConfig, "samples": SampleConfig}
+
+
+# ---------------------------------------------------------------------------------------
+# Presets. Paper presets use the paper grid (700 x 700 x 45 at 0.2 m); they are GPU
+# presets. CPU presets are chosen by measurement (BENCHMARKS.md).
+
+PAPER_GRID = GridConfig()
+
+
+def _paper(name: str, n_in: int, n_out: int, period: float, tol: float) -> Config:
+    return Config(name=name, grid=PAPER_GRID,
+                  horizon=HorizonConfig(n_in, n_out, period, period, tol))
+
+
+PRESETS: dict[str, Config] = {
+    # nuScenes keyframes are 2 Hz: 1 s = 2 in / 2 out, 3 s = 6 in / 6 out.
+    "nuscenes-1s": _paper("nuscenes-1s", 2, 2, 0.5, 0.1),
+    "nuscenes-3s": _paper("nuscenes-3s", 6, 6, 0.5, 0.1),
+    # KITTI and Argoverse 2 are 10 Hz: 5 in / 5 out at a step of 2 frames (1 s) or 6 (3 s).
+    "kitti-1s": _paper("kitti-1s", 5, 5, 0.2, 0.03),
+    "kitti-3s": _paper("kitti-3s", 5, 5, 0.6, 0.03),
+    "av2-1s": _paper("av2-1s", 5, 5, 0.2, 0.03),
+    "av2-3s": _paper("av2-3s", 5, 5, 0.6, 0.03),
+    # CPU preset: fits the online step into the 2-core budget (see BENCHMARKS.md).
+    "cpu-1s": Config(
+        name="cpu-1s",
+        grid=GridConfig((-40.0, 40.0), (-40.0, 40.0), (-3.2, 3.2), 0.4),
+        horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
+        model=ModelConfig(variant="dynamic", encoder_widths=(16, 32, 64, 128, 128),
+                          decoder_widths=(64, 32)),
+        train=TrainConfig(batch_size=2, epochs=15),
+    ),
+}
+
+
+def preset(name: str) -> Config:
+    """A named preset; the error lists the known names."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ConfigError(f"unknown preset {name!r} (known: {', '.join(PRESETS)})") from None
+
+
+def load_config(name_or_path: str | Path) -> Config:
+    """A preset name, or a path to a YAML file saved by Config.save_yaml."""
+    if isinstance(name_or_path, str) and name_or_path in PRESETS:
+        return PRESETS[name_or_path]
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return Config.load_yaml(path)
+    raise ConfigError(f"unknown preset {str(name_or_path)!r} (known: {', '.join(PRESETS)}) "
+                      "and no such YAML file")

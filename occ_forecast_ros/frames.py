@@ -1,0 +1,68 @@
+"""The two records that flow through the pipeline: Frame (one sweep) and Sample (a window)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Frame:
+    """One LiDAR sweep with its pose.
+
+    stamp_ns: the cloud's header stamp, integer nanoseconds.
+    points: (N, 3) float32 returns in the sensor frame (finite, ego box not yet removed).
+    T_world_sensor: (4, 4) float64 pose of the sensor in the world (odometry) frame.
+    fields: optional extra per-point columns kept from the cloud (intensity, ring, t, ...),
+        each an (N,) array aligned with points.
+    frame_id: the cloud's frame id (sensor frame name).
+    """
+
+    stamp_ns: int
+    points: np.ndarray
+    T_world_sensor: np.ndarray
+    fields: dict[str, np.ndarray] = field(default_factory=dict)
+    frame_id: str = ""
+
+
+@dataclass
+class Sample:
+    """n_input past frames ending at t0 and n_output future frames, in the reference frame.
+
+    The reference frame is the sensor frame at t0 (the last input frame). Time indices
+    count from 0: inputs oldest first (n_input-1 is t0), outputs 0 .. n_output-1 for
+    t0 + output_period_s * (index + 1).
+
+    input_points: (M, 4) float32 x, y, z, input time index.
+    input_origins: (n_input, 3) float32 sensor origin of each input frame.
+    output_points: (K, 4) float32 x, y, z, output time index: real future returns, the
+        end points of the future query rays.
+    output_origins: (n_output, 3) float32 sensor origin at each future time (ray origins).
+    T_ref_output: (n_output, 4, 4) float64 future sensor poses in the reference frame.
+    T_world_ref: (4, 4) float64 the reference frame in the world frame.
+    input_stamps_ns / output_stamps_ns: (n,) int64 stamps of the frames used.
+    """
+
+    stamp_ns: int
+    input_points: np.ndarray
+    input_origins: np.ndarray
+    output_points: np.ndarray
+    output_origins: np.ndarray
+    T_ref_output: np.ndarray
+    T_world_ref: np.ndarray
+    input_stamps_ns: np.ndarray
+    output_stamps_ns: np.ndarray
+    frame_id: str = ""
+
+    @property
+    def n_input(self) -> int:
+        return len(self.input_origins)
+
+    @property
+    def n_output(self) -> int:
+        return len(self.output_origins)
+
+    def output_rays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Future query rays: (origins (K,3), end points (K,3), time index (K,) int64)."""
+        t = self.output_points[:, 3].astype(np.int64)
+        return self.output_origins[t], self.output_points[:, :3], t
