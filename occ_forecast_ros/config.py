@@ -115,12 +115,12 @@ class HorizonConfig:
     @property
     def output_times_s(self) -> tuple[float, ...]:
         """Future times after t0, seconds."""
-        return tuple(self.output_period_s * (k + 1) for k in range(self.n_output))
+        return tuple(round(self.output_period_s * (k + 1), 9) for k in range(self.n_output))
 
     @property
     def input_times_s(self) -> tuple[float, ...]:
         """Past times relative to t0 (<= 0), oldest first."""
-        return tuple(-self.input_period_s * k for k in reversed(range(self.n_input)))
+        return tuple(round(-self.input_period_s * k, 9) for k in reversed(range(self.n_input)))
 
 
 MODEL_VARIANTS = ("static", "dynamic", "residual")
