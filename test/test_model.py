@@ -1,0 +1,66 @@
+"""The occupancy network: faithful parameter counts, output shapes, density >= 0, BN folding."""
+import pytest
+import torch
+
+from occ_forecast_ros.config import PRESETS, Config, GridConfig, HorizonConfig, ModelConfig
+from occ_forecast_ros.model import OccupancyNet, count_parameters, fuse_for_inference
+
+# The authors' definition at the paper grid (700 x 700 x 45): counting needs no forward pass.
+PAPER_COUNTS = [
+    ("nuscenes-1s", "dynamic", 7_853_752),   # 2 in / 2 out
+    ("nuscenes-3s", "dynamic", 8_592_832),   # 6 / 6
+    ("kitti-1s", "dynamic", 8_353_387),      # 5 / 5
+    ("kitti-1s", "static", 7_884_847),       # 5 / 5
+]
+
+
+@pytest.mark.parametrize("preset_name,variant,expected", PAPER_COUNTS)
+def test_parameter_counts_match_the_authors(preset_name, variant, expected):
+    cfg = PRESETS[preset_name]
+    cfg = cfg.replace(model=ModelConfig(variant=variant))
+    assert count_parameters(OccupancyNet(cfg)) == expected
+
+
+def _tiny(variant: str, xy: float = 6.4) -> Config:
+    return Config(grid=GridConfig((-xy, xy), (-xy, xy), (-0.8, 0.8), 0.4),
+                  horizon=HorizonConfig(3, 2, 0.2, 0.2, 0.03),
+                  model=ModelConfig(variant=variant, encoder_widths=(4, 8, 8, 8, 8),
+                                    decoder_widths=(8, 4)))
+
+
+@pytest.mark.parametrize("variant", ["static", "dynamic", "residual"])
+def test_output_shape_and_non_negative_density(variant):
+    cfg = _tiny(variant, xy=6.2)  # 31 voxels: not a multiple of 4, exercises pad/crop
+    z, y, x = cfg.grid.shape_zyx
+    model = OccupancyNet(cfg)
+    occ = (torch.rand(2, 3, z, y, x) < 0.1).float()
+    sigma = model(occ)
+    assert sigma.shape == (2, 2, z, y, x)
+    assert (sigma >= 0).all()
+    if variant == "static":
+        assert torch.equal(sigma[:, 0], sigma[:, 1])
+    sigma.sum().backward()
+    assert all(p.grad is not None for p in model.parameters())
+
+
+def test_wrong_input_shape_names_the_dimensions():
+    model = OccupancyNet(_tiny("dynamic"))
+    with pytest.raises(ValueError, match="T_in=2, Z=4; the model expects T_in=3"):
+        model(torch.zeros(1, 2, 4, 32, 32))
+
+
+def test_folding_batchnorm_keeps_the_output():
+    torch.manual_seed(0)
+    model = OccupancyNet(_tiny("residual"))
+    for m in model.modules():  # non-trivial BN statistics
+        if isinstance(m, torch.nn.BatchNorm2d):
+            m.running_mean.uniform_(-0.5, 0.5)
+            m.running_var.uniform_(0.5, 2.0)
+            m.weight.data.uniform_(0.5, 2.0)
+            m.bias.data.uniform_(-0.5, 0.5)
+    model.eval()
+    fused = fuse_for_inference(model)
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in fused.modules())
+    occ = (torch.rand(1, 3, *model.shape_zyx) < 0.1).float()
+    with torch.no_grad():
+        torch.testing.assert_close(fused(occ), model(occ), rtol=1e-4, atol=1e-5)
