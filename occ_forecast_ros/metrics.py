@@ -1,0 +1,377 @@
+"""Point-cloud forecasting metrics of Khurana et al. (CVPR 2023, section 4).
+
+For each query ray OQ (O = the sensor origin at the future time, Q = the real return)
+a method gives a depth lambda_hat along the ray, i.e. a predicted point
+P = O + lambda_hat * d with d = (Q - O) / |OQ|.
+
+* Ray clamping (:func:`clamp_rays`): a segment is clipped to the evaluation volume (the
+  grid box): the origin moves towards the end point until it touches the volume, then
+  the end point moves towards the origin, never passing it. A point inside the volume
+  already touches it (the box is closed). A segment that never touches the volume is
+  **invalid**.
+* Near-field L1 (:func:`near_field_errors`): |P'Q'| with OQ and OP each clamped.
+* Near-field AbsRel: |P'Q'| / |OQ| (the denominator is the real, unclamped range).
+* Chamfer distance in m^2 (:func:`chamfer_distance`):
+  d = 1/(2N) sum_x min ||x - x_hat||^2 + 1/(2M) sum_x_hat min ||x - x_hat||^2;
+  the near-field variant (:func:`chamfer_near_field`) keeps only the points inside the
+  volume, on both sides.
+
+How invalid and missing data are treated, everywhere in this module:
+
+* a query ray whose segment OQ misses the volume, or has zero length, is invalid: it is
+  left out of every L1/AbsRel mean and counted (``rays_outside``);
+* a ray whose prediction is not finite (NaN depth, e.g. a surface fit with no support)
+  is left out of the ray means and counted (``rays_no_prediction``); its predicted point
+  is absent from the predicted cloud of the Chamfer distance;
+* a Chamfer distance with an empty cloud on either side is NaN (never an exception); the
+  accumulator leaves it out of the mean and counts it (``samples_no_chamfer...``).
+
+Known quirks of the authors' evaluation code that are *not* reproduced: matching
+predicted to real rays by nearest angle (here every prediction belongs to its query
+ray) and reporting "3 s" as the mean over all future frames (here each horizon is its
+own row, and "mean" is the explicit mean over horizons).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+__all__ = [
+    "volume_bounds", "inside_volume", "clamp_rays", "near_field_errors",
+    "chamfer_distance", "chamfer_near_field", "time_key", "MetricAccumulator",
+    "format_table", "METRIC_NAMES",
+]
+
+#: The four headline metrics, in the paper's column order.
+METRIC_NAMES = ("l1", "absrel", "chamfer_near_field", "chamfer")
+
+_METRIC_LABELS = {
+    "l1": "L1 (m)",
+    "absrel": "AbsRel (%)",
+    "chamfer_near_field": "NF-CD (m²)",
+    "chamfer": "CD (m²)",
+}
+
+
+def volume_bounds(grid: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(lower (3,), upper (3,)) float64 of the evaluation volume, x, y, z in metres.
+
+    ``grid`` is a :class:`~occ_forecast_ros.config.GridConfig` (anything with ``lower``
+    and ``upper``) or a pair ``(lower, upper)``.
+    """
+    if hasattr(grid, "lower") and hasattr(grid, "upper"):
+        lower, upper = grid.lower, grid.upper
+    else:
+        try:
+            lower, upper = grid
+        except (TypeError, ValueError):
+            raise TypeError(f"volume must be a GridConfig or a (lower, upper) pair, got {grid!r}") from None
+    lower = np.asarray(lower, dtype=np.float64).reshape(3)
+    upper = np.asarray(upper, dtype=np.float64).reshape(3)
+    if np.any(upper < lower):
+        raise ValueError(f"volume upper corner {upper.tolist()} is below lower corner {lower.tolist()}")
+    return lower, upper
+
+
+def inside_volume(points: np.ndarray, grid: Any) -> np.ndarray:
+    """Bool (N,): points inside the closed box of the volume (on a face counts as inside)."""
+    lower, upper = volume_bounds(grid)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    return np.all((p >= lower) & (p <= upper), axis=1)
+
+
+def _as_points(name: str, a: np.ndarray) -> np.ndarray:
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
+    return arr
+
+
+def clamp_rays(origins: np.ndarray, ends: np.ndarray, lower: np.ndarray, upper: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Clip segments origin -> end to the closed box [lower, upper] (paper section 4).
+
+    The origin moves towards the end point until it touches the box, then the end point
+    moves towards the origin until it touches the box, never passing the (moved) origin.
+    Points inside the box, or on its faces, edges and corners, already touch it.
+
+    Slab method, vectorised: with the segment x(t) = o + t (e - o), t in [0, 1], each
+    axis keeps the t interval where lower <= x <= upper (an axis the segment is parallel
+    to keeps all t when o lies within that slab, none otherwise); the segment touches
+    the box on [t_near, t_far] = intersection of the axes' intervals and [0, 1].
+
+    Args:
+        origins, ends: (N, 3) segment end points, metres.
+        lower, upper: (3,) box corners.
+
+    Returns:
+        (origins' (N,3), ends' (N,3), valid (N,) bool), float64. A segment that does not
+        touch the box (including a zero-length one outside it) is invalid; its clamped
+        points are NaN so they cannot be used by accident.
+    """
+    o = _as_points("origins", origins)
+    e = _as_points("ends", ends)
+    if o.shape != e.shape:
+        raise ValueError(f"origins {o.shape} and ends {e.shape} must have the same shape")
+    lower = np.asarray(lower, dtype=np.float64).reshape(1, 3)
+    upper = np.asarray(upper, dtype=np.float64).reshape(1, 3)
+    d = e - o
+    parallel = d == 0.0
+    in_slab = (o >= lower) & (o <= upper)
+    safe_d = np.where(parallel, 1.0, d)
+    t_a = (lower - o) / safe_d
+    t_b = (upper - o) / safe_d
+    t_lo = np.minimum(t_a, t_b)
+    t_hi = np.maximum(t_a, t_b)
+    # A parallel axis constrains nothing when inside its slab and excludes everything otherwise.
+    t_lo = np.where(parallel, np.where(in_slab, -np.inf, np.inf), t_lo)
+    t_hi = np.where(parallel, np.where(in_slab, np.inf, -np.inf), t_hi)
+    t_near = np.maximum(t_lo.max(axis=1), 0.0)
+    t_far = np.minimum(t_hi.min(axis=1), 1.0)
+    finite = np.isfinite(o).all(axis=1) & np.isfinite(e).all(axis=1)
+    valid = finite & (t_near <= t_far)
+    # Invalid rows may hold +-inf parameters; park them at 0 so no inf * 0 is formed.
+    t_near = np.where(valid, t_near, 0.0)
+    t_far = np.where(valid, t_far, 0.0)
+    # Clipping to the box only removes rounding error: a valid clamped point is on or in it.
+    o_c = np.clip(o + t_near[:, None] * d, lower, upper)
+    e_c = np.clip(o + t_far[:, None] * d, lower, upper)
+    o_c[~valid] = np.nan
+    e_c[~valid] = np.nan
+    return o_c, e_c, valid
+
+
+def near_field_errors(origins: np.ndarray, gt_ends: np.ndarray, pred_ends: np.ndarray, grid: Any
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Near-field L1 |P'Q'| (m) and AbsRel |P'Q'| / |OQ| per query ray.
+
+    OQ (origin -> real return) and OP (origin -> predicted point) are clamped to the
+    volume separately (:func:`clamp_rays`), sharing the origin O.
+
+    A ray is valid when OQ has non-zero length, touches the volume, and P is finite.
+    When OQ touches the volume but OP does not (only possible when O is outside the
+    volume and the prediction stops before reaching it), P' is taken as the point where
+    the query ray enters the volume: clamping the prediction onto the volume's part of
+    the ray, which is what the paper's clamp gives once OP reaches the volume at all.
+
+    Args:
+        origins, gt_ends, pred_ends: (N, 3) metres, in the same frame as ``grid``.
+        grid: GridConfig or (lower, upper).
+
+    Returns:
+        (l1 (N,), absrel (N,), valid (N,) bool); l1 and absrel are NaN where invalid.
+    """
+    lower, upper = volume_bounds(grid)
+    o = _as_points("origins", origins)
+    q = _as_points("gt_ends", gt_ends)
+    p = _as_points("pred_ends", pred_ends)
+    if not (o.shape == q.shape == p.shape):
+        raise ValueError(f"origins {o.shape}, gt_ends {q.shape} and pred_ends {p.shape} must match")
+    oq_origin, q_c, oq_valid = clamp_rays(o, q, lower, upper)
+    p_finite = np.isfinite(p).all(axis=1)
+    _, p_c, op_valid = clamp_rays(o, np.where(p_finite[:, None], p, o), lower, upper)
+    p_c = np.where(op_valid[:, None], p_c, oq_origin)
+    rng = np.linalg.norm(q - o, axis=1)
+    valid = oq_valid & p_finite & (rng > 0.0)
+    l1 = np.linalg.norm(p_c - q_c, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        absrel = l1 / rng
+    l1[~valid] = np.nan
+    absrel[~valid] = np.nan
+    return l1, absrel, valid
+
+
+def chamfer_distance(pred: np.ndarray, gt: np.ndarray, workers: int = -1) -> float:
+    """Symmetric Chamfer distance in m^2 (paper section 4).
+
+    d = 1/(2N) sum_{x in gt} min_{x_hat in pred} ||x - x_hat||^2
+      + 1/(2M) sum_{x_hat in pred} min_{x in gt} ||x - x_hat||^2,
+    N = |gt|, M = |pred|. Nearest neighbours come from scipy's k-d tree (exact), which
+    handles 100k x 100k points in well under a second on two cores. Non-finite points
+    are dropped first. Returns NaN when either cloud is empty.
+    """
+    a = _finite_points("pred", pred)
+    b = _finite_points("gt", gt)
+    if len(a) == 0 or len(b) == 0:
+        return math.nan
+    d_ba, _ = cKDTree(a).query(b, k=1, workers=workers)
+    d_ab, _ = cKDTree(b).query(a, k=1, workers=workers)
+    return float(0.5 * np.mean(d_ba ** 2) + 0.5 * np.mean(d_ab ** 2))
+
+
+def chamfer_near_field(pred: np.ndarray, gt: np.ndarray, grid: Any, workers: int = -1) -> float:
+    """Chamfer distance (m^2) between the parts of both clouds inside the volume.
+
+    NaN when either cloud has no point inside the volume.
+    """
+    a = _finite_points("pred", pred)
+    b = _finite_points("gt", gt)
+    return chamfer_distance(a[inside_volume(a, grid)], b[inside_volume(b, grid)], workers=workers)
+
+
+def _finite_points(name: str, pts: np.ndarray) -> np.ndarray:
+    arr = np.asarray(pts, dtype=np.float64)
+    if arr.size == 0:
+        return arr.reshape(0, 3)
+    arr = _as_points(name, arr)
+    return arr[np.isfinite(arr).all(axis=1)]
+
+
+def time_key(t_s: float) -> str:
+    """Summary key of a future time: "0.2", "1.0", "3.0" (one decimal unless more are needed)."""
+    t = round(float(t_s), 6)
+    if abs(t * 10 - round(t * 10)) < 1e-6:
+        return f"{t:.1f}"
+    return f"{t:g}"
+
+
+_SUM_FIELDS = ("l1_sum", "absrel_sum", "rays", "rays_total", "rays_outside", "rays_no_prediction",
+               "chamfer_sum", "samples", "samples_no_chamfer",
+               "chamfer_near_field_sum", "samples_near_field", "samples_no_chamfer_near_field")
+
+
+class MetricAccumulator:
+    """Accumulates the paper's metrics per future time step over many samples.
+
+    L1 and AbsRel are averaged over all valid rays of a step (every ray weighs the same,
+    whichever sample it comes from); the two Chamfer distances are computed per sample
+    and step and averaged over samples. ``"mean"`` is the unweighted mean of the
+    per-step values (over steps that have data), with counts summed.
+
+    Args:
+        times_s: the future times of the steps, seconds (``HorizonConfig.output_times_s``);
+            ``t_index`` values passed to :meth:`add_sample` index this sequence.
+    """
+
+    def __init__(self, times_s: Sequence[float]):
+        self.times_s = tuple(float(t) for t in times_s)
+        if not self.times_s:
+            raise ValueError("times_s must name at least one future time")
+        self.keys = tuple(time_key(t) for t in self.times_s)
+        if len(set(self.keys)) != len(self.keys):
+            raise ValueError(f"times_s {self.times_s} give duplicate keys {self.keys}")
+        self._acc = [dict.fromkeys(_SUM_FIELDS, 0.0) for _ in self.times_s]
+
+    def add_sample(self, t_index: np.ndarray, origins: np.ndarray, gt_ends: np.ndarray,
+                   pred_ends: np.ndarray, grid: Any) -> None:
+        """Adds one sample's future rays.
+
+        Args:
+            t_index: (K,) int future step of each ray (index into ``times_s``).
+            origins: (K, 3) ray origins O (sensor origin at the ray's time).
+            gt_ends: (K, 3) real returns Q.
+            pred_ends: (K, 3) predicted points P = O + lambda_hat * d; NaN rows mean
+                "no prediction" (counted, left out).
+            grid: the evaluation volume (GridConfig or (lower, upper)).
+        """
+        t_index = np.asarray(t_index).reshape(-1).astype(np.int64)
+        origins = _as_points("origins", np.asarray(origins).reshape(-1, 3))
+        gt_ends = _as_points("gt_ends", np.asarray(gt_ends).reshape(-1, 3))
+        pred_ends = _as_points("pred_ends", np.asarray(pred_ends).reshape(-1, 3))
+        if not (len(t_index) == len(origins) == len(gt_ends) == len(pred_ends)):
+            raise ValueError(f"t_index ({len(t_index)}), origins ({len(origins)}), gt_ends "
+                             f"({len(gt_ends)}) and pred_ends ({len(pred_ends)}) must have one row per ray")
+        if len(t_index) and (t_index.min() < 0 or t_index.max() >= len(self.times_s)):
+            raise ValueError(f"t_index values must be in [0, {len(self.times_s) - 1}], "
+                             f"got [{t_index.min()}, {t_index.max()}]")
+        l1, absrel, valid = near_field_errors(origins, gt_ends, pred_ends, grid)
+        oq_valid = clamp_rays(origins, gt_ends, *volume_bounds(grid))[2] & (
+            np.linalg.norm(gt_ends - origins, axis=1) > 0)
+        has_pred = np.isfinite(pred_ends).all(axis=1)
+        for k in np.unique(t_index):
+            sel = t_index == k
+            acc = self._acc[k]
+            v = valid[sel]
+            acc["l1_sum"] += float(l1[sel][v].sum())
+            acc["absrel_sum"] += float(absrel[sel][v].sum())
+            acc["rays"] += int(v.sum())
+            acc["rays_total"] += int(sel.sum())
+            acc["rays_outside"] += int((~oq_valid[sel]).sum())
+            acc["rays_no_prediction"] += int((oq_valid[sel] & ~has_pred[sel]).sum())
+            pred_k, gt_k = pred_ends[sel], gt_ends[sel]
+            cd = chamfer_distance(pred_k, gt_k)
+            if math.isnan(cd):
+                acc["samples_no_chamfer"] += 1
+            else:
+                acc["chamfer_sum"] += cd
+                acc["samples"] += 1
+            cd_nf = chamfer_near_field(pred_k, gt_k, grid)
+            if math.isnan(cd_nf):
+                acc["samples_no_chamfer_near_field"] += 1
+            else:
+                acc["chamfer_near_field_sum"] += cd_nf
+                acc["samples_near_field"] += 1
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        """{"<time>": {"l1", "absrel", "chamfer_near_field", "chamfer", counts...}, ..., "mean": {...}}.
+
+        AbsRel is a fraction (the table printer shows percent). A metric with no data is
+        NaN. Counts: ``rays`` (used in L1/AbsRel), ``rays_total``, ``rays_outside`` (query
+        segment misses the volume), ``rays_no_prediction``, ``samples`` (Chamfer),
+        ``samples_near_field``, ``samples_no_chamfer``, ``samples_no_chamfer_near_field``.
+        """
+        out: dict[str, dict[str, float]] = {}
+        for key, acc in zip(self.keys, self._acc):
+            out[key] = {
+                "l1": _ratio(acc["l1_sum"], acc["rays"]),
+                "absrel": _ratio(acc["absrel_sum"], acc["rays"]),
+                "chamfer_near_field": _ratio(acc["chamfer_near_field_sum"], acc["samples_near_field"]),
+                "chamfer": _ratio(acc["chamfer_sum"], acc["samples"]),
+                **{name: int(acc[name]) for name in _SUM_FIELDS if not name.endswith("_sum")},
+            }
+        mean: dict[str, float] = {}
+        for name in METRIC_NAMES:
+            vals = [out[k][name] for k in self.keys if not math.isnan(out[k][name])]
+            mean[name] = float(np.mean(vals)) if vals else math.nan
+        for name in _SUM_FIELDS:
+            if not name.endswith("_sum"):
+                mean[name] = int(sum(out[k][name] for k in self.keys))
+        out["mean"] = mean
+        return out
+
+
+def _ratio(num: float, den: float) -> float:
+    return float(num / den) if den > 0 else math.nan
+
+
+def format_table(summaries: Mapping[str, Mapping[str, Mapping[str, float]]],
+                 keys: Sequence[str] | None = None,
+                 metrics: Sequence[str] = METRIC_NAMES, digits: int = 2,
+                 horizon_label: str = "horizon (s)") -> str:
+    """Markdown table with methods side by side, grouped by metric.
+
+    Args:
+        summaries: {method name: MetricAccumulator.summary()} e.g. {"model": ..., "ray tracing": ...}.
+        keys: rows (summary keys, e.g. ["1.0", "mean"]); default: every key of the first
+            summary, in its order.
+        metrics: columns, from ``METRIC_NAMES``; AbsRel is printed in percent.
+        digits: decimals.
+
+    Missing entries print as "-", NaN as "n/a".
+    """
+    if not summaries:
+        raise ValueError("format_table needs at least one summary")
+    unknown = [m for m in metrics if m not in _METRIC_LABELS]
+    if unknown:
+        raise ValueError(f"unknown metric {unknown[0]!r} (known: {', '.join(METRIC_NAMES)})")
+    methods = list(summaries)
+    if keys is None:
+        keys = list(next(iter(summaries.values())))
+    header = [horizon_label] + [f"{_METRIC_LABELS[m]} {name}" for m in metrics for name in methods]
+    lines = ["| " + " | ".join(header) + " |",
+             "|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|"]
+    for key in keys:
+        cells = [str(key)]
+        for m in metrics:
+            for name in methods:
+                row = summaries[name].get(key)
+                if row is None or m not in row:
+                    cells.append("-")
+                    continue
+                value = float(row[m]) * (100.0 if m == "absrel" else 1.0)
+                cells.append("n/a" if math.isnan(value) else f"{value:.{digits}f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
