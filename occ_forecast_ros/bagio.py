@@ -1,0 +1,450 @@
+"""Reading Frames from bags and writing bags, with rosbags (no ROS installation needed).
+
+BagReader accepts a rosbag2 folder (metadata.yaml + mcap/sqlite3 storage), a bare
+``.mcap`` or ``.db3`` file (rosbags' rosbag2 Reader opens raw storage files directly),
+one or several ROS1 ``.bag`` files. It reads the odometry once (it is small), then
+streams the clouds one message at a time, so a bag of any length is never held in
+memory.
+
+BagWriter writes rosbag2 with mcap storage. Its output depends only on what is written
+(no wall-clock time, no random ids), so equal input gives byte-identical files.
+"""
+from __future__ import annotations
+
+import logging
+import shutil
+import sqlite3
+import struct
+from pathlib import Path
+from typing import Any, Iterable, Iterator, Sequence
+
+import numpy as np
+
+from .frames import Frame
+from .pointcloud2 import (PointCloudError, jazzy_typestore, read_points, rosbags_header,
+                          stamp_to_ns, to_rosbags_cloud)
+from .transforms import (PoseBuffer, PoseLookupError, invert, matrix_to_quat,
+                         odometry_to_matrix, transform_to_matrix)
+
+log = logging.getLogger(__name__)
+
+CLOUD_TYPE = "sensor_msgs/msg/PointCloud2"
+ODOM_TYPE = "nav_msgs/msg/Odometry"
+TF_TYPE = "tf2_msgs/msg/TFMessage"
+TF_STATIC_TOPIC = "/tf_static"
+DEFAULT_CLOUD_TOPIC = "/points"
+DEFAULT_ODOM_TOPIC = "/odom"
+POSE_ERROR_POLICIES = ("skip", "error")
+
+
+class BagError(RuntimeError):
+    """A bag cannot be read or does not hold what is needed; the message names the file."""
+
+
+def _read_errors() -> tuple[type[BaseException], ...]:
+    """Exceptions rosbags (and what it uses) raise on unreadable, truncated or corrupt files."""
+    from rosbags.highlevel import AnyReaderError
+    from rosbags.rosbag1 import ReaderError as Reader1Error
+    from rosbags.rosbag2 import ReaderError as Reader2Error
+    from rosbags.serde import SerdeError
+    from rosbags.typesys import TypesysError
+    # Truncated files surface as short reads (struct.error, EOFError), bad sqlite files as
+    # sqlite3.DatabaseError, and corrupt records as assorted ValueError/KeyError/IndexError
+    # deep inside the storage readers.
+    return (AnyReaderError, Reader1Error, Reader2Error, SerdeError, TypesysError, struct.error,
+            EOFError, OSError, sqlite3.DatabaseError, ValueError, KeyError, IndexError,
+            AssertionError, UnicodeDecodeError)
+
+
+def _normalise_paths(paths: Any) -> list[Path]:
+    if isinstance(paths, (str, Path)):
+        paths = [paths]
+    out = [Path(p) for p in paths]
+    if not out:
+        raise BagError("no bag path given")
+    missing = [str(p) for p in out if not p.exists()]
+    if missing:
+        raise BagError(f"bag not found: {', '.join(missing)}")
+    ros1 = [p for p in out if p.suffix == ".bag"]
+    if ros1 and len(ros1) != len(out):
+        raise BagError(f"cannot mix ROS1 .bag files with rosbag2 bags: {', '.join(map(str, out))}")
+    resolved = []
+    for p in out:
+        if p.is_dir() and not (p / "metadata.yaml").exists():
+            # A rosbag2 folder whose metadata.yaml went missing: read its one storage file.
+            files = sorted([*p.glob("*.mcap"), *p.glob("*.db3")])
+            if len(files) != 1:
+                raise BagError(f"{p}: folder has no metadata.yaml and {len(files)} .mcap/.db3 "
+                               "files; expected a rosbag2 folder or a single storage file")
+            p = files[0]
+        elif p.is_file() and p.suffix not in (".mcap", ".db3", ".bag"):
+            raise BagError(f"{p}: unknown bag format {p.suffix!r} (expected a rosbag2 folder, "
+                           ".mcap, .db3 or ROS1 .bag)")
+        resolved.append(p)
+    return resolved
+
+
+def _tf_chain(edges: dict[str, tuple[str, np.ndarray]], base: str, target: str
+              ) -> np.ndarray | None:
+    """T_base_target from child -> (parent, T_parent_child) edges, or None if unconnected.
+
+    Walks from both frames up to the root of the tree, so the target may sit several
+    links below base, or both may hang off a common ancestor (e.g. base_footprint).
+    """
+    def to_root(frame: str) -> dict[str, np.ndarray]:
+        chain = {frame: np.eye(4)}  # ancestor -> T_ancestor_frame
+        T, seen = np.eye(4), {frame}
+        while frame in edges:
+            parent, T_parent_child = edges[frame]
+            if parent in seen:  # a loop in the transforms; stop rather than spin
+                break
+            T = T_parent_child @ T
+            chain[parent] = T
+            seen.add(parent)
+            frame = parent
+        return chain
+
+    up_target, up_base = to_root(target), to_root(base)
+    for ancestor, T_anc_target in up_target.items():
+        if ancestor in up_base:
+            return invert(up_base[ancestor]) @ T_anc_target
+    return None
+
+
+class BagReader:
+    """Frames (cloud + pose) from a bag.
+
+    paths: a rosbag2 folder, a .mcap/.db3 file, a ROS1 .bag, or a list of them.
+    cloud_topic / odom_topic: found automatically when the bag has exactly one
+        PointCloud2 / Odometry topic; otherwise name them.
+    T_base_lidar: used when the bag has no /tf_static chain from the odometry child
+        frame to the cloud frame.
+    extra_fields: per-point cloud fields to keep in Frame.fields (e.g. "intensity").
+    max_extrapolation_s: how far a cloud stamp may lie outside the odometry.
+    max_gap_s: longest odometry gap to interpolate across.
+    pose_errors: "skip" (log, count in .stats["skipped_no_pose"]) or "error" (BagError)
+        for clouds whose pose cannot be found.
+    """
+
+    def __init__(self, paths: str | Path | Sequence[str | Path], cloud_topic: str | None = None,
+                 odom_topic: str | None = None, T_base_lidar: np.ndarray | None = None,
+                 extra_fields: Sequence[str] = (), max_extrapolation_s: float = 0.1, *,
+                 max_gap_s: float = 1.0, pose_errors: str = "skip") -> None:
+        self.paths = _normalise_paths(paths)
+        self.name = ", ".join(map(str, self.paths))
+        if pose_errors not in POSE_ERROR_POLICIES:
+            raise ValueError(f"pose_errors = {pose_errors!r} is not one of "
+                             f"{', '.join(POSE_ERROR_POLICIES)}")
+        self.extra_fields = tuple(extra_fields)
+        self.max_extrapolation_s = float(max_extrapolation_s)
+        self.max_gap_s = float(max_gap_s)
+        self.pose_errors = pose_errors
+        self._T_base_lidar_arg = None if T_base_lidar is None else \
+            np.asarray(T_base_lidar, dtype=np.float64).reshape(4, 4)
+        self.stats: dict[str, int] = {"clouds": 0, "frames": 0, "skipped_no_pose": 0}
+
+        reader = self._open()
+        try:
+            self._topics = {name: (info.msgtype or "", int(info.msgcount))
+                            for name, info in reader.topics.items()}
+        except _read_errors() as exc:
+            raise BagError(f"{self.name}: cannot read the bag's topics: {exc}") from None
+        finally:
+            reader.close()
+        self.cloud_topic = self._pick_topic(cloud_topic, CLOUD_TYPE, "cloud_topic", "--cloud-topic")
+        self.odom_topic = self._pick_topic(odom_topic, ODOM_TYPE, "odom_topic", "--odom-topic")
+        self.frame_count = self._topics[self.cloud_topic][1]
+        self._poses: PoseBuffer | None = None
+        self._T_base_lidar: np.ndarray | None = None
+        self.T_base_lidar_source = ""
+        self.base_frame = ""
+        self.lidar_frame = ""
+
+    # --- opening and topics ------------------------------------------------------------
+
+    def _open(self):
+        from rosbags.highlevel import AnyReader
+        try:
+            reader = AnyReader(self.paths, default_typestore=jazzy_typestore())
+            reader.open()
+        except _read_errors() as exc:
+            raise BagError(f"{self.name}: not a readable bag (truncated or corrupt?): "
+                           f"{type(exc).__name__}: {exc}") from None
+        return reader
+
+    def topics(self) -> dict[str, tuple[str, int]]:
+        """topic -> (message type, message count)."""
+        return dict(self._topics)
+
+    def _pick_topic(self, wanted: str | None, msgtype: str, kwarg: str, option: str) -> str:
+        candidates = sorted(t for t, (typ, _) in self._topics.items() if typ == msgtype)
+        if wanted is not None:
+            if wanted not in self._topics:
+                raise BagError(f"{self.name}: no topic {wanted!r}; {msgtype} topics: "
+                               f"{', '.join(candidates) or 'none'}")
+            if self._topics[wanted][0] != msgtype:
+                raise BagError(f"{self.name}: topic {wanted!r} is {self._topics[wanted][0]}, "
+                               f"not {msgtype}")
+            return wanted
+        if len(candidates) == 1:
+            return candidates[0]
+        if not candidates:
+            raise BagError(f"{self.name}: no {msgtype} topic (topics: "
+                           f"{', '.join(sorted(self._topics)) or 'none'})")
+        raise BagError(f"{self.name}: several {msgtype} topics: {', '.join(candidates)}; "
+                       f"choose one with {kwarg}= (command line: {option})")
+
+    def messages(self, topic: str) -> Iterator[tuple[int, Any]]:
+        """(bag timestamp ns, deserialized rosbags message) for every message on topic."""
+        if topic not in self._topics:
+            raise BagError(f"{self.name}: no topic {topic!r} (topics: {', '.join(sorted(self._topics))})")
+        errors = _read_errors()
+        reader = self._open()
+        try:
+            conns = [c for c in reader.connections if c.topic == topic]
+            for conn, timestamp, raw in reader.messages(connections=conns):
+                yield timestamp, reader.deserialize(raw, conn.msgtype)
+        except errors as exc:
+            raise BagError(f"{self.name}: failed reading {topic!r} (truncated or corrupt?): "
+                           f"{type(exc).__name__}: {exc}") from None
+        finally:
+            reader.close()
+
+    # --- poses -------------------------------------------------------------------------
+
+    def _load_poses(self) -> None:
+        if self._poses is not None:
+            return
+        # Offline all odometry is at hand: keep it all (no age limit).
+        poses = PoseBuffer(self.max_extrapolation_s, max_age_s=float("inf"), max_gap_s=self.max_gap_s)
+        child_frames: set[str] = set()
+        for _, odom in self.messages(self.odom_topic):
+            poses.add(stamp_to_ns(odom.header.stamp), odometry_to_matrix(odom))
+            child_frames.add(odom.child_frame_id)
+        if not len(poses):
+            raise BagError(f"{self.name}: odometry topic {self.odom_topic!r} has no messages")
+        if len(child_frames) > 1:
+            raise BagError(f"{self.name}: odometry on {self.odom_topic!r} changes child_frame_id "
+                           f"({', '.join(sorted(child_frames))})")
+        self.base_frame = child_frames.pop()
+        self._poses = poses
+
+    def _first_cloud_frame(self) -> str:
+        for _, cloud in self.messages(self.cloud_topic):
+            return cloud.header.frame_id
+        raise BagError(f"{self.name}: cloud topic {self.cloud_topic!r} has no messages")
+
+    def _static_edges(self) -> dict[str, tuple[str, np.ndarray]]:
+        edges: dict[str, tuple[str, np.ndarray]] = {}
+        if self._topics.get(TF_STATIC_TOPIC, ("", 0))[0] != TF_TYPE:
+            return edges
+        for _, tf in self.messages(TF_STATIC_TOPIC):
+            for ts in tf.transforms:
+                edges[ts.child_frame_id.lstrip("/")] = (ts.header.frame_id.lstrip("/"),
+                                                        transform_to_matrix(ts.transform))
+        return edges
+
+    @property
+    def T_base_lidar(self) -> np.ndarray:
+        """T from the odometry child frame (base) to the cloud frame (lidar), (4, 4).
+
+        From /tf_static when the bag links the two frames, else the T_base_lidar argument,
+        else identity when the two frame ids are the same; otherwise BagError.
+        """
+        if self._T_base_lidar is None:
+            self._resolve_extrinsics()
+        return self._T_base_lidar.copy()
+
+    def _resolve_extrinsics(self) -> None:
+        self._load_poses()
+        self.lidar_frame = self._first_cloud_frame()
+        base, lidar = self.base_frame.lstrip("/"), self.lidar_frame.lstrip("/")
+        chain = _tf_chain(self._static_edges(), base, lidar) if base and lidar else None
+        if chain is not None:
+            if self._T_base_lidar_arg is not None and not np.allclose(chain, self._T_base_lidar_arg, atol=1e-6):
+                log.warning("%s: /tf_static gives T_%s_%s; the T_base_lidar argument, which "
+                            "differs, is not used", self.name, base, lidar)
+            self._T_base_lidar, self.T_base_lidar_source = chain, TF_STATIC_TOPIC
+        elif self._T_base_lidar_arg is not None:
+            self._T_base_lidar, self.T_base_lidar_source = self._T_base_lidar_arg, "argument"
+        elif base == lidar:
+            log.warning("%s: no T_base_lidar in /tf_static or arguments; the cloud frame %r is "
+                        "the odometry child frame, using identity", self.name, lidar)
+            self._T_base_lidar, self.T_base_lidar_source = np.eye(4), "identity (same frame)"
+        else:
+            raise BagError(
+                f"{self.name}: no transform from the odometry child frame {base!r} to the cloud "
+                f"frame {lidar!r}: the bag has no /tf_static chain between them; pass "
+                "T_base_lidar (command line: --T-base-lidar)")
+
+    # --- frames ------------------------------------------------------------------------
+
+    def frames(self, points: bool = True) -> Iterator[Frame]:
+        """Stream Frames in bag order: cloud points in the sensor frame, T_world_sensor.
+
+        points=False skips decoding the points (Frame.points has 0 rows): enough to plan
+        samples from stamps and poses alone.
+        """
+        T_base_lidar = self.T_base_lidar
+        assert self._poses is not None
+        self.stats.update(clouds=0, frames=0, skipped_no_pose=0)
+        for _, cloud in self.messages(self.cloud_topic):
+            self.stats["clouds"] += 1
+            stamp = stamp_to_ns(cloud.header.stamp)
+            frame_id = cloud.header.frame_id
+            if frame_id.lstrip("/") != self.lidar_frame.lstrip("/"):
+                raise BagError(f"{self.name}: cloud at {stamp} ns on {self.cloud_topic!r} is in "
+                               f"frame {frame_id!r}, earlier clouds in {self.lidar_frame!r}")
+            try:
+                T_odom_base = self._poses.lookup(stamp)
+            except PoseLookupError as exc:
+                if self.pose_errors == "error":
+                    raise BagError(f"{self.name}: no pose for the cloud at {stamp} ns: {exc}") from None
+                self.stats["skipped_no_pose"] += 1
+                log.warning("%s: skipping the cloud at %d ns: %s", self.name, stamp, exc)
+                continue
+            if points:
+                try:
+                    xyz, fields = read_points(cloud, self.extra_fields)
+                except PointCloudError as exc:
+                    raise BagError(f"{self.name}: cloud at {stamp} ns on {self.cloud_topic!r}: "
+                                   f"{exc}") from None
+            else:
+                xyz, fields = np.zeros((0, 3), np.float32), {}
+            self.stats["frames"] += 1
+            yield Frame(stamp_ns=stamp, points=xyz, T_world_sensor=T_odom_base @ T_base_lidar,
+                        fields=fields, frame_id=frame_id)
+
+
+class BagWriter:
+    """Writes a rosbag2 with mcap storage (a context manager).
+
+    path: the bag folder (it gets metadata.yaml and <name>.mcap). A path ending in
+    ".mcap" instead gives a single self-contained mcap file, which BagReader and
+    ``ros2 bag`` both read. Existing paths are refused unless overwrite=True.
+    Output is a function of the written messages only: deterministic input gives
+    byte-identical files.
+    """
+
+    def __init__(self, path: str | Path, *, overwrite: bool = False) -> None:
+        self.path = Path(path)
+        self.single_file = self.path.suffix == ".mcap"
+        # Single-file output is written as a folder beside the target, then moved.
+        self._folder = self.path.with_name(self.path.name + ".partial") if self.single_file else self.path
+        self.overwrite = overwrite
+        self._writer = None
+        self._connections: dict[tuple[str, str], Any] = {}
+        self.counts: dict[str, int] = {}
+
+    def __enter__(self) -> "BagWriter":
+        from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+        if self.path.exists():
+            if not self.overwrite:
+                raise BagError(f"{self.path}: exists already (not overwriting)")
+            self._remove_existing(self.path)
+        if self._folder != self.path and self._folder.exists():
+            self._remove_existing(self._folder)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self._writer = Writer(self._folder, version=9, storage_plugin=StoragePlugin.MCAP)
+            self._writer.open()
+        except WriterError as exc:
+            raise BagError(f"{self.path}: cannot create bag: {exc}") from None
+        return self
+
+    @staticmethod
+    def _remove_existing(path: Path) -> None:
+        if path.is_file() and path.suffix == ".mcap":
+            path.unlink()
+        elif path.is_dir() and ((path / "metadata.yaml").exists() or path.name.endswith(".partial")):
+            shutil.rmtree(path)
+        else:
+            raise BagError(f"{path}: exists and is not a bag; not removing it")
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        writer, self._writer = self._writer, None
+        if writer is None:
+            return
+        if exc_type is not None:
+            writer.close()
+            shutil.rmtree(self._folder, ignore_errors=True)
+            return
+        writer.close()
+        if self.single_file:
+            (self._folder / f"{self._folder.name}.mcap").rename(self.path)
+            shutil.rmtree(self._folder)
+
+    def close(self) -> None:
+        self.__exit__(None, None, None)
+
+    def _connection(self, topic: str, msgtype: str):
+        if self._writer is None:
+            raise BagError(f"{self.path}: bag is not open (use BagWriter as a context manager)")
+        key = (topic, msgtype)
+        if key not in self._connections:
+            known = {t: m for t, m in self._connections}
+            if topic in known:
+                raise BagError(f"{self.path}: topic {topic!r} already holds {known[topic]}, "
+                               f"cannot also write {msgtype}")
+            qos = _latched_qos() if topic == TF_STATIC_TOPIC else ()
+            self._connections[key] = self._writer.add_connection(
+                topic, msgtype, typestore=jazzy_typestore(), offered_qos_profiles=qos)
+        return self._connections[key]
+
+    def write(self, topic: str, msgtype: str, msg: Any, stamp_ns: int) -> None:
+        """Write any rosbags message object (e.g. visualization_msgs/msg/MarkerArray)."""
+        conn = self._connection(topic, msgtype)
+        self._writer.write(conn, int(stamp_ns), jazzy_typestore().serialize_cdr(msg, msgtype))
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def write_cloud(self, topic: str, stamp_ns: int, frame_id: str, columns) -> None:
+        """A PointCloud2 from columns (name -> (N,) array, or "xyz" -> (N, 3))."""
+        self.write(topic, CLOUD_TYPE, to_rosbags_cloud(stamp_ns, frame_id, columns), stamp_ns)
+
+    def write_odometry(self, topic: str, stamp_ns: int, T_odom_base, frame_id: str = "odom",
+                       child_frame_id: str = "base_link", linear_velocity=(0.0, 0.0, 0.0),
+                       angular_velocity=(0.0, 0.0, 0.0)) -> None:
+        """nav_msgs/Odometry with pose T_odom_base; twist (in child frame) optional."""
+        types = jazzy_typestore().types
+        vec = types["geometry_msgs/msg/Vector3"]
+        odom = types[ODOM_TYPE](
+            header=rosbags_header(stamp_ns, frame_id), child_frame_id=child_frame_id,
+            pose=types["geometry_msgs/msg/PoseWithCovariance"](
+                pose=_rosbags_pose(T_odom_base), covariance=np.zeros(36)),
+            twist=types["geometry_msgs/msg/TwistWithCovariance"](
+                twist=types["geometry_msgs/msg/Twist"](linear=vec(*map(float, linear_velocity)),
+                                                       angular=vec(*map(float, angular_velocity))),
+                covariance=np.zeros(36)))
+        self.write(topic, ODOM_TYPE, odom, stamp_ns)
+
+    def write_tf_static(self, stamp_ns: int, transforms: Iterable[tuple[str, str, Any]]) -> None:
+        """One tf2_msgs/TFMessage on /tf_static with (parent, child, T_parent_child) entries."""
+        types = jazzy_typestore().types
+        msgs = []
+        for parent, child, T in transforms:
+            T = np.asarray(T, dtype=np.float64)
+            q = matrix_to_quat(T[:3, :3])
+            msgs.append(types["geometry_msgs/msg/TransformStamped"](
+                header=rosbags_header(stamp_ns, parent), child_frame_id=child,
+                transform=types["geometry_msgs/msg/Transform"](
+                    translation=types["geometry_msgs/msg/Vector3"](*map(float, T[:3, 3])),
+                    rotation=types["geometry_msgs/msg/Quaternion"](*map(float, q)))))
+        self.write(TF_STATIC_TOPIC, TF_TYPE, types[TF_TYPE](transforms=msgs), stamp_ns)
+
+
+def _rosbags_pose(T):
+    types = jazzy_typestore().types
+    T = np.asarray(T, dtype=np.float64)
+    q = matrix_to_quat(T[:3, :3])
+    return types["geometry_msgs/msg/Pose"](
+        position=types["geometry_msgs/msg/Point"](*map(float, T[:3, 3])),
+        orientation=types["geometry_msgs/msg/Quaternion"](*map(float, q)))
+
+
+def _latched_qos():
+    """/tf_static is recorded transient-local (latched), as ros2 bag records it."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                    QosReliability, QosTime)
+    zero = QosTime(0, 0)
+    return [Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
+                zero, zero, QosLiveliness.AUTOMATIC, zero, False)]

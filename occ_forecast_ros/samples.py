@@ -1,0 +1,186 @@
+"""Frame stream -> forecasting Samples, chosen by time.
+
+A window is anchored at a frame t0 (the newest input). It wants input frames at
+t0 - k * input_period_s (k = n_input-1 .. 1) and output frames at
+t0 + k * output_period_s (k = 1 .. n_output); for each wanted time the frame nearest to
+it is taken if it lies within tolerance_s, and a window that misses any frame is
+skipped and counted, never filled in. Everything is expressed in the reference frame,
+the sensor frame at t0. Points inside the ego-vehicle box (config.samples, sensor
+frame) are dropped; there is no range cut.
+
+The builder keeps only the frames that a window still to be decided can use, so memory
+stays bounded however long the stream is.
+"""
+from __future__ import annotations
+
+import bisect
+from collections import deque
+from typing import Iterable, Iterator
+
+import numpy as np
+
+from .config import Config, SampleConfig
+from .frames import Frame, Sample
+from .transforms import extrapolate_constant_velocity, invert, transform_points
+
+
+def remove_ego(points: np.ndarray, samples_cfg: SampleConfig) -> np.ndarray:
+    """Boolean mask of the points to keep: those outside the ego box (sensor frame)."""
+    points = np.asarray(points)
+    lo = np.asarray(samples_cfg.ego_box_min, dtype=np.float64)
+    hi = np.asarray(samples_cfg.ego_box_max, dtype=np.float64)
+    inside = np.all((points[:, :3] >= lo) & (points[:, :3] <= hi), axis=1)
+    return ~inside
+
+
+def _points_in_ref(frame: Frame, T_ref_world: np.ndarray, index: int,
+                   samples_cfg: SampleConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(M, 4) float32 ego-removed points of frame in the reference frame + time index;
+    and T_ref_sensor of the frame."""
+    T_ref_sensor = T_ref_world @ np.asarray(frame.T_world_sensor, dtype=np.float64)
+    pts = np.asarray(frame.points, dtype=np.float32).reshape(-1, 3)
+    pts = pts[remove_ego(pts, samples_cfg)]
+    out = np.empty((len(pts), 4), dtype=np.float32)
+    out[:, :3] = transform_points(T_ref_sensor, pts)
+    out[:, 3] = index
+    return out, T_ref_sensor
+
+
+def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, config: Config,
+                output_poses_world: np.ndarray | None = None) -> Sample:
+    """One Sample from n_input frames (oldest first) and n_output future frames.
+
+    Online there are no future frames: pass output_frames=None and the future sensor
+    poses T_world_sensor (n_output, 4, 4) as output_poses_world (output_points then has
+    0 rows). With neither, the future poses are extrapolated at constant velocity from
+    the last two input frames.
+    """
+    h = config.horizon
+    if len(input_frames) != h.n_input:
+        raise ValueError(f"{len(input_frames)} input frames given; horizon.n_input = {h.n_input}")
+    stamps_in = np.array([f.stamp_ns for f in input_frames], dtype=np.int64)
+    if np.any(np.diff(stamps_in) <= 0):
+        raise ValueError(f"input frame stamps must increase, got {stamps_in.tolist()}")
+    ref = input_frames[-1]
+    T_world_ref = np.asarray(ref.T_world_sensor, dtype=np.float64).copy()
+    T_ref_world = invert(T_world_ref)
+
+    inputs, origins_in = [], np.empty((h.n_input, 3), dtype=np.float32)
+    for k, frame in enumerate(input_frames):
+        pts, T_ref_sensor = _points_in_ref(frame, T_ref_world, k, config.samples)
+        inputs.append(pts)
+        origins_in[k] = T_ref_sensor[:3, 3]
+
+    if output_frames is not None:
+        if len(output_frames) != h.n_output:
+            raise ValueError(f"{len(output_frames)} output frames given; horizon.n_output = "
+                             f"{h.n_output}")
+        stamps_out = np.array([f.stamp_ns for f in output_frames], dtype=np.int64)
+        outputs, T_ref_output = [], np.empty((h.n_output, 4, 4))
+        for k, frame in enumerate(output_frames):
+            pts, T_ref_output[k] = _points_in_ref(frame, T_ref_world, k, config.samples)
+            outputs.append(pts)
+        output_points = np.concatenate(outputs) if outputs else np.zeros((0, 4), np.float32)
+    else:
+        stamps_out = ref.stamp_ns + np.round(np.asarray(h.output_times_s) * 1e9).astype(np.int64)
+        if output_poses_world is None:
+            output_poses_world = extrapolate_constant_velocity(
+                stamps_in, np.stack([f.T_world_sensor for f in input_frames]), stamps_out)
+        poses = np.asarray(output_poses_world, dtype=np.float64)
+        if poses.shape != (h.n_output, 4, 4):
+            raise ValueError(f"output_poses_world has shape {poses.shape}; expected "
+                             f"({h.n_output}, 4, 4)")
+        T_ref_output = T_ref_world @ poses
+        output_points = np.zeros((0, 4), dtype=np.float32)
+
+    return Sample(
+        stamp_ns=int(ref.stamp_ns),
+        input_points=np.concatenate(inputs),
+        input_origins=origins_in,
+        output_points=output_points,
+        output_origins=T_ref_output[:, :3, 3].astype(np.float32),
+        T_ref_output=T_ref_output,
+        T_world_ref=T_world_ref,
+        input_stamps_ns=stamps_in,
+        output_stamps_ns=stamps_out,
+        frame_id=ref.frame_id,
+    )
+
+
+class SampleBuilder:
+    """Builds Samples from a time-ordered Frame stream (see the module docstring).
+
+    stride: every stride-th frame of the stream is tried as t0.
+    .stats: frames (received), windows (t0 candidates decided), built,
+        skipped_missing_frames (a wanted frame was not within tolerance),
+        skipped_out_of_order (frames whose stamp did not increase, dropped),
+        max_buffered (most frames held at once).
+    """
+
+    def __init__(self, config: Config, stride: int = 1) -> None:
+        if not isinstance(stride, int) or isinstance(stride, bool) or stride < 1:
+            raise ValueError(f"stride = {stride!r} must be an integer >= 1")
+        self.config = config
+        self.stride = stride
+        h = config.horizon
+        self._tol = int(round(h.tolerance_s * 1e9))
+        self._in_offsets = [int(round(t * 1e9)) for t in h.input_times_s[:-1]]  # < 0, oldest first
+        self._out_offsets = [int(round(t * 1e9)) for t in h.output_times_s]
+        self.stats = {"frames": 0, "windows": 0, "built": 0, "skipped_missing_frames": 0,
+                      "skipped_out_of_order": 0, "max_buffered": 0}
+
+    def _nearest(self, buffer: list[Frame], stamps: list[int], wanted: int) -> Frame | None:
+        i = bisect.bisect_left(stamps, wanted)
+        best = None
+        for j in (i - 1, i):
+            if 0 <= j < len(stamps) and abs(stamps[j] - wanted) <= self._tol:
+                if best is None or abs(stamps[j] - wanted) < abs(stamps[best] - wanted):
+                    best = j
+        return None if best is None else buffer[best]
+
+    def _decide(self, t0: Frame, buffer: list[Frame], stamps: list[int]) -> Sample | None:
+        self.stats["windows"] += 1
+        s0 = t0.stamp_ns
+        chosen = [self._nearest(buffer, stamps, s0 + off) for off in self._in_offsets]
+        chosen.append(t0)
+        chosen += [self._nearest(buffer, stamps, s0 + off) for off in self._out_offsets]
+        # A frame may be nearest to two wanted times only if the tolerance is half a period;
+        # a window needs distinct frames, so that case is a missing frame too.
+        if any(f is None for f in chosen) or len({id(f) for f in chosen}) != len(chosen):
+            self.stats["skipped_missing_frames"] += 1
+            return None
+        n_in = self.config.horizon.n_input
+        self.stats["built"] += 1
+        return make_sample(chosen[:n_in], chosen[n_in:], self.config)
+
+    def build(self, frames: Iterable[Frame]) -> Iterator[Sample]:
+        """Samples in t0 order. Frames must come in increasing stamp order; a frame whose
+        stamp does not increase is dropped and counted in stats["skipped_out_of_order"]."""
+        buffer: deque[Frame] = deque()
+        pending: deque[Frame] = deque()  # t0 candidates waiting for their future frames
+        horizon_ns = self._out_offsets[-1] + self._tol
+        history_ns = -self._in_offsets[0] + self._tol if self._in_offsets else self._tol
+        index = 0
+        for frame in frames:
+            self.stats["frames"] += 1
+            if buffer and frame.stamp_ns <= buffer[-1].stamp_ns:
+                self.stats["skipped_out_of_order"] += 1
+                continue
+            # Decide windows whose last wanted time can no longer gain a nearer frame.
+            while pending and pending[0].stamp_ns + horizon_ns < frame.stamp_ns:
+                sample = self._decide(pending.popleft(), list(buffer), [f.stamp_ns for f in buffer])
+                if sample is not None:
+                    yield sample
+            buffer.append(frame)
+            if index % self.stride == 0:
+                pending.append(frame)
+            index += 1
+            # Keep only frames that a pending or later t0 can still use as input.
+            oldest_t0 = pending[0].stamp_ns if pending else frame.stamp_ns
+            while buffer and buffer[0].stamp_ns < oldest_t0 - history_ns:
+                buffer.popleft()
+            self.stats["max_buffered"] = max(self.stats["max_buffered"], len(buffer))
+        while pending:
+            sample = self._decide(pending.popleft(), list(buffer), [f.stamp_ns for f in buffer])
+            if sample is not None:
+                yield sample
