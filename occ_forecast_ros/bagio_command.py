@@ -1,0 +1,108 @@
+"""`occ-forecast info BAG...`: what a bag holds and how many samples it gives.
+
+Prints the topics with message types and counts, the cloud and odometry topics it
+would use, T_base_lidar and where it came from, the number of frames with a pose, and
+with --preset how many samples that preset's horizon yields and how many windows were
+skipped (planned from stamps and poses only, without decoding the points).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from .bagio import BagError, BagReader
+from .config import ConfigError, load_config
+from .samples import SampleBuilder
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("bags", nargs="+", metavar="BAG",
+                        help="rosbag2 folder, .mcap/.db3 file, or ROS1 .bag file(s)")
+    parser.add_argument("--cloud-topic", help="PointCloud2 topic (needed when the bag has several)")
+    parser.add_argument("--odom-topic", help="Odometry topic (needed when the bag has several)")
+    parser.add_argument("--T-base-lidar", dest="T_base_lidar", metavar="X,Y,Z,QX,QY,QZ,QW",
+                        help="base -> lidar transform, used when the bag has no /tf_static for it")
+    parser.add_argument("--preset", help="preset name or config YAML: count the samples it gives")
+    parser.add_argument("--stride", type=int, default=1, help="try every STRIDE-th frame as t0")
+    parser.add_argument("--max-extrapolation", type=float, default=0.1, metavar="S",
+                        help="how far (s) a cloud stamp may lie outside the odometry")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
+
+def parse_pose(text: str) -> np.ndarray:
+    """'x,y,z,qx,qy,qz,qw' -> (4, 4)."""
+    from .transforms import make_transform, quat_to_matrix
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--T-base-lidar {text!r}: expected 7 comma-separated numbers") from None
+    if len(values) != 7:
+        raise ValueError(f"--T-base-lidar {text!r}: expected x,y,z,qx,qy,qz,qw (7 numbers), "
+                         f"got {len(values)}")
+    return make_transform(quat_to_matrix(values[3:]), values[:3])
+
+
+def bag_info(args: argparse.Namespace) -> dict:
+    T_arg = parse_pose(args.T_base_lidar) if args.T_base_lidar else None
+    reader = BagReader(args.bags, cloud_topic=args.cloud_topic, odom_topic=args.odom_topic,
+                       T_base_lidar=T_arg, max_extrapolation_s=args.max_extrapolation)
+    info = {
+        "bag": reader.name,
+        "topics": {t: {"type": typ, "count": n} for t, (typ, n) in sorted(reader.topics().items())},
+        "cloud_topic": reader.cloud_topic,
+        "odom_topic": reader.odom_topic,
+        "clouds": reader.frame_count,
+    }
+    T = reader.T_base_lidar
+    info.update(base_frame=reader.base_frame, lidar_frame=reader.lidar_frame,
+                T_base_lidar=np.round(T, 6).tolist(), T_base_lidar_source=reader.T_base_lidar_source)
+    frames = reader.frames(points=False)
+    if args.preset:
+        config = load_config(args.preset)
+        builder = SampleBuilder(config, stride=args.stride)
+        for _ in builder.build(frames):
+            pass
+        info["samples"] = {"preset": config.name, **{k: v for k, v in builder.stats.items()
+                                                     if k != "max_buffered"}}
+    else:
+        for _ in frames:
+            pass
+    info["frames"] = reader.stats["frames"]
+    info["skipped_no_pose"] = reader.stats["skipped_no_pose"]
+    return info
+
+
+def _print_text(info: dict) -> None:
+    print(f"bag: {info['bag']}")
+    width = max(len(t) for t in info["topics"]) if info["topics"] else 5
+    print("topics:")
+    for topic, t in info["topics"].items():
+        print(f"  {topic:<{width}}  {t['count']:>7}  {t['type']}")
+    print(f"cloud topic: {info['cloud_topic']} (frame {info['lidar_frame']!r})")
+    print(f"odometry topic: {info['odom_topic']} (child frame {info['base_frame']!r})")
+    print(f"T_base_lidar ({info['T_base_lidar_source']}):")
+    for row in info["T_base_lidar"]:
+        print("  " + "  ".join(f"{v:10.6f}" for v in row))
+    print(f"frames: {info['frames']} of {info['clouds']} clouds have a pose "
+          f"({info['skipped_no_pose']} skipped: no odometry at their stamp)")
+    if "samples" in info:
+        s = info["samples"]
+        print(f"samples ({s['preset']}): {s['built']} built from {s['windows']} windows; "
+              f"{s['skipped_missing_frames']} skipped for missing frames, "
+              f"{s['skipped_out_of_order']} frames out of order")
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        info = bag_info(args)
+    except (BagError, ConfigError, ValueError) as exc:
+        print(f"occ-forecast info: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps(info, indent=2))
+    else:
+        _print_text(info)
+    return 0
