@@ -280,6 +280,10 @@ def _from_dict(cls: type, data: Mapping[str, Any], prefix: str) -> Any:
         sub = _SECTIONS.get(name) if cls is Config else None
         if sub is not None:
             kwargs[name] = _from_dict(sub, value, f"{name}.")
+        elif isinstance(fields[name].default, tuple) and not isinstance(value, (list, tuple)):
+            # Without this a scalar reaches len() in __post_init__ and the TypeError
+            # below would not name the key.
+            raise ConfigError(f"{prefix}{name} = {value!r} must be a list")
         elif isinstance(value, list):
             kwargs[name] = tuple(value)
         else:
