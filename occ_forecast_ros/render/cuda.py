@@ -1,0 +1,330 @@
+"""GPU kernels of the renderer (numba.cuda), the same algorithm as ``render.cpu``.
+
+One CUDA thread per ray. The forward pass writes per-ray outputs only; the backward
+pass recomputes each ray's traversal and adds its closed-form gradient with
+``cuda.atomic.add`` (the GPU has hardware float atomics, unlike numba on the CPU).
+
+The kernels are built per dtype on first use: ``ftype`` (numba.float32 or
+numba.float64) casts every constant, so float32 tensors are processed in float32.
+Importing this module never touches a GPU; ``available()`` says whether the kernels
+can run, and the dispatcher in ``render/__init__.py`` falls back to the CPU otherwise.
+Launches go to torch's current stream so they order with the surrounding torch work.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # numba.cuda imports without a GPU or driver; only the launch needs them
+    from numba import cuda as _nb_cuda
+    import numba as _numba
+    _IMPORT_ERROR = None
+except Exception as exc:  # pragma: no cover - depends on the numba build
+    _nb_cuda = None
+    _numba = None
+    _IMPORT_ERROR = exc
+
+from .cpu import (BIG, P_BIG, P_EPS, P_INV_VOXEL, P_LOWER_X, P_LOWER_Y, P_LOWER_Z, P_NX,
+                  P_NY, P_NZ, P_ONE, P_ZERO)
+
+THREADS_PER_BLOCK = 128
+_KERNELS: dict = {}
+
+
+def available() -> tuple[bool, str]:
+    """(True, "") when CUDA kernels can run here, else (False, the reason)."""
+    if _nb_cuda is None:
+        return False, f"numba.cuda cannot be imported ({_IMPORT_ERROR})"
+    try:
+        import torch
+        if not torch.cuda.is_available():
+            return False, "torch reports no CUDA device"
+        if not _nb_cuda.is_available():
+            return False, "numba.cuda finds no usable CUDA driver/toolkit"
+    except Exception as exc:  # a broken driver raises here rather than returning False
+        return False, f"CUDA initialisation failed ({exc})"
+    return True, ""
+
+
+def kernels(dtype):
+    """(forward_kernel, backward_kernel) for numpy dtype float32 or float64."""
+    key = np.dtype(dtype).name
+    if key not in _KERNELS:
+        if _nb_cuda is None:
+            raise RuntimeError(f"numba.cuda cannot be imported ({_IMPORT_ERROR})")
+        ftype = _numba.float32 if key == "float32" else _numba.float64
+        _KERNELS[key] = _build(ftype)
+    return _KERNELS[key]
+
+
+def _build(ftype):
+    cuda = _nb_cuda
+
+    @cuda.jit(device=True, inline=True)
+    def axis_slab(o, d, n, tnear, tfar):
+        zero = ftype(0.0)
+        if d != zero:
+            inv = ftype(1.0) / d
+            ta = (zero - o) * inv
+            tb = (n - o) * inv
+            if ta > tb:
+                ta, tb = tb, ta
+            if ta > tnear:
+                tnear = ta
+            if tb < tfar:
+                tfar = tb
+            return tnear, tfar, inv
+        if o < zero or o > n:
+            tfar = ftype(-BIG)
+        return tnear, tfar, ftype(BIG)
+
+    @cuda.jit(device=True, inline=True)
+    def axis_start(o, d, t0, inv, n_vox, fn):
+        zero = ftype(0.0)
+        one = ftype(1.0)
+        v = o + t0 * d
+        i = int(math.floor(v)) if v >= zero else 0  # clamped below anyway
+        if i < 0:
+            i = 0
+        if i > n_vox - 1:
+            i = n_vox - 1
+        fv = ftype(i)
+        if d > zero:
+            return i, (fv + one - o) * inv, inv, 1, n_vox - 1 - i
+        if d < zero:
+            return i, (fv - o) * inv, -inv, -1, i
+        return i, ftype(BIG), ftype(BIG), 0, 0
+
+    @cuda.jit(device=True, inline=True)
+    def setup_ray(origins, ends, r, params):
+        zero = ftype(0.0)
+        big = ftype(BIG)
+        inv_v = params[P_INV_VOXEL]
+        ox = (origins[r, 0] - params[P_LOWER_X]) * inv_v
+        oy = (origins[r, 1] - params[P_LOWER_Y]) * inv_v
+        oz = (origins[r, 2] - params[P_LOWER_Z]) * inv_v
+        vx = (ends[r, 0] - params[P_LOWER_X]) * inv_v - ox
+        vy = (ends[r, 1] - params[P_LOWER_Y]) * inv_v - oy
+        vz = (ends[r, 2] - params[P_LOWER_Z]) * inv_v - oz
+        lam = math.sqrt(vx * vx + vy * vy + vz * vz)
+        if not lam > zero:
+            return (False, ox, oy, oz, zero, zero, zero, big, big, big, zero, zero, zero)
+        il = ftype(1.0) / lam
+        dx = vx * il
+        dy = vy * il
+        dz = vz * il
+        tnear = zero
+        tfar = big
+        tnear, tfar, ix = axis_slab(ox, dx, params[P_NX], tnear, tfar)
+        tnear, tfar, iy = axis_slab(oy, dy, params[P_NY], tnear, tfar)
+        tnear, tfar, iz = axis_slab(oz, dz, params[P_NZ], tnear, tfar)
+        return (tfar > tnear, ox, oy, oz, dx, dy, dz, ix, iy, iz, lam, tnear, tfar)
+
+    @cuda.jit
+    def forward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid_in,
+                       rays_per_batch, params, early_stop, depth, target, d_exit,
+                       valid_out, steps):
+        r = cuda.grid(1)
+        if r >= origins.shape[0]:
+            return
+        zero = ftype(0.0)
+        one = ftype(1.0)
+        eps = params[P_EPS]
+        (hit, ox, oy, oz, dx, dy, dz, inx, iny, inz,
+         lam, t0, t1) = setup_ray(origins, ends, r, params)
+        if not (valid_in[r] and hit):
+            valid_out[r] = False
+            depth[r] = zero
+            target[r] = zero
+            d_exit[r] = zero
+            steps[r] = 0
+            return
+        ix, tmx, tdx, sx, rx = axis_start(ox, dx, t0, inx, nx, params[P_NX])
+        iy, tmy, tdy, sy, ry = axis_start(oy, dy, t0, iny, ny, params[P_NY])
+        iz, tmz, tdz, sz, rz = axis_start(oz, dz, t0, inz, nz, params[P_NZ])
+        tt = t_index[r] if n_t_sigma > 1 else 0
+        lin = ((r // rays_per_batch) * n_t_sigma + tt) * (nz * ny * nx) + (iz * ny + iy) * nx + ix
+        sy = sy * nx
+        sz = sz * (nx * ny)
+        tprev = t0
+        s_acc = zero
+        trans = one
+        acc = zero
+        t_end = t1
+        n_steps = 0
+        while True:
+            n_steps += 1
+            if tmx <= tmy and tmx <= tmz:
+                tn = tmx
+                ax = 0
+            elif tmy <= tmz:
+                tn = tmy
+                ax = 1
+            else:
+                tn = tmz
+                ax = 2
+            last = tn >= t1
+            if last:
+                tn = t1
+            s = sigma[lin]
+            if s != zero:
+                delta = tn - tprev
+                if delta > zero:
+                    s_acc += s * delta
+                    t_new = math.exp(-s_acc)
+                    acc += (trans - t_new) * tn
+                    trans = t_new
+                    if early_stop and trans < eps:
+                        t_end = tn
+                        break
+            tprev = tn
+            if last:
+                break
+            if ax == 0:
+                if rx == 0:
+                    break
+                rx -= 1
+                lin += sx
+                tmx += tdx
+            elif ax == 1:
+                if ry == 0:
+                    break
+                ry -= 1
+                lin += sy
+                tmy += tdy
+            else:
+                if rz == 0:
+                    break
+                rz -= 1
+                lin += sz
+                tmz += tdz
+        depth[r] = acc + trans * t_end
+        target[r] = lam if lam < t1 else t1
+        d_exit[r] = t1
+        valid_out[r] = True
+        steps[r] = n_steps
+
+    @cuda.jit
+    def backward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid,
+                        rays_per_batch, params, early_stop, depth, grad_depth, grad):
+        r = cuda.grid(1)
+        if r >= origins.shape[0]:
+            return
+        zero = ftype(0.0)
+        one = ftype(1.0)
+        eps = params[P_EPS]
+        g = grad_depth[r]
+        if not valid[r] or g == zero:
+            return
+        (hit, ox, oy, oz, dx, dy, dz, inx, iny, inz,
+         lam, t0, t1) = setup_ray(origins, ends, r, params)
+        if not hit:
+            return
+        ix, tmx, tdx, sx, rx = axis_start(ox, dx, t0, inx, nx, params[P_NX])
+        iy, tmy, tdy, sy, ry = axis_start(oy, dy, t0, iny, ny, params[P_NY])
+        iz, tmz, tdz, sz, rz = axis_start(oz, dz, t0, inz, nz, params[P_NZ])
+        tt = t_index[r] if n_t_sigma > 1 else 0
+        lin = ((r // rays_per_batch) * n_t_sigma + tt) * (nz * ny * nx) + (iz * ny + iy) * nx + ix
+        sy = sy * nx
+        sz = sz * (nx * ny)
+        d_total = depth[r]
+        tprev = t0
+        s_acc = zero
+        trans = one
+        partial = zero
+        while True:
+            if tmx <= tmy and tmx <= tmz:
+                tn = tmx
+                ax = 0
+            elif tmy <= tmz:
+                tn = tmy
+                ax = 1
+            else:
+                tn = tmz
+                ax = 2
+            last = tn >= t1
+            if last:
+                tn = t1
+            delta = tn - tprev
+            if delta > zero:
+                s = sigma[lin]
+                stop = False
+                if s != zero:
+                    s_acc += s * delta
+                    t_new = math.exp(-s_acc)
+                    partial += (trans - t_new) * tn
+                    trans = t_new
+                    stop = early_stop and trans < eps
+                cuda.atomic.add(grad, lin, g * delta * (trans * tn - (d_total - partial)))
+                if stop:
+                    break
+            tprev = tn
+            if last:
+                break
+            if ax == 0:
+                if rx == 0:
+                    break
+                rx -= 1
+                lin += sx
+                tmx += tdx
+            elif ax == 1:
+                if ry == 0:
+                    break
+                ry -= 1
+                lin += sy
+                tmy += tdy
+            else:
+                if rz == 0:
+                    break
+                rz -= 1
+                lin += sz
+                tmz += tdz
+
+    return forward_kernel, backward_kernel
+
+
+def _blocks(n: int) -> int:
+    return max(1, (n + THREADS_PER_BLOCK - 1) // THREADS_PER_BLOCK)
+
+
+def _stream(device):
+    import torch
+    return _nb_cuda.external_stream(torch.cuda.current_stream(device).cuda_stream)
+
+
+def forward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
+            rays_per_batch, params, early_stop):
+    """Torch CUDA tensors in, (depth, target, d_exit, valid, steps) out (voxel units)."""
+    import torch
+    n = origins.shape[0]
+    dev = sigma_flat.device
+    out = [torch.empty(n, dtype=sigma_flat.dtype, device=dev) for _ in range(3)]
+    valid_out = torch.empty(n, dtype=torch.bool, device=dev)
+    steps = torch.empty(n, dtype=torch.int64, device=dev)
+    fwd, _ = kernels(np.float32 if sigma_flat.dtype == torch.float32 else np.float64)
+    nz, ny, nx = shape_zyx
+    a = _nb_cuda.as_cuda_array
+    with _nb_cuda.gpus[dev.index or 0]:
+        fwd[_blocks(n), THREADS_PER_BLOCK, _stream(dev)](
+            a(sigma_flat), n_t_sigma, nz, ny, nx, a(origins), a(ends), a(t_index), a(valid),
+            max(rays_per_batch, 1), a(params), early_stop, a(out[0]), a(out[1]), a(out[2]),
+            a(valid_out), a(steps))
+    return out[0], out[1], out[2], valid_out, steps
+
+
+def backward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
+             rays_per_batch, params, early_stop, depth, grad_depth):
+    """dL/dsigma (flattened) on the GPU for dL/dD = grad_depth (voxel units)."""
+    import torch
+    n = origins.shape[0]
+    dev = sigma_flat.device
+    grad = torch.zeros_like(sigma_flat)
+    _, bwd = kernels(np.float32 if sigma_flat.dtype == torch.float32 else np.float64)
+    nz, ny, nx = shape_zyx
+    a = _nb_cuda.as_cuda_array
+    with _nb_cuda.gpus[dev.index or 0]:
+        bwd[_blocks(n), THREADS_PER_BLOCK, _stream(dev)](
+            a(sigma_flat), n_t_sigma, nz, ny, nx, a(origins), a(ends), a(t_index), a(valid),
+            max(rays_per_batch, 1), a(params), early_stop, a(depth), a(grad_depth), a(grad))
+    return grad

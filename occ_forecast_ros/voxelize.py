@@ -1,0 +1,58 @@
+"""Points -> binary occupancy grid [B, T, Z, Y, X] (1 where at least one point lands)."""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import torch
+
+from .config import GridConfig
+
+
+def voxelize(points_list: Sequence[np.ndarray | torch.Tensor], n_time: int, grid: GridConfig,
+             device: torch.device | str | None = None) -> torch.Tensor:
+    """Binary occupancy of each batch element's points.
+
+    points_list: one (M, 4) array per batch element with columns x, y, z (metres, grid
+        frame) and an integer time index in [0, n_time). Points outside the grid are
+        ignored; a time index outside [0, n_time) or not an integer raises ValueError.
+    Returns a float32 tensor [len(points_list), n_time, Z, Y, X] on ``device`` (default:
+    the device of the first tensor input, else the CPU). Voxel indices follow
+    ix = floor((x - x_min) / voxel_size), computed in float64 so that points on a
+    voxel boundary fall on the same side on every device.
+    """
+    if not isinstance(n_time, int) or n_time < 1:
+        raise ValueError(f"voxelize: n_time = {n_time!r} must be a positive integer")
+    if device is None:
+        device = next((p.device for p in points_list if isinstance(p, torch.Tensor)), "cpu")
+    device = torch.device(device)
+    nz, ny, nx = grid.shape_zyx
+    batch = len(points_list)
+    out = torch.zeros(batch * n_time * nz * ny * nx, dtype=torch.float32, device=device)
+    lower = torch.tensor(grid.lower, dtype=torch.float64, device=device)
+    dims = torch.tensor([nx, ny, nz], dtype=torch.int64, device=device)
+    for b, pts in enumerate(points_list):
+        p = torch.as_tensor(pts, device=device)
+        if p.dim() != 2 or p.shape[1] != 4:
+            raise ValueError(f"voxelize: points_list[{b}] must be (M, 4) x, y, z, time_index; "
+                             f"got shape {tuple(p.shape)}")
+        if p.shape[0] == 0:
+            continue
+        p = p.to(torch.float64)
+        t = p[:, 3]
+        t_int = t.round()
+        bad = (t != t_int) | (t_int < 0) | (t_int >= n_time)
+        if bool(bad.any()):
+            raise ValueError(f"voxelize: points_list[{b}] has time index {t[bad][0].item()!r}; "
+                             f"expected an integer in [0, {n_time})")
+        idx = torch.floor((p[:, :3] - lower) / grid.voxel_size)
+        finite = torch.isfinite(idx).all(dim=1)
+        # Clamp before the integer cast: far-away points must not overflow int64.
+        idx = torch.where(finite[:, None], idx, torch.full_like(idx, -1))
+        idx = idx.clamp(-1, max(nx, ny, nz)).to(torch.int64)
+        inside = ((idx >= 0) & (idx < dims)).all(dim=1)
+        idx = idx[inside]
+        lin = (((b * n_time + t_int[inside].to(torch.int64)) * nz + idx[:, 2]) * ny
+               + idx[:, 1]) * nx + idx[:, 0]
+        out[lin] = 1.0
+    return out.view(batch, n_time, nz, ny, nx)
