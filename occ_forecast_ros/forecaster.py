@@ -1,0 +1,393 @@
+"""ROS-free online core: a stream of Frames in, 4D occupancy forecasts out.
+
+`Forecaster` is fed frames one by one (`add_frame`). It keeps a bounded history, picks
+the frames the model needs by time (the checkpoint's `horizon.input_period_s`, within
+`horizon.tolerance_s`), and on request (`forecast`) runs the whole online chain:
+
+    history -> samples.make_sample (reference frame = sensor at t0, ego box removed)
+            -> voxelize -> OccupancyNet -> density sigma [T_out, Z, Y, X]
+            -> occupancy probability (render.occupancy_probability)
+            -> future sensor poses (constant-velocity extrapolation by default)
+            -> rendered future scans: a sensor model's rays cast from each future pose
+               through sigma (render.render); point = origin + depth * direction
+
+The node (ros/node.py) adds only rclpy at the edges; everything here is plain numpy and
+torch and is unit-tested without a ROS graph. `add_frame` and `forecast` may be called
+from different threads (the node adds frames on the executor thread and forecasts on a
+worker): the history is guarded by a lock, and `forecast` copies what it needs first.
+"""
+from __future__ import annotations
+
+import bisect
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+import torch
+
+from . import render as render_mod
+from . import samples, sensors, transforms
+from .config import Config, GridConfig
+from .frames import Frame
+from .voxelize import voxelize
+
+MOTION_MODELS = ("constant_velocity", "stationary")
+
+# A rendered depth this close to where the ray leaves the grid (in voxels) means the ray
+# (mostly) escaped: there is no surface to put a point on.
+_ESCAPE_MARGIN_VOXELS = 0.5
+
+
+class ForecastUnavailable(RuntimeError):
+    """No forecast can be made yet for the requested stamp; the message says why."""
+
+
+@dataclass
+class Forecast:
+    """One forecast made at the stamp of the newest input frame (t0).
+
+    Everything spatial is in the reference frame (the sensor frame at t0) unless the name
+    says world; `T_world_ref` maps it to the world (odometry) frame.
+
+    stamp_ns: t0, the stamp of the newest input frame (output messages carry it).
+    frame_id: the input cloud's frame id.
+    times_s: (T,) future times after t0, seconds.
+    sigma: (T, Z, Y, X) float32 density per voxel length.
+    probability: (T, Z, Y, X) float32 occupancy probability 1 - exp(-sigma).
+    T_world_ref: (4, 4) the reference frame in the world.
+    T_world_future: (T, 4, 4) future sensor poses in the world.
+    T_ref_future: (T, 4, 4) future sensor poses in the reference frame.
+    future_points: list of T (K_t, 3) float32 rendered future returns, reference frame.
+    observed_columns: (Y, X) bool, True where a t0 ray crossed or ended in the column.
+    input_stamps_ns: (T_in,) stamps of the frames used, oldest first.
+    timings_ms: wall time of each stage.
+    """
+
+    stamp_ns: int
+    frame_id: str
+    times_s: tuple[float, ...]
+    sigma: np.ndarray
+    probability: np.ndarray
+    T_world_ref: np.ndarray
+    T_world_future: np.ndarray
+    T_ref_future: np.ndarray
+    future_points: list[np.ndarray]
+    observed_columns: np.ndarray
+    input_stamps_ns: np.ndarray
+    timings_ms: dict[str, float] = field(default_factory=dict)
+
+    def bev_probability(self) -> np.ndarray:
+        """(T, Y, X) max occupancy probability over z of each column."""
+        return self.probability.max(axis=1)
+
+    def future_points_world(self) -> list[np.ndarray]:
+        """The rendered future scans in the world frame."""
+        return [transforms.transform_points(self.T_world_ref, p).astype(np.float32)
+                for p in self.future_points]
+
+
+def bev_values(probability_yx: np.ndarray, observed_yx: np.ndarray | None) -> np.ndarray:
+    """nav_msgs/OccupancyGrid cell values [Y, X] int8: round(100 * p), -1 where unobserved."""
+    values = np.rint(np.clip(probability_yx, 0.0, 1.0) * 100.0).astype(np.int8)
+    if observed_yx is not None:
+        values[~observed_yx] = -1
+    return values
+
+
+def voxel_centres(grid: GridConfig, iz: np.ndarray, iy: np.ndarray, ix: np.ndarray) -> np.ndarray:
+    """(N, 3) float64 centres, reference frame, of voxels given by index arrays."""
+    lower = np.asarray(grid.lower, dtype=np.float64)
+    idx = np.stack([ix, iy, iz], axis=1).astype(np.float64)
+    return lower + (idx + 0.5) * grid.voxel_size
+
+
+def yaw_only(T: np.ndarray) -> np.ndarray:
+    """The pose with roll and pitch removed (same translation, rotation about z only)."""
+    yaw = np.arctan2(T[1, 0], T[0, 0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    out = np.eye(4)
+    out[:2, :2] = [[c, -s], [s, c]]
+    out[:3, 3] = T[:3, 3]
+    return out
+
+
+def resolve_device(name: str) -> torch.device:
+    """'cpu', 'cuda', 'cuda:N' or 'auto' (CUDA when available, else CPU)."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"device = {name!r} but CUDA is not available on this machine")
+    try:
+        return torch.device(name)
+    except RuntimeError:
+        raise ValueError(f"device = {name!r} is not one of cpu, cuda, cuda:N, auto") from None
+
+
+class Forecaster:
+    """Bounded frame history -> occupancy forecasts and rendered future scans.
+
+    model: an OccupancyNet built for `config` (put in eval mode here).
+    config: the checkpoint's Config (grid, horizon, samples).
+    device: torch device for the network and the renderer.
+    sensor: ray pattern of the rendered future scans: None = the last observed pattern
+        (sensors.sensor_from_scan of the newest scan, refreshed when the frame id changes
+        or the history is reset), a sensor name (sensors.get_sensor) or a SensorModel.
+    forecast_period_s: cadence; 0 = forecast every frame, otherwise at most one forecast
+        per period of input time (`due`).
+    motion_model: "constant_velocity" (extrapolate the last two poses) or "stationary".
+    max_history_frames: hard cap on the buffer length, whatever the input rate.
+    max_rays: cap on the rays of a rendered future scan per time step (beams are kept,
+        azimuths subsampled evenly); 0 = every ray of the sensor model.
+    """
+
+    def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
+                 sensor: "sensors.SensorModel | str | None" = None, *,
+                 forecast_period_s: float = 0.0, motion_model: str = "constant_velocity",
+                 max_history_frames: int = 32, max_rays: int = 0):
+        if motion_model not in MOTION_MODELS:
+            raise ValueError(f"motion_model = {motion_model!r} is not one of {', '.join(MOTION_MODELS)}")
+        if max_history_frames < config.horizon.n_input:
+            raise ValueError(f"max_history_frames = {max_history_frames} is below the model's "
+                             f"horizon.n_input = {config.horizon.n_input}")
+        self.config = config
+        self.device = torch.device(device)
+        self.model = model.to(self.device).eval()
+        self.forecast_period_s = float(forecast_period_s)
+        self.motion_model = motion_model
+        self.max_rays = int(max_rays)
+        self._fixed_sensor = sensors.get_sensor(sensor) if isinstance(sensor, str) else sensor
+        self._observed_sensor = None
+        self._observed_sensor_frame_id: str | None = None
+        h = config.horizon
+        # Time span the oldest input needs, plus one period of slack for the selection.
+        self.history_span_ns = int(((h.n_input - 1) * h.input_period_s + h.tolerance_s
+                                    + h.input_period_s) * 1e9)
+        self._history: deque[Frame] = deque(maxlen=max_history_frames)
+        self._lock = threading.Lock()
+        self._last_forecast_stamp: int | None = None
+        self.resets = 0
+        self.duplicates = 0
+
+    # ---------------------------------------------------------------- history
+    @property
+    def history_length(self) -> int:
+        return len(self._history)
+
+    @property
+    def newest_stamp_ns(self) -> int | None:
+        with self._lock:
+            return self._history[-1].stamp_ns if self._history else None
+
+    def reset(self) -> None:
+        """Forget the history (and the observed ray pattern)."""
+        with self._lock:
+            self._history.clear()
+            self._last_forecast_stamp = None
+            self._observed_sensor = None
+            self.resets += 1
+
+    def add_frame(self, frame: Frame) -> str:
+        """Append a frame; cheap. Returns "added", "duplicate" (same stamp, ignored) or
+        "reset" (stamp went backwards: the history was cleared and restarted with it)."""
+        outcome = "added"
+        with self._lock:
+            if self._history:
+                newest = self._history[-1].stamp_ns
+                if frame.stamp_ns == newest:
+                    self.duplicates += 1
+                    return "duplicate"
+                if frame.stamp_ns < newest:
+                    self._history.clear()
+                    self._last_forecast_stamp = None
+                    self._observed_sensor = None
+                    self.resets += 1
+                    outcome = "reset"
+            self._history.append(frame)
+            oldest_wanted = frame.stamp_ns - self.history_span_ns
+            while len(self._history) > 1 and self._history[0].stamp_ns < oldest_wanted:
+                self._history.popleft()
+        return outcome
+
+    def due(self, stamp_ns: int) -> bool:
+        """Whether a forecast at this stamp keeps to the cadence (forecast_period_s)."""
+        with self._lock:
+            last = self._last_forecast_stamp
+        if self.forecast_period_s <= 0 or last is None or stamp_ns < last:
+            return True
+        tol = self.config.horizon.tolerance_s
+        return (stamp_ns - last) * 1e-9 >= self.forecast_period_s - tol
+
+    def select_inputs(self, stamp_ns: int | None = None) -> list[Frame]:
+        """The n_input frames for t0 = stamp_ns (default: the newest), oldest first.
+
+        Each wanted time t0 - k * input_period_s takes the nearest frame in the history;
+        raises ForecastUnavailable when one is further than tolerance_s from it."""
+        h = self.config.horizon
+        with self._lock:
+            history = list(self._history)
+        if not history:
+            raise ForecastUnavailable("no frames yet")
+        stamps = [f.stamp_ns for f in history]
+        if stamp_ns is None:
+            stamp_ns = stamps[-1]
+        tol_ns = h.tolerance_s * 1e9
+        chosen: list[Frame] = []
+        for t_rel in h.input_times_s:
+            wanted = stamp_ns + int(round(t_rel * 1e9))
+            i = bisect.bisect_left(stamps, wanted)
+            near = [j for j in (i - 1, i) if 0 <= j < len(stamps)]
+            j = min(near, key=lambda j: abs(stamps[j] - wanted))
+            if abs(stamps[j] - wanted) > tol_ns:
+                have = (stamps[-1] - stamps[0]) * 1e-9
+                raise ForecastUnavailable(
+                    f"waiting for history: no frame within {h.tolerance_s:g} s of t0{t_rel:+.3f} s "
+                    f"(history holds {len(stamps)} frames over {have:.2f} s)")
+            chosen.append(history[j])
+        return chosen
+
+    # ---------------------------------------------------------------- forecasting
+    def sensor_for(self, frame: Frame) -> "sensors.SensorModel | None":
+        """The ray pattern of the rendered scans (see the class docstring)."""
+        if self._fixed_sensor is not None:
+            return self._fixed_sensor
+        refresh = (self._observed_sensor is None or self._observed_sensor_frame_id != frame.frame_id)
+        if refresh and len(frame.points) >= 100:
+            try:
+                self._observed_sensor = sensors.sensor_from_scan(frame.points, frame.fields.get("ring"))
+                self._observed_sensor_frame_id = frame.frame_id
+            except ValueError:
+                pass  # a degenerate scan: keep the previous pattern (or none yet)
+        return self._observed_sensor
+
+    def future_poses(self, inputs: Sequence[Frame], future_stamps_ns: np.ndarray) -> np.ndarray:
+        """(T, 4, 4) world poses of the sensor at the future stamps."""
+        last = inputs[-1].T_world_sensor
+        if self.motion_model == "stationary" or len(inputs) < 2:
+            return np.repeat(last[None], len(future_stamps_ns), axis=0)
+        stamps = np.array([f.stamp_ns for f in inputs[-2:]], dtype=np.int64)
+        poses = np.stack([f.T_world_sensor for f in inputs[-2:]])
+        return transforms.extrapolate_constant_velocity(stamps, poses, future_stamps_ns)
+
+    def step(self, frame: Frame) -> Forecast | None:
+        """add_frame then forecast when due and possible; None otherwise."""
+        self.add_frame(frame)
+        if not self.due(frame.stamp_ns):
+            return None
+        try:
+            return self.forecast(frame.stamp_ns)
+        except ForecastUnavailable:
+            return None
+
+    def forecast(self, stamp_ns: int | None = None,
+                 future_poses_world: np.ndarray | None = None) -> Forecast:
+        """The forecast at t0 = stamp_ns (default: the newest frame).
+
+        future_poses_world: (n_output, 4, 4) sensor poses to render from instead of the
+        motion model's (e.g. a planned trajectory)."""
+        cfg, grid, h = self.config, self.config.grid, self.config.horizon
+        timings: dict[str, float] = {}
+        t_start = time.perf_counter()
+        inputs = self.select_inputs(stamp_ns)
+        t0 = inputs[-1].stamp_ns
+        future_stamps = t0 + np.rint(np.asarray(h.output_times_s) * 1e9).astype(np.int64)
+        if future_poses_world is None:
+            future_poses_world = self.future_poses(inputs, future_stamps)
+        future_poses_world = np.asarray(future_poses_world, dtype=np.float64)
+        if future_poses_world.shape != (h.n_output, 4, 4):
+            raise ValueError(f"future_poses_world has shape {future_poses_world.shape}, "
+                             f"expected ({h.n_output}, 4, 4)")
+        sample = samples.make_sample(list(inputs), None, cfg, output_poses_world=future_poses_world)
+        timings["prepare"] = _ms_since(t_start)
+
+        t = time.perf_counter()
+        occupancy = voxelize([sample.input_points], h.n_input, grid, device=self.device)
+        with torch.inference_mode():
+            sigma = self.model(occupancy)  # [1, T_out, Z, Y, X]
+            probability = render_mod.occupancy_probability(sigma)
+        timings["network"] = _ms_since(t)
+
+        t = time.perf_counter()
+        T_ref_future = np.asarray(sample.T_ref_output, dtype=np.float64)
+        future_points = self._render_future(sigma, T_ref_future, self.sensor_for(inputs[-1]))
+        timings["render"] = _ms_since(t)
+
+        t = time.perf_counter()
+        observed = self._observed_columns(sample)
+        timings["visibility"] = _ms_since(t)
+
+        sigma_np = sigma[0].float().cpu().numpy()
+        prob_np = probability[0].float().cpu().numpy()
+        with self._lock:
+            if self._last_forecast_stamp is None or t0 > self._last_forecast_stamp:
+                self._last_forecast_stamp = t0
+        timings["total"] = _ms_since(t_start)
+        return Forecast(
+            stamp_ns=int(t0), frame_id=inputs[-1].frame_id, times_s=tuple(h.output_times_s),
+            sigma=sigma_np, probability=prob_np,
+            T_world_ref=np.asarray(sample.T_world_ref, dtype=np.float64),
+            T_world_future=future_poses_world, T_ref_future=T_ref_future,
+            future_points=future_points, observed_columns=observed,
+            input_stamps_ns=np.array([f.stamp_ns for f in inputs], dtype=np.int64),
+            timings_ms=timings)
+
+    def _ray_pattern(self, sensor: "sensors.SensorModel") -> tuple[np.ndarray, np.ndarray]:
+        """Ray origins and unit directions (Q, 3) in the sensor frame, thinned to max_rays."""
+        origins = np.asarray(sensor.origins(), dtype=np.float64)
+        dirs = np.asarray(sensor.directions(), dtype=np.float64)
+        if self.max_rays and len(dirs) > self.max_rays:
+            # Even subsampling over the whole pattern thins every beam alike.
+            keep = np.unique(np.linspace(0, len(dirs) - 1, self.max_rays).round().astype(np.int64))
+            origins, dirs = origins[keep], dirs[keep]
+        return origins, dirs
+
+    def _render_future(self, sigma: torch.Tensor, T_ref_future: np.ndarray,
+                       sensor: "sensors.SensorModel | None") -> list[np.ndarray]:
+        n_out = T_ref_future.shape[0]
+        if sensor is None:
+            return [np.zeros((0, 3), np.float32) for _ in range(n_out)]
+        grid = self.config.grid
+        o_sensor, d_sensor = self._ray_pattern(sensor)  # (Q, 3) sensor frame
+        q = len(d_sensor)
+        rot, trans = T_ref_future[:, :3, :3], T_ref_future[:, :3, 3]
+        dirs = np.einsum("tij,qj->tqi", rot, d_sensor)  # (T, Q, 3) reference frame
+        origins = np.einsum("tij,qj->tqi", rot, o_sensor) + trans[:, None, :]
+        # End points only set the direction (the renderer runs to the grid boundary);
+        # put them past the grid so that the target length never clips the depth.
+        extent = float(np.linalg.norm(np.subtract(grid.upper, grid.lower)))
+        ray_len = extent + float(np.abs(origins).max(initial=0.0))
+        ends = origins + dirs * ray_len
+        dev = sigma.device
+        o_t = torch.from_numpy(origins.reshape(1, -1, 3).astype(np.float32)).to(dev)
+        e_t = torch.from_numpy(ends.reshape(1, -1, 3).astype(np.float32)).to(dev)
+        t_idx = torch.arange(n_out, dtype=torch.int64).repeat_interleave(q).reshape(1, -1).to(dev)
+        valid = torch.ones_like(t_idx, dtype=torch.bool)
+        with torch.inference_mode():
+            res = render_mod.render(sigma.contiguous(), o_t, e_t, t_idx, valid, grid,
+                                    early_stop_eps=1e-4)
+        depth = res.depth[0].float().cpu().numpy().reshape(n_out, q)
+        d_exit = res.d_exit[0].float().cpu().numpy().reshape(n_out, q)
+        ok = res.valid[0].cpu().numpy().reshape(n_out, q)
+        ok &= depth < d_exit - _ESCAPE_MARGIN_VOXELS * grid.voxel_size
+        ok &= depth >= float(sensor.min_range)
+        ok &= depth <= float(sensor.max_range)
+        points = origins + dirs * depth[..., None]
+        return [points[k][ok[k]].astype(np.float32) for k in range(n_out)]
+
+    def _observed_columns(self, sample) -> np.ndarray:
+        """Columns a t0 ray crossed or ended in (the t0 scan from the sensor origin)."""
+        grid = self.config.grid
+        _, ny, nx = grid.shape_zyx
+        pts = sample.input_points
+        last = pts[pts[:, 3] == self.config.horizon.n_input - 1, :3]
+        if len(last) == 0:
+            return np.zeros((ny, nx), dtype=bool)
+        origins = np.broadcast_to(np.asarray(sample.input_origins[-1], np.float32), last.shape)
+        free, hit = render_mod.ray_visibility(np.ascontiguousarray(origins), np.ascontiguousarray(last), grid)
+        return np.asarray((free | hit).any(axis=0))
+
+
+def _ms_since(t: float) -> float:
+    return (time.perf_counter() - t) * 1e3

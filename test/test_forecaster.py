@@ -1,0 +1,225 @@
+"""The ROS-free online core: history by time, cadence, resets, forecasts, rendered scans."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from occ_forecast_ros import sensors
+from occ_forecast_ros.config import Config, GridConfig, HorizonConfig, ModelConfig
+from occ_forecast_ros.forecaster import (Forecaster, ForecastUnavailable, bev_values,
+                                         voxel_centres, yaw_only)
+from occ_forecast_ros.frames import Frame
+from occ_forecast_ros.model import OccupancyNet
+
+GRID = GridConfig((-8.0, 8.0), (-8.0, 8.0), (-2.0, 2.0), 0.5)  # 8 x 32 x 32
+
+
+def tiny_config(n_in: int = 3, n_out: int = 2, period: float = 0.1) -> Config:
+    return Config(name="tiny", grid=GRID,
+                  horizon=HorizonConfig(n_in, n_out, period, period, 0.03),
+                  model=ModelConfig(encoder_widths=(4, 4, 4, 4, 4), encoder_layers=(1, 1, 1, 1, 1),
+                                    decoder_widths=(4, 4)))
+
+
+class WallModel(torch.nn.Module):
+    """A stand-in network: an opaque wall at x in [x_wall, x_wall + voxel) for every time."""
+
+    def __init__(self, config: Config, x_wall: float):
+        super().__init__()
+        self.n_output = config.horizon.n_output
+        z, y, x = config.grid.shape_zyx
+        sigma = torch.zeros(1, self.n_output, z, y, x)
+        ix = int((x_wall - config.grid.x_range[0]) / config.grid.voxel_size)
+        sigma[..., ix] = 50.0
+        self.register_buffer("sigma", sigma)
+
+    def forward(self, occupancy: torch.Tensor) -> torch.Tensor:
+        return self.sigma.expand(occupancy.shape[0], -1, -1, -1, -1)
+
+
+def pose_x(x: float) -> np.ndarray:
+    T = np.eye(4)
+    T[0, 3] = x
+    return T
+
+
+def scan(n: int = 2000, seed: int = 0) -> np.ndarray:
+    """Points on a cylinder of radius 6 m around the sensor, sensor frame."""
+    rng = np.random.default_rng(seed)
+    az = rng.uniform(-np.pi, np.pi, n)
+    z = rng.uniform(-1.5, 1.5, n)
+    return np.stack([6 * np.cos(az), 6 * np.sin(az), z], axis=1).astype(np.float32)
+
+
+def frame(stamp_s: float, x: float = 0.0, points: np.ndarray | None = None) -> Frame:
+    return Frame(stamp_ns=int(round(stamp_s * 1e9)), points=scan() if points is None else points,
+                 T_world_sensor=pose_x(x), frame_id="lidar")
+
+
+@pytest.fixture
+def config() -> Config:
+    return tiny_config()
+
+
+@pytest.fixture
+def net(config) -> OccupancyNet:
+    torch.manual_seed(0)
+    return OccupancyNet(config)
+
+
+def test_waits_for_history_then_forecasts(config, net):
+    fc = Forecaster(net, config, sensor="vlp16", max_rays=2000)
+    fc.add_frame(frame(1.0))
+    fc.add_frame(frame(1.1))
+    with pytest.raises(ForecastUnavailable, match="waiting for history"):
+        fc.forecast()
+    fc.add_frame(frame(1.2))
+    out = fc.forecast()
+    z, y, x = GRID.shape_zyx
+    assert out.stamp_ns == 1_200_000_000
+    assert out.sigma.shape == out.probability.shape == (2, z, y, x)
+    assert np.all(out.sigma >= 0)
+    np.testing.assert_allclose(out.probability, 1 - np.exp(-out.sigma), atol=1e-5)
+    assert out.input_stamps_ns.tolist() == [1_000_000_000, 1_100_000_000, 1_200_000_000]
+    assert out.times_s == pytest.approx((0.1, 0.2))
+    assert out.observed_columns.shape == (y, x) and out.observed_columns.any()
+
+
+def test_picks_frames_by_time_with_tolerance():
+    config = tiny_config(n_in=3, period=0.2)  # 10 Hz input, every other frame wanted
+    fc = Forecaster(OccupancyNet(config), config, sensor="vlp16", max_rays=500)
+    stamps = [1.0, 1.1, 1.21, 1.3, 1.4, 1.5, 1.59]  # 1.21 and 1.59 jitter within 0.03 s
+    for s in stamps:
+        fc.add_frame(frame(s))
+    picked = [f.stamp_ns for f in fc.select_inputs()]
+    assert picked == [1_210_000_000, 1_400_000_000, 1_590_000_000]
+    # A gap larger than the tolerance: no frame near t0 - 0.2 s.
+    fc2 = Forecaster(OccupancyNet(config), config, sensor="vlp16")
+    for s in (1.0, 1.2, 1.45, 1.6):
+        fc2.add_frame(frame(s))
+    with pytest.raises(ForecastUnavailable, match=r"t0-0.200 s"):
+        fc2.select_inputs()
+
+
+def test_stamps_going_backwards_reset_the_history(config, net):
+    fc = Forecaster(net, config)
+    for s in (1.0, 1.1, 1.2):
+        assert fc.add_frame(frame(s)) == "added"
+    assert fc.add_frame(frame(1.2)) == "duplicate"
+    assert fc.history_length == 3
+    assert fc.add_frame(frame(0.5)) == "reset"
+    assert fc.history_length == 1 and fc.resets == 1
+    with pytest.raises(ForecastUnavailable):
+        fc.forecast()
+
+
+def test_history_stays_bounded(config, net):
+    fc = Forecaster(net, config, max_history_frames=8)
+    for k in range(500):  # 1 kHz input: the count cap binds before the time span does
+        fc.add_frame(frame(1.0 + k * 0.001))
+    assert fc.history_length == 8
+    fc2 = Forecaster(net, config, max_history_frames=1000)
+    for k in range(100):  # 10 Hz: the time span (2 periods + tolerance + slack) binds
+        fc2.add_frame(frame(1.0 + k * 0.1))
+    assert fc2.history_length <= 4
+
+
+def test_cadence(config, net):
+    fc = Forecaster(net, config, forecast_period_s=0.2, sensor="vlp16", max_rays=200)
+    made = []
+    for k in range(10):
+        out = fc.step(frame(1.0 + 0.1 * k))
+        if out is not None:
+            made.append(round(out.stamp_ns * 1e-9, 3))
+    assert made == [1.2, 1.4, 1.6, 1.8]
+
+
+def test_constant_velocity_poses_and_rendered_wall(config):
+    # The sensor drives +x at 10 m/s; an opaque wall at x = 5 m in the reference frame.
+    model = WallModel(config, x_wall=5.0)
+    fc = Forecaster(model, config, sensor="vlp16")
+    for k in range(3):
+        fc.add_frame(frame(1.0 + 0.1 * k, x=1.0 * k))
+    out = fc.forecast()
+    np.testing.assert_allclose(out.T_world_ref[:3, 3], [2.0, 0, 0])
+    np.testing.assert_allclose(out.T_world_future[:, 0, 3], [3.0, 4.0], atol=1e-9)
+    np.testing.assert_allclose(out.T_ref_future[:, 0, 3], [1.0, 2.0], atol=1e-9)
+    for k, pts in enumerate(out.future_points):
+        assert len(pts) > 100
+        # Every kept ray ends on the wall's near face (within one voxel): the rays that
+        # point away from it escape the grid and are dropped.
+        assert np.all(np.abs(pts[:, 0] - 5.0) < GRID.voxel_size + 1e-3), pts[:, 0].min()
+        origin = out.T_ref_future[k, :3, 3]
+        assert np.all(pts[:, 0] > origin[0])
+    world = out.future_points_world()
+    np.testing.assert_allclose(world[0][:, 0], out.future_points[0][:, 0] + 2.0, atol=1e-4)
+
+
+def test_given_future_poses_and_stationary_model(config):
+    model = WallModel(config, x_wall=5.0)
+    fc = Forecaster(model, config, sensor="vlp16", motion_model="stationary", max_rays=500)
+    for k in range(3):
+        fc.add_frame(frame(1.0 + 0.1 * k, x=1.0 * k))
+    out = fc.forecast()
+    np.testing.assert_allclose(out.T_ref_future[:, :3, 3], 0.0, atol=1e-9)
+    planned = np.stack([pose_x(2.0), pose_x(4.5)])
+    out2 = fc.forecast(future_poses_world=planned)
+    np.testing.assert_allclose(out2.T_ref_future[:, 0, 3], [0.0, 2.5], atol=1e-9)
+    with pytest.raises(ValueError, match="future_poses_world"):
+        fc.forecast(future_poses_world=planned[:1])
+
+
+def test_empty_clouds_still_forecast(config, net):
+    fc = Forecaster(net, config, sensor="vlp16", max_rays=500)
+    empty = np.zeros((0, 3), np.float32)
+    for k in range(3):
+        fc.add_frame(frame(1.0 + 0.1 * k, points=empty))
+    out = fc.forecast()
+    assert out.probability.shape[0] == 2
+    assert not out.observed_columns.any()
+
+
+def test_observed_ray_pattern_by_default(config):
+    vlp = sensors.get_sensor("vlp16")
+    o, d, rings = vlp.ray_pattern()
+    pts = (o + d * 6.0).astype(np.float32)
+    fc = Forecaster(WallModel(config, x_wall=5.0), config)  # sensor=None: from the scan
+    for k in range(3):
+        f = frame(1.0 + 0.1 * k, points=pts)
+        f.fields = {"ring": rings}
+        fc.add_frame(f)
+    out = fc.forecast()
+    observed = fc.sensor_for(f)
+    assert observed.n_beams == 16
+    assert sum(len(p) for p in out.future_points) > 0
+
+
+def test_bev_values_and_helpers():
+    prob = np.array([[0.0, 0.504], [0.996, 1.0]])
+    observed = np.array([[True, True], [False, True]])
+    v = bev_values(prob, observed)
+    assert v.dtype == np.int8
+    assert v.tolist() == [[0, 50], [-1, 100]]
+    c = voxel_centres(GRID, np.array([0]), np.array([0]), np.array([31]))
+    np.testing.assert_allclose(c, [[7.75, -7.75, -1.75]])
+    T = np.eye(4)
+    a = 0.3
+    T[:3, :3] = [[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]
+    tilt = np.eye(4)
+    tilt[1:3, 1:3] = [[np.cos(0.1), -np.sin(0.1)], [np.sin(0.1), np.cos(0.1)]]
+    T = T @ tilt
+    T[:3, 3] = [1, 2, 3]
+    Y = yaw_only(T)
+    assert np.arctan2(Y[1, 0], Y[0, 0]) == pytest.approx(a)
+    assert Y[2, 2] == pytest.approx(1.0)
+    np.testing.assert_allclose(Y[:3, 3], [1, 2, 3])
+
+
+def test_bad_arguments(config, net):
+    with pytest.raises(ValueError, match="motion_model"):
+        Forecaster(net, config, motion_model="teleport")
+    with pytest.raises(ValueError, match="max_history_frames"):
+        Forecaster(net, config, max_history_frames=2)
+    with pytest.raises(sensors.SensorError, match="unknown sensor"):
+        Forecaster(net, config, sensor="no-such-lidar")
