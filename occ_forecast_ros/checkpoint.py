@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -56,7 +57,7 @@ def save_checkpoint(path: str | Path, model: nn.Module, config: Config, **state:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {"format": FORMAT, "config": config.to_dict(),
-               "model": unwrap(model).state_dict(), "state": state}
+               "model": unwrap(model).state_dict(), "state": _plain(state)}
     fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
@@ -76,6 +77,19 @@ def save_checkpoint(path: str | Path, model: nn.Module, config: Config, **state:
     finally:
         os.close(dir_fd)
     return path
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars/arrays -> Python numbers/tensors, so weights_only loading accepts them."""
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(_plain(v) for v in value)
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return torch.from_numpy(value)
+    return value
 
 
 def read_checkpoint(path: str | Path, map_location: Any = "cpu") -> dict[str, Any]:

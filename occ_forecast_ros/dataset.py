@@ -1,0 +1,252 @@
+"""Samples from bags -> batched tensors for training and evaluation.
+
+Two ways to feed the trainer:
+
+* ``load_samples`` / ``SampleList``: every Sample of the bags is built once and kept in
+  memory (the bundled simulated bags are small: a minute of 10 Hz LiDAR is a few hundred
+  samples and well under a GB). Epochs then cost no bag decoding, and a seeded
+  permutation per epoch gives an exact, resumable data order.
+* ``BagSampleStream``: an IterableDataset that decodes the bags while training, with a
+  bounded shuffle buffer, for logs too big for memory. Memory stays bounded by the
+  buffer; the order is still a pure function of (seed, epoch), so resume skips exactly
+  the batches already seen.
+"""
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Iterator, Sequence
+
+import numpy as np
+import torch
+from torch.utils.data import IterableDataset
+
+from .config import Config
+from .frames import Frame, Sample
+
+BAG_SUFFIXES = (".mcap", ".db3", ".bag")
+
+
+class DatasetError(ValueError):
+    """Bags that cannot give the samples asked for; the message names the bag."""
+
+
+@dataclass
+class Batch:
+    """A batch on one device. Rays are padded to the longest sample; `valid` marks real ones.
+
+    occupancy: [B, T_in, Z, Y, X] float32 binary input occupancy.
+    origins / ends: [B, R, 3] float32 future ray origins and real returns (reference frame).
+    t_index: [B, R] int64 output time index of every ray.
+    valid: [B, R] bool.
+    samples: the Samples the batch was made of (CPU, for metrics and plots).
+    """
+
+    occupancy: torch.Tensor
+    origins: torch.Tensor
+    ends: torch.Tensor
+    t_index: torch.Tensor
+    valid: torch.Tensor
+    samples: list[Sample]
+
+    @property
+    def n_rays(self) -> int:
+        return int(self.valid.sum())
+
+
+def expand_bag_paths(paths: Iterable[str | Path]) -> list[Path]:
+    """Bags named on the command line: a bag itself, or a folder of bags (sorted).
+
+    A rosbag2 folder (it has metadata.yaml) counts as one bag; any other folder
+    contributes every bag file and rosbag2 folder directly inside it.
+    """
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if not p.exists():
+            raise DatasetError(f"{p}: no such bag file or folder")
+        if p.is_file() or (p / "metadata.yaml").is_file():
+            out.append(p)
+            continue
+        found = sorted(c for c in p.iterdir()
+                       if (c.is_file() and c.suffix in BAG_SUFFIXES)
+                       or (c.is_dir() and (c / "metadata.yaml").is_file()))
+        if not found:
+            raise DatasetError(f"{p}: folder holds no bags ({', '.join(BAG_SUFFIXES)} files "
+                               "or rosbag2 folders)")
+        out.extend(found)
+    return out
+
+
+def sample_span_s(config: Config) -> float:
+    """Seconds from the oldest input frame to the last output frame of one sample."""
+    h = config.horizon
+    return (h.n_input - 1) * h.input_period_s + h.n_output * h.output_period_s
+
+
+def _too_few_frames_error(bag: Path, n_frames: int, first_ns: int | None, last_ns: int | None,
+                          config: Config) -> DatasetError:
+    h = config.horizon
+    have = 0.0 if first_ns is None or last_ns is None else (last_ns - first_ns) * 1e-9
+    return DatasetError(
+        f"{bag}: {n_frames} frames spanning {have:.2f} s give no sample; one sample needs "
+        f"{h.n_input + h.n_output} frames (horizon.n_input={h.n_input} every "
+        f"{h.input_period_s:g} s, horizon.n_output={h.n_output} every {h.output_period_s:g} s) "
+        f"spanning {sample_span_s(config):.2f} s")
+
+
+def frames_from_bag(bag: str | Path) -> Iterator[Frame]:
+    """Frames of one bag (bagio.BagReader with its topic auto-detection)."""
+    from .bagio import BagReader
+
+    yield from BagReader(bag).frames()
+
+
+def samples_from_frames(frames: Iterable[Frame], config: Config, stride: int = 1,
+                        source: str | Path = "<frames>") -> Iterator[Sample]:
+    """Samples of one frame stream; raises DatasetError when it yields none at all."""
+    from .samples import SampleBuilder
+
+    counter = {"n": 0, "first": None, "last": None}
+
+    def counted(it: Iterable[Frame]) -> Iterator[Frame]:
+        for f in it:
+            counter["n"] += 1
+            counter["first"] = f.stamp_ns if counter["first"] is None else counter["first"]
+            counter["last"] = f.stamp_ns
+            yield f
+
+    builder = SampleBuilder(config, stride=stride)
+    n_built = 0
+    for sample in builder.build(counted(frames)):
+        n_built += 1
+        yield sample
+    if n_built == 0:
+        raise _too_few_frames_error(Path(source), counter["n"], counter["first"],
+                                    counter["last"], config)
+
+
+def load_samples(bags: Sequence[str | Path], config: Config, stride: int = 1,
+                 progress: bool = False) -> dict[Path, list[Sample]]:
+    """Every sample of every bag, kept in memory, keyed by bag path (in order)."""
+    out: dict[Path, list[Sample]] = {}
+    for bag in expand_bag_paths(bags):
+        samples = list(samples_from_frames(frames_from_bag(bag), config, stride, bag))
+        out[bag] = samples
+        if progress:
+            print(f"{bag}: {len(samples)} samples", flush=True)
+    return out
+
+
+def split_by_time(samples: Sequence[Sample], val_fraction: float) -> tuple[list[Sample], list[Sample]]:
+    """Hold out the last `val_fraction` of a bag's time line.
+
+    A sample is in validation when its oldest input frame is at or after the cut and in
+    training when its last output frame is before it; windows straddling the cut are
+    dropped so that no frame is seen by both.
+    """
+    if not samples or val_fraction <= 0:
+        return list(samples), []
+    first = min(int(s.input_stamps_ns[0]) for s in samples)
+    last = max(int(s.output_stamps_ns[-1]) for s in samples)
+    cut = last - val_fraction * (last - first)
+    train = [s for s in samples if s.output_stamps_ns[-1] < cut]
+    val = [s for s in samples if s.input_stamps_ns[0] >= cut]
+    return train, val
+
+
+def select_rays(sample: Sample, rays_per_sample: int, rng: np.random.Generator | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The sample's future rays, optionally a random subset of `rays_per_sample` of them."""
+    origins, ends, t_index = sample.output_rays()
+    if rays_per_sample and len(ends) > rays_per_sample:
+        rng = rng if rng is not None else np.random.default_rng()
+        keep = np.sort(rng.choice(len(ends), rays_per_sample, replace=False))
+        origins, ends, t_index = origins[keep], ends[keep], t_index[keep]
+    return origins, ends, t_index
+
+
+def collate_samples(samples: Sequence[Sample], config: Config, device: torch.device | str = "cpu",
+                    rays_per_sample: int = 0, rng: np.random.Generator | None = None) -> Batch:
+    """Voxelize the inputs and pad the future rays of a list of samples into one Batch."""
+    from .voxelize import voxelize
+
+    device = torch.device(device)
+    occupancy = voxelize([s.input_points for s in samples], config.horizon.n_input,
+                         config.grid, device=device)
+    rays = [select_rays(s, rays_per_sample, rng) for s in samples]
+    r_max = max(1, max(len(e) for _, e, _ in rays))
+    b = len(samples)
+    origins = np.zeros((b, r_max, 3), np.float32)
+    ends = np.zeros((b, r_max, 3), np.float32)
+    t_index = np.zeros((b, r_max), np.int64)
+    valid = np.zeros((b, r_max), bool)
+    for i, (o, e, t) in enumerate(rays):
+        n = len(e)
+        origins[i, :n], ends[i, :n], t_index[i, :n], valid[i, :n] = o, e, t, True
+        # Padding rays get a harmless non-degenerate geometry (they are masked anyway).
+        origins[i, n:] = 0.0
+        ends[i, n:] = (1.0, 0.0, 0.0)
+    return Batch(occupancy=occupancy,
+                 origins=torch.from_numpy(origins).to(device),
+                 ends=torch.from_numpy(ends).to(device),
+                 t_index=torch.from_numpy(t_index).to(device),
+                 valid=torch.from_numpy(valid).to(device),
+                 samples=list(samples))
+
+
+def epoch_order(n: int, seed: int, epoch: int, shuffle: bool = True) -> list[int]:
+    """The sample order of one epoch: a pure function of (seed, epoch), so resumable."""
+    if not shuffle:
+        return list(range(n))
+    g = torch.Generator().manual_seed(seed * 100_003 + epoch)
+    return torch.randperm(n, generator=g).tolist()
+
+
+def ray_rng(seed: int, epoch: int, index: int) -> np.random.Generator:
+    """Ray-subset generator for one sample of one epoch (independent of any global RNG)."""
+    return np.random.default_rng([seed, epoch, index])
+
+
+class BagSampleStream(IterableDataset):
+    """Samples decoded from bags while iterating, shuffled within a bounded buffer.
+
+    Memory holds at most `buffer_size` samples. With `rank`/`world_size` each process
+    keeps every world_size-th sample of the shuffled stream (DDP sharding). Iterating
+    yields (global_index, Sample) so ray subsets stay tied to the sample, not to order.
+    """
+
+    def __init__(self, bags: Sequence[str | Path], config: Config, seed: int = 0,
+                 stride: int = 1, buffer_size: int = 64, rank: int = 0, world_size: int = 1):
+        super().__init__()
+        self.bags = expand_bag_paths(bags)
+        self.config = config
+        self.seed = seed
+        self.stride = stride
+        self.buffer_size = max(1, buffer_size)
+        self.rank, self.world_size = rank, world_size
+        self.epoch = 0
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = epoch
+
+    def _raw(self) -> Iterator[Sample]:
+        for bag in self.bags:
+            yield from samples_from_frames(frames_from_bag(bag), self.config, self.stride, bag)
+
+    def __iter__(self) -> Iterator[tuple[int, Sample]]:
+        rnd = random.Random(self.seed * 100_003 + self.epoch)
+        buffer: list[tuple[int, Sample]] = []
+        k = 0
+        for index, sample in enumerate(self._raw()):
+            buffer.append((index, sample))
+            if len(buffer) >= self.buffer_size:
+                item = buffer.pop(rnd.randrange(len(buffer)))
+                if k % self.world_size == self.rank:
+                    yield item
+                k += 1
+        rnd.shuffle(buffer)
+        for item in buffer:
+            if k % self.world_size == self.rank:
+                yield item
+            k += 1

@@ -1,0 +1,145 @@
+"""Figures for training and evaluation (matplotlib, Agg backend: no display needed).
+
+* plot_training_curves: training loss per step (raw and smoothed) and validation
+  near-field L1 per epoch.
+* plot_bev_forecast: bird's-eye view of the forecast occupancy per future time (max over
+  z of 1 - exp(-sigma)) beside the real future scan at that time.
+* plot_rendered_vs_real: the rendered future point cloud (origin + depth * direction of
+  each query ray) beside the real one, per future time, bird's-eye view.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _smooth(values: np.ndarray, window: int) -> np.ndarray:
+    if len(values) < window or window < 2:
+        return values
+    kernel = np.ones(window) / window
+    head = np.cumsum(values[:window - 1]) / np.arange(1, window)
+    return np.concatenate([head, np.convolve(values, kernel, mode="valid")])
+
+
+def plot_training_curves(history: Sequence[dict[str, Any]], val_history: Sequence[dict[str, Any]],
+                         path: str | Path, title: str = "training") -> Path:
+    """Loss per step (left) and validation near-field L1 per horizon per epoch (right)."""
+    path = Path(path)
+    fig, (ax_loss, ax_val) = plt.subplots(1, 2, figsize=(11, 4))
+    if history:
+        steps = np.array([r["step"] for r in history])
+        loss = np.array([r["loss"] for r in history])
+        ax_loss.plot(steps, loss, color="0.75", lw=0.8, label="per step")
+        ax_loss.plot(steps, _smooth(loss, max(1, len(loss) // 50)), color="C0", lw=1.5,
+                     label="smoothed")
+    if val_history:
+        ax_loss.plot([v["step"] for v in val_history], [v["loss"] for v in val_history],
+                     "o-", color="C3", label="validation")
+        keys = [k for k in val_history[0]["near_field"] if k != "mean"]
+        epochs = [v["epoch"] for v in val_history]
+        for i, key in enumerate(keys):
+            ax_val.plot(epochs, [v["near_field"][key]["l1"] for v in val_history], "o-",
+                        color=plt.cm.viridis(i / max(1, len(keys) - 1)), label=f"{key} s")
+        ax_val.legend(title="horizon", fontsize=8)
+    else:
+        ax_val.text(0.5, 0.5, "no validation data", ha="center", va="center",
+                    transform=ax_val.transAxes)
+    ax_loss.set(xlabel="step", ylabel="depth loss (m)", title=title)
+    ax_loss.legend(fontsize=8)
+    ax_val.set(xlabel="epoch", ylabel="near-field L1 (m)", title="validation")
+    for ax in (ax_loss, ax_val):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def _extent(grid) -> list[float]:
+    return [grid.x_range[0], grid.x_range[1], grid.y_range[0], grid.y_range[1]]
+
+
+def _limits(ax, grid) -> None:
+    ax.set_xlim(*grid.x_range)
+    ax.set_ylim(*grid.y_range)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def plot_bev_forecast(probability: np.ndarray, future_points: Sequence[np.ndarray],
+                      origins: np.ndarray, grid, times_s: Sequence[float], path: str | Path,
+                      title: str = "") -> Path:
+    """Forecast occupancy (BEV, max over z) per horizon, above the real future scan.
+
+    probability: [T, Z, Y, X] occupancy probability; future_points: per time (N_t, 3)
+    real returns in the reference frame; origins: (T, 3) sensor origins.
+    """
+    path = Path(path)
+    n_t = len(times_s)
+    fig, axes = plt.subplots(2, n_t, figsize=(3.2 * n_t, 6.4), squeeze=False)
+    for t in range(n_t):
+        bev = np.asarray(probability[t]).max(axis=0)
+        ax = axes[0, t]
+        ax.imshow(bev, origin="lower", extent=_extent(grid), cmap="magma", vmin=0, vmax=1,
+                  interpolation="nearest")
+        ax.plot(*origins[t, :2], "c^", ms=5)
+        ax.set_title(f"forecast +{times_s[t]:g} s")
+        _limits(ax, grid)
+        ax = axes[1, t]
+        pts = np.asarray(future_points[t])
+        ax.scatter(pts[:, 0], pts[:, 1], s=0.2, c=pts[:, 2], cmap="viridis", linewidths=0)
+        ax.plot(*origins[t, :2], "r^", ms=5)
+        ax.set_title(f"real scan +{times_s[t]:g} s ({len(pts)} pts)")
+        _limits(ax, grid)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def plot_rendered_vs_real(rendered: Sequence[np.ndarray], real: Sequence[np.ndarray],
+                          grid, times_s: Sequence[float], path: str | Path,
+                          title: str = "", margin_m: float = 10.0) -> Path:
+    """Rendered future cloud (top) beside the real one (bottom), BEV, coloured by height."""
+    path = Path(path)
+    n_t = len(times_s)
+    fig, axes = plt.subplots(2, n_t, figsize=(3.2 * n_t, 6.4), squeeze=False)
+    all_z = np.concatenate([np.asarray(p)[:, 2] for p in list(rendered) + list(real)] or [[0.0]])
+    vmin, vmax = (np.percentile(all_z, [2, 98]) if all_z.size else (0.0, 1.0))
+    for t in range(n_t):
+        for row, (pts, label) in enumerate(((rendered[t], "rendered"), (real[t], "real"))):
+            ax = axes[row, t]
+            pts = np.asarray(pts)
+            ax.scatter(pts[:, 0], pts[:, 1], s=0.2, c=pts[:, 2], cmap="viridis",
+                       vmin=vmin, vmax=vmax, linewidths=0)
+            ax.set_title(f"{label} +{times_s[t]:g} s")
+            ax.set_xlim(grid.x_range[0] - margin_m, grid.x_range[1] + margin_m)
+            ax.set_ylim(grid.y_range[0] - margin_m, grid.y_range[1] + margin_m)
+            ax.set_aspect("equal")
+            ax.add_patch(plt.Rectangle((grid.x_range[0], grid.y_range[0]),
+                                       grid.x_range[1] - grid.x_range[0],
+                                       grid.y_range[1] - grid.y_range[0],
+                                       fill=False, ec="0.5", lw=0.8, ls="--"))
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def image_is_blank(path: str | Path) -> bool:
+    """True when a PNG has (almost) a single colour: a check for tests."""
+    img = plt.imread(str(path))
+    flat = img.reshape(-1, img.shape[-1]) if img.ndim == 3 else img.reshape(-1, 1)
+    return bool(np.all(flat.std(axis=0) < 1e-3)) or math.isnan(float(flat.std()))

@@ -1,0 +1,541 @@
+"""`occ-forecast train`: fit the occupancy network to rosbags, supervised by LiDAR alone.
+
+    occ-forecast train [--preset NAME | --config YAML] --out DIR BAG_OR_FOLDER...
+
+Each step voxelizes the past returns, predicts density sigma for every future time,
+renders the future query rays through it (render.render, differentiable) and minimises
+render.depth_loss (L1 default, L2, AbsRel) with Adam and the paper's step schedule
+(lr 5e-4, x0.1 every 5 epochs, 15 epochs: the authors' train script). What OUT gets:
+
+* ``checkpoint.pt``: everything needed to resume (model, optimiser, scheduler, epoch and
+  step counters, RNG states, loss history, config), written atomically every epoch and
+  every ``--checkpoint-every`` steps; ``--resume`` continues from it exactly: the data
+  order of an epoch is a pure function of (seed, epoch) and the steps already taken in
+  the epoch are skipped.
+* ``model.pt``: weights + config + validation metrics only (small; what inference needs).
+* ``train_log.jsonl`` (one line per step and per validation), ``training_curves.png``.
+
+Samples are built once and cached in memory by default (the bundled bags are small);
+``--stream`` decodes the bags while training instead, with bounded memory.
+
+Multi-GPU / multi-node: launch with torchrun; DistributedDataParallel over NCCL (GPU) or
+gloo (CPU) with a DistributedSampler; only rank 0 writes files. Mixed precision
+(``--amp bf16|fp16``) is used on GPU only; the renderer always sees float32 densities.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import random
+import sys
+import time
+from contextlib import nullcontext
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator, Sequence
+
+import numpy as np
+import torch
+import torch.distributed as dist
+from torch.utils.data import DistributedSampler
+
+from .bagio import BagError
+from .checkpoint import CheckpointError, read_checkpoint, save_checkpoint, unwrap
+from .config import LOSSES, Config, ConfigError, TrainConfig, load_config
+from .dataset import (BagSampleStream, Batch, DatasetError, collate_samples, epoch_order,
+                      load_samples, ray_rng, split_by_time)
+from .frames import Sample
+from .model import OccupancyNet
+
+CHECKPOINT_NAME = "checkpoint.pt"
+MODEL_NAME = "model.pt"
+LOG_NAME = "train_log.jsonl"
+CURVES_NAME = "training_curves.png"
+
+
+# ---------------------------------------------------------------------------------------
+# distributed set-up
+
+
+@dataclass
+class DistInfo:
+    rank: int = 0
+    world_size: int = 1
+    local_rank: int = 0
+
+    @property
+    def enabled(self) -> bool:
+        return self.world_size > 1
+
+    @property
+    def is_main(self) -> bool:
+        return self.rank == 0
+
+
+def init_distributed(device_type: str) -> DistInfo:
+    """Join the torchrun process group when WORLD_SIZE > 1 (NCCL on GPU, gloo on CPU)."""
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    if world <= 1:
+        return DistInfo()
+    if not dist.is_initialized():
+        dist.init_process_group(backend="nccl" if device_type == "cuda" else "gloo")
+    return DistInfo(rank=dist.get_rank(), world_size=dist.get_world_size(),
+                    local_rank=int(os.environ.get("LOCAL_RANK", "0")))
+
+
+def pick_device(name: str | None, info: DistInfo) -> torch.device:
+    if name in (None, "auto"):
+        name = "cuda" if torch.cuda.is_available() else "cpu"
+    device = torch.device(name)
+    if device.type == "cuda" and device.index is None:
+        device = torch.device("cuda", info.local_rank)
+        torch.cuda.set_device(device)
+    return device
+
+
+# ---------------------------------------------------------------------------------------
+# RNG state (kept in the checkpoint so that a resumed run draws what the killed one would)
+
+
+def rng_state() -> dict[str, Any]:
+    np_state = np.random.get_state()
+    state = {"torch": torch.get_rng_state(), "python": list(random.getstate()[1]),
+             "python_version": random.getstate()[0], "python_gauss": random.getstate()[2],
+             "numpy": [np_state[0], torch.from_numpy(np_state[1].astype(np.int64)),
+                       int(np_state[2]), int(np_state[3]), float(np_state[4])]}
+    if torch.cuda.is_available():
+        state["cuda"] = torch.cuda.get_rng_state_all()
+    return state
+
+
+def set_rng_state(state: dict[str, Any]) -> None:
+    torch.set_rng_state(state["torch"])
+    random.setstate((state["python_version"], tuple(state["python"]), state["python_gauss"]))
+    kind, keys, pos, has_gauss, cached = state["numpy"]
+    np.random.set_state((kind, keys.numpy().astype(np.uint32), pos, has_gauss, cached))
+    if "cuda" in state and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(state["cuda"])
+
+
+# ---------------------------------------------------------------------------------------
+# the trainer
+
+
+@dataclass
+class TrainOptions:
+    """Run settings that are not part of the model's Config."""
+
+    device: str | None = None
+    amp: str = "off"                 # off | bf16 | fp16 (GPU only)
+    checkpoint_every: int = 0        # extra checkpoints every N steps (0: each epoch only)
+    max_val_samples: int = 64
+    progress: bool = True
+    resume: bool = False
+    max_steps: int = 0               # stop after this many global steps (0: no limit)
+    step_delay_s: float = 0.0        # testing aid: sleep after every step
+
+
+@dataclass
+class TrainResult:
+    model: torch.nn.Module
+    history: list[dict[str, Any]] = field(default_factory=list)
+    val_history: list[dict[str, Any]] = field(default_factory=list)
+    step: int = 0
+    epoch: int = 0
+
+
+def _autocast(device: torch.device, amp: str):
+    if device.type != "cuda" or amp == "off":
+        return nullcontext()
+    return torch.autocast("cuda", dtype=torch.bfloat16 if amp == "bf16" else torch.float16)
+
+
+def forward_loss(model: torch.nn.Module, batch: Batch, config: Config, loss_kind: str,
+                 device: torch.device, amp: str = "off"):
+    """Density from the model, rays rendered through it, depth loss; returns (loss, result)."""
+    from .render import depth_loss, render
+
+    with _autocast(device, amp):
+        sigma = model(batch.occupancy)
+    result = render(sigma.float(), batch.origins, batch.ends, batch.t_index, batch.valid,
+                    config.grid)
+    return depth_loss(result, loss_kind), result
+
+
+class NearFieldAccumulator:
+    """Near-field L1 / AbsRel per future time (metrics.near_field_errors), for validation.
+
+    The Chamfer distances are left to `occ-forecast evaluate`: a k-d tree per sample and
+    step would make every epoch's validation several times slower.
+    """
+
+    def __init__(self, times_s: Sequence[float]):
+        from .metrics import time_key
+
+        self.keys = [time_key(t) for t in times_s]
+        self.sums = np.zeros((len(self.keys), 3))  # l1, absrel, rays
+
+    def add(self, t_index: np.ndarray, origins: np.ndarray, gt_ends: np.ndarray,
+            pred_ends: np.ndarray, grid) -> None:
+        from .metrics import near_field_errors
+
+        l1, absrel, valid = near_field_errors(origins, gt_ends, pred_ends, grid)
+        for k in range(len(self.keys)):
+            sel = (t_index == k) & valid
+            self.sums[k] += (l1[sel].sum(), absrel[sel].sum(), sel.sum())
+
+    def summary(self) -> dict[str, dict[str, float]]:
+        out = {}
+        for key, (l1, absrel, n) in zip(self.keys, self.sums):
+            out[key] = {"l1": l1 / n if n else math.nan, "absrel": absrel / n if n else math.nan,
+                        "rays": int(n)}
+        tot = self.sums.sum(axis=0)
+        out["mean"] = {"l1": float(np.nanmean([v["l1"] for v in out.values()])),
+                       "absrel": float(np.nanmean([v["absrel"] for v in out.values()])),
+                       "rays": int(tot[2])}
+        return out
+
+
+def predicted_ends(origins: torch.Tensor, ends: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
+    """P = O + depth * direction(O -> real return) for every ray."""
+    direction = ends - origins
+    norm = direction.norm(dim=-1, keepdim=True).clamp_min(1e-9)
+    return origins + depth.unsqueeze(-1) * direction / norm
+
+
+@torch.no_grad()
+def validate(model: torch.nn.Module, samples: Sequence[Sample], config: Config,
+             device: torch.device, loss_kind: str, batch_size: int, amp: str = "off"
+             ) -> dict[str, Any]:
+    """Validation loss and near-field L1/AbsRel per horizon over all rays of `samples`."""
+    was_training = model.training
+    model.eval()
+    acc = NearFieldAccumulator(config.horizon.output_times_s)
+    loss_sum, rays = 0.0, 0
+    for i in range(0, len(samples), batch_size):
+        batch = collate_samples(samples[i:i + batch_size], config, device)
+        loss, result = forward_loss(model, batch, config, loss_kind, device, amp)
+        n = int(result.valid.sum())
+        loss_sum += float(loss) * n
+        rays += n
+        pred = predicted_ends(batch.origins, batch.ends, result.depth)
+        for b in range(len(batch.samples)):
+            v = batch.valid[b]
+            acc.add(batch.t_index[b][v].cpu().numpy(), batch.origins[b][v].cpu().numpy(),
+                    batch.ends[b][v].cpu().numpy(), pred[b][v].cpu().numpy(), config.grid)
+    model.train(was_training)
+    return {"loss": loss_sum / rays if rays else math.nan, "rays": rays,
+            "near_field": acc.summary()}
+
+
+def _batches_in_memory(samples: Sequence[Sample], sampler: DistributedSampler, epoch: int,
+                       batch_size: int, skip: int) -> Iterator[list[tuple[int, Sample]]]:
+    sampler.set_epoch(epoch)
+    order = list(iter(sampler))
+    batches = [order[i:i + batch_size] for i in range(0, len(order), batch_size)]
+    for idx in batches[skip:]:
+        yield [(j, samples[j]) for j in idx]
+
+
+def _batches_streamed(stream: BagSampleStream, epoch: int, batch_size: int, skip: int
+                      ) -> Iterator[list[tuple[int, Sample]]]:
+    stream.set_epoch(epoch)
+    chunk: list[tuple[int, Sample]] = []
+    k = 0
+    for item in stream:
+        chunk.append(item)
+        if len(chunk) == batch_size:
+            if k >= skip:
+                yield chunk
+            k += 1
+            chunk = []
+    if chunk and k >= skip:
+        yield chunk
+
+
+class _IndexDataset(torch.utils.data.Dataset):
+    """Only a length, for DistributedSampler (samples are indexed by position)."""
+
+    def __init__(self, n: int):
+        self.n = n
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: int) -> int:
+        return i
+
+
+def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
+          val_samples: Sequence[Sample], out_dir: str | Path,
+          options: TrainOptions | None = None) -> TrainResult:
+    """Train (or resume) and return the model; files go to out_dir on rank 0."""
+    from .plots import plot_training_curves
+
+    opts = options or TrainOptions()
+    tc: TrainConfig = config.train
+    if opts.amp not in ("off", "bf16", "fp16"):
+        raise ConfigError(f"--amp {opts.amp!r} is not one of off, bf16, fp16")
+    out_dir = Path(out_dir)
+    device_type = "cuda" if (opts.device or ("cuda" if torch.cuda.is_available() else "cpu")
+                             ).startswith("cuda") else "cpu"
+    info = init_distributed(device_type)
+    device = pick_device(opts.device, info)
+    amp = opts.amp if device.type == "cuda" else "off"
+    streamed = isinstance(train_data, BagSampleStream)
+    if not streamed and len(train_data) == 0:
+        raise DatasetError("no training samples (check the bags and --val-fraction)")
+
+    torch.manual_seed(tc.seed)
+    np.random.seed(tc.seed)
+    random.seed(tc.seed)
+    model = OccupancyNet(config).to(device)
+    optimizer = torch.optim.Adam(model.parameters(), lr=tc.learning_rate,
+                                 weight_decay=tc.weight_decay)
+    scheduler = torch.optim.lr_scheduler.StepLR(optimizer, step_size=tc.lr_decay_epochs,
+                                                gamma=tc.lr_decay)
+    scaler = torch.amp.GradScaler("cuda", enabled=(amp == "fp16"))
+
+    epoch, step, step_in_epoch = 0, 0, 0
+    history: list[dict[str, Any]] = []
+    val_history: list[dict[str, Any]] = []
+    ckpt_path = out_dir / CHECKPOINT_NAME
+    if opts.resume and ckpt_path.exists():
+        payload = read_checkpoint(ckpt_path, map_location=device)
+        stored = Config.from_dict(payload["config"])
+        diffs = stored.differences(config, ("grid", "horizon", "model", "train"))
+        if diffs:
+            raise CheckpointError(f"{ckpt_path}: cannot resume with a different config "
+                                  f"(checkpoint != requested): " + "; ".join(diffs))
+        st = payload["state"]
+        model.load_state_dict(payload["model"])
+        optimizer.load_state_dict(st["optimizer"])
+        scheduler.load_state_dict(st["scheduler"])
+        if "scaler" in st:
+            scaler.load_state_dict(st["scaler"])
+        epoch, step, step_in_epoch = st["epoch"], st["step"], st["step_in_epoch"]
+        history, val_history = list(st["history"]), list(st["val_history"])
+        set_rng_state(st["rng"])
+        if info.is_main:
+            print(f"resuming from {ckpt_path}: epoch {epoch}, step {step} "
+                  f"({step_in_epoch} steps into the epoch)", flush=True)
+    elif opts.resume and info.is_main:
+        print(f"--resume: {ckpt_path} does not exist yet; starting from scratch", flush=True)
+
+    ddp_model: torch.nn.Module = model
+    if info.enabled:
+        ddp_model = torch.nn.parallel.DistributedDataParallel(
+            model, device_ids=[device.index] if device.type == "cuda" else None)
+
+    if streamed:
+        train_data.rank, train_data.world_size = info.rank, info.world_size
+        sampler = None
+    else:
+        sampler = DistributedSampler(_IndexDataset(len(train_data)), num_replicas=info.world_size,
+                                     rank=info.rank, shuffle=True, seed=tc.seed)
+
+    if info.is_main:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        config.save_yaml(out_dir / "config.yaml")
+        _rewrite_log(out_dir / LOG_NAME, history, val_history)
+
+    def save(kind: str) -> None:
+        if not info.is_main:
+            return
+        state = {"optimizer": optimizer.state_dict(), "scheduler": scheduler.state_dict(),
+                 "scaler": scaler.state_dict(), "epoch": epoch, "step": step,
+                 "step_in_epoch": step_in_epoch, "history": history,
+                 "val_history": val_history, "rng": rng_state(), "saved_at": kind}
+        save_checkpoint(ckpt_path, model, config, **state)
+
+    ddp_model.train()
+    stop = False
+    while epoch < tc.epochs and not stop:
+        if streamed:
+            batches = _batches_streamed(train_data, epoch, tc.batch_size, step_in_epoch)
+            total = None
+        else:
+            batches = _batches_in_memory(train_data, sampler, epoch, tc.batch_size, step_in_epoch)
+            total = math.ceil(len(sampler) / tc.batch_size)
+        bar = _progress(batches, total, step_in_epoch, epoch, tc.epochs,
+                        opts.progress and info.is_main)
+        for chunk in bar:
+            t0 = time.perf_counter()
+            samples = [s for _, s in chunk]
+            # One generator per (epoch, sample): the ray subset never depends on order.
+            rng = ray_rng(tc.seed, epoch, chunk[0][0])
+            batch = collate_samples(samples, config, device, tc.rays_per_sample, rng)
+            optimizer.zero_grad(set_to_none=True)
+            loss, result = forward_loss(ddp_model, batch, config, tc.loss, device, amp)
+            scaler.scale(loss).backward()
+            scaler.step(optimizer)
+            scaler.update()
+            step += 1
+            step_in_epoch += 1
+            dt = time.perf_counter() - t0
+            rays = int(result.valid.sum()) * info.world_size
+            loss_value = float(loss.detach())
+            record = {"step": step, "epoch": epoch, "loss": loss_value,
+                      "lr": optimizer.param_groups[0]["lr"], "rays": rays,
+                      "samples": len(samples) * info.world_size, "seconds": dt}
+            history.append(record)
+            if info.is_main:
+                _append_log(out_dir / LOG_NAME, record)
+                if hasattr(bar, "set_postfix"):
+                    bar.set_postfix(loss=f"{loss_value:.3f}", rays_s=f"{rays / dt:,.0f}")
+            if opts.checkpoint_every and step % opts.checkpoint_every == 0:
+                save("step")
+            if opts.step_delay_s:
+                time.sleep(opts.step_delay_s)
+            if opts.max_steps and step >= opts.max_steps:
+                stop = True
+                break
+        if stop:
+            save("step")
+            break
+        epoch += 1
+        step_in_epoch = 0
+        scheduler.step()
+        if info.is_main and val_samples:
+            val = validate(model, list(val_samples)[:opts.max_val_samples], config, device,
+                           tc.loss, tc.batch_size, amp)
+            val_record = {"epoch": epoch, "step": step, **val}
+            val_history.append(val_record)
+            _append_log(out_dir / LOG_NAME, {"validation": val_record})
+            last = config.horizon.output_times_s[-1]
+            from .metrics import time_key
+            nf = val["near_field"][time_key(last)]
+            print(f"epoch {epoch}/{tc.epochs}: val loss {val['loss']:.3f}, near-field L1 @ "
+                  f"{last:g} s {nf['l1']:.3f} m, AbsRel {100 * nf['absrel']:.1f} %", flush=True)
+        save("epoch")
+        if info.is_main:
+            plot_training_curves(history, val_history, out_dir / CURVES_NAME,
+                                 title=f"{config.name}: {tc.loss.upper()} loss")
+            save_checkpoint(out_dir / MODEL_NAME, model, config, epoch=epoch, step=step,
+                            validation=val_history[-1] if val_history else None)
+        if info.enabled:
+            dist.barrier()
+    return TrainResult(model=model, history=history, val_history=val_history,
+                       step=step, epoch=epoch)
+
+
+def _progress(batches, total, done, epoch, epochs, enabled):
+    if not enabled:
+        return batches
+    from tqdm import tqdm
+
+    return tqdm(batches, total=None if total is None else total - done, initial=0,
+                desc=f"epoch {epoch + 1}/{epochs}", unit="batch", dynamic_ncols=True,
+                file=sys.stderr)
+
+
+def _append_log(path: Path, record: dict[str, Any]) -> None:
+    with open(path, "a") as fh:
+        fh.write(json.dumps(record) + "\n")
+
+
+def _rewrite_log(path: Path, history: list[dict], val_history: list[dict]) -> None:
+    """The log as of the checkpoint (a killed run may have logged steps past it)."""
+    by_step: list[tuple[int, int, dict]] = [(r["step"], 0, r) for r in history]
+    by_step += [(v["step"], 1, {"validation": v}) for v in val_history]
+    by_step.sort(key=lambda x: (x[0], x[1]))
+    with open(path, "w") as fh:
+        for _, _, rec in by_step:
+            fh.write(json.dumps(rec) + "\n")
+
+
+# ---------------------------------------------------------------------------------------
+# command line
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    src = parser.add_mutually_exclusive_group()
+    src.add_argument("--preset", default=None, help="named preset (default cpu-1s)")
+    src.add_argument("--config", default=None, help="YAML config (Config.save_yaml format)")
+    parser.add_argument("--out", required=True, type=Path, help="output folder")
+    parser.add_argument("bags", nargs="+", help="bags (mcap/db3 file, rosbag2 folder, ROS1 .bag) "
+                                               "or folders of bags")
+    val = parser.add_mutually_exclusive_group()
+    val.add_argument("--val-bags", nargs="+", default=None, help="bags held out for validation")
+    val.add_argument("--val-fraction", type=float, default=None,
+                     help="hold out the last fraction of every bag's time line (default 0.1)")
+    parser.add_argument("--loss", choices=LOSSES, default=None, help="override train.loss")
+    parser.add_argument("--epochs", type=int, default=None, help="override train.epochs")
+    parser.add_argument("--batch-size", type=int, default=None, help="override train.batch_size")
+    parser.add_argument("--lr", type=float, default=None, help="override train.learning_rate")
+    parser.add_argument("--rays-per-sample", type=int, default=None,
+                        help="override train.rays_per_sample (0 = all future rays)")
+    parser.add_argument("--seed", type=int, default=None, help="override train.seed")
+    parser.add_argument("--stride", type=int, default=1, help="use every N-th sample window")
+    parser.add_argument("--stream", action="store_true",
+                        help="decode bags while training (bounded memory) instead of caching "
+                             "all samples in memory; needs --val-bags for validation")
+    parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    parser.add_argument("--checkpoint-every", type=int, default=0, metavar="N",
+                        help="also checkpoint every N steps (default: every epoch only)")
+    parser.add_argument("--max-steps", type=int, default=0, help="stop after N steps in all")
+    parser.add_argument("--max-val-samples", type=int, default=64)
+    parser.add_argument("--device", default="auto", help="auto, cpu, cuda, cuda:1, ...")
+    parser.add_argument("--amp", choices=("off", "bf16", "fp16"), default="off",
+                        help="mixed precision on GPU (ignored on CPU)")
+    parser.add_argument("--threads", type=int, default=0, help="torch CPU threads (0: default)")
+    parser.add_argument("--no-progress", action="store_true", help="no tqdm progress bar")
+    parser.add_argument("--step-delay", type=float, default=0.0, help=argparse.SUPPRESS)
+
+
+def config_from_args(args: argparse.Namespace) -> Config:
+    config = load_config(args.config) if args.config else load_config(args.preset or "cpu-1s")
+    overrides = {k: v for k, v in {
+        "loss": args.loss, "epochs": args.epochs, "batch_size": args.batch_size,
+        "learning_rate": args.lr, "rays_per_sample": args.rays_per_sample, "seed": args.seed,
+    }.items() if v is not None}
+    if overrides:
+        train_dict = {**config.to_dict()["train"], **overrides}
+        config = config.replace(train=TrainConfig(**train_dict))
+    return config
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        config = config_from_args(args)
+        if args.threads:
+            torch.set_num_threads(args.threads)
+        if args.stream:
+            train_data: Sequence[Sample] | BagSampleStream = BagSampleStream(
+                args.bags, config, seed=config.train.seed, stride=args.stride)
+            val = [s for ss in load_samples(args.val_bags, config).values() for s in ss] \
+                if args.val_bags else []
+        elif args.val_bags:
+            train_data = [s for ss in load_samples(args.bags, config, args.stride, True).values()
+                          for s in ss]
+            val = [s for ss in load_samples(args.val_bags, config, 1, True).values() for s in ss]
+        else:
+            fraction = 0.1 if args.val_fraction is None else args.val_fraction
+            if not 0.0 <= fraction < 1.0:
+                raise ConfigError(f"--val-fraction = {fraction} must be in [0, 1)")
+            train_data, val = [], []
+            for bag, samples in load_samples(args.bags, config, args.stride, True).items():
+                tr, va = split_by_time(samples, fraction)
+                train_data += tr
+                val += va
+        if not args.stream:
+            print(f"{len(train_data)} training and {len(val)} validation samples "
+                  f"(cached in memory)", flush=True)
+        opts = TrainOptions(device=args.device, amp=args.amp,
+                            checkpoint_every=args.checkpoint_every,
+                            max_val_samples=args.max_val_samples,
+                            progress=not args.no_progress, resume=args.resume,
+                            max_steps=args.max_steps, step_delay_s=args.step_delay)
+        result = train(config, train_data, val, args.out, opts)
+    except (ConfigError, DatasetError, CheckpointError, BagError) as exc:
+        print(f"occ-forecast train: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if dist.is_initialized():
+            dist.destroy_process_group()
+    if result.val_history:
+        print(json.dumps(result.val_history[-1]["near_field"], indent=1))
+    print(f"wrote {args.out / CHECKPOINT_NAME} and {args.out / MODEL_NAME}")
+    return 0
