@@ -248,8 +248,9 @@ class BagReader:
     def T_base_lidar(self) -> np.ndarray:
         """T from the odometry child frame (base) to the cloud frame (lidar), (4, 4).
 
-        From /tf_static when the bag links the two frames, else the T_base_lidar argument,
-        else identity when the two frame ids are the same; otherwise BagError.
+        Identity (with a warning) when the two frame ids are the same; else from /tf_static
+        when the bag links the two frames, else the T_base_lidar argument; otherwise
+        BagError.
         """
         if self._T_base_lidar is None:
             self._resolve_extrinsics()
@@ -259,6 +260,13 @@ class BagReader:
         self._load_poses()
         self.lidar_frame = self._first_cloud_frame()
         base, lidar = self.base_frame.lstrip("/"), self.lidar_frame.lstrip("/")
+        if base == lidar:
+            # The odometry already tracks the sensor frame itself.
+            log.warning("%s: the cloud frame %r is the odometry child frame; using identity for "
+                        "T_base_lidar%s", self.name, lidar,
+                        "" if self._T_base_lidar_arg is None else " (the T_base_lidar argument is not used)")
+            self._T_base_lidar, self.T_base_lidar_source = np.eye(4), "identity (same frame)"
+            return
         chain = _tf_chain(self._static_edges(), base, lidar) if base and lidar else None
         if chain is not None:
             if self._T_base_lidar_arg is not None and not np.allclose(chain, self._T_base_lidar_arg, atol=1e-6):
@@ -267,10 +275,6 @@ class BagReader:
             self._T_base_lidar, self.T_base_lidar_source = chain, TF_STATIC_TOPIC
         elif self._T_base_lidar_arg is not None:
             self._T_base_lidar, self.T_base_lidar_source = self._T_base_lidar_arg, "argument"
-        elif base == lidar:
-            log.warning("%s: no T_base_lidar in /tf_static or arguments; the cloud frame %r is "
-                        "the odometry child frame, using identity", self.name, lidar)
-            self._T_base_lidar, self.T_base_lidar_source = np.eye(4), "identity (same frame)"
         else:
             raise BagError(
                 f"{self.name}: no transform from the odometry child frame {base!r} to the cloud "
