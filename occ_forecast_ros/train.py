@@ -398,6 +398,8 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
         epoch += 1
         step_in_epoch = 0
         scheduler.step()
+        if info.enabled:
+            _broadcast_buffers(model)
         if info.is_main and val_samples:
             val = validate(model, list(val_samples)[:opts.max_val_samples], config, device,
                            tc.loss, tc.batch_size, amp)
@@ -419,6 +421,17 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
             dist.barrier()
     return TrainResult(model=model, history=history, val_history=val_history,
                        step=step, epoch=epoch)
+
+
+def _broadcast_buffers(model: torch.nn.Module) -> None:
+    """Rank 0's BatchNorm running statistics to every rank.
+
+    DDP keeps parameters equal through the gradient all-reduce and broadcasts buffers at
+    the start of each forward pass, but the last forward of an epoch updates each rank's
+    statistics locally; this makes every rank hold exactly the saved model.
+    """
+    for buf in model.buffers():
+        dist.broadcast(buf.data, src=0)
 
 
 def _progress(batches, total, done, epoch, epochs, enabled):
