@@ -87,10 +87,10 @@ def read_times(path: Path) -> np.ndarray:
 
 def read_scan(path: Path) -> np.ndarray:
     """(N, 4) float32 x, y, z, reflectance."""
-    raw = np.fromfile(_require(path, "a scan"), dtype=np.float32)
-    if raw.size % 4:
-        raise KittiError(f"{path}: {raw.nbytes} bytes is not a whole number of 16-byte points")
-    return raw.reshape(-1, 4)
+    size = _require(path, "a scan").stat().st_size
+    if size % 16:
+        raise KittiError(f"{path}: {size} bytes is not a whole number of 16-byte points")
+    return np.fromfile(path, dtype=np.float32).reshape(-1, 4)
 
 
 def lidar_poses(poses_cam0: np.ndarray, T_cam0_velo: np.ndarray) -> np.ndarray:
