@@ -371,7 +371,10 @@ class Forecaster:
         d_exit = res.d_exit[0].float().cpu().numpy().reshape(n_out, q)
         ok = res.valid[0].cpu().numpy().reshape(n_out, q)
         ok &= depth < d_exit - _ESCAPE_MARGIN_VOXELS * grid.voxel_size
-        ok &= depth >= float(sensor.min_range)
+        # An observed pattern's min_range is only the nearest return of one scan, not a
+        # property of the sensor: apply it for named sensor models only.
+        if self._fixed_sensor is not None:
+            ok &= depth >= float(sensor.min_range)
         ok &= depth <= float(sensor.max_range)
         points = origins + dirs * depth[..., None]
         return [points[k][ok[k]].astype(np.float32) for k in range(n_out)]

@@ -1,0 +1,39 @@
+# Parameters of the `forecaster` node (occ_forecast_ros/ros/params.py has the
+# descriptions and ranges; README "Node" lists them). Load with
+#   forecaster --ros-args --params-file config/forecaster.param.yaml
+# (the node loads the installed copy of this file by itself when none is given).
+/**:
+  ros__parameters:
+    # model
+    checkpoint: ""              # empty = the shipped models/cpu-1s.pt
+    device: auto                # auto | cpu | cuda
+    num_threads: 0              # torch CPU threads, 0 = torch default
+    # frames and extrinsic T_base_lidar
+    forecast_frame: odom
+    lidar_frame: lidar          # clouds in another frame are skipped (no extrinsic for them)
+    lidar_xyz: [0.0, 0.0, 1.73]
+    lidar_rotation: [0.0, 0.0, 0.0]   # roll, pitch, yaw (rad) or quaternion x, y, z, w
+    # input
+    input_qos: sensor_data      # sensor_data | reliable
+    odom_max_extrapolation_s: 0.1
+    odom_wait_s: 0.2
+    odom_max_age_s: 30.0
+    max_history_frames: 32
+    # forecasting
+    forecast_period_s: 0.0      # 0 = forecast every cloud
+    motion_model: constant_velocity   # constant_velocity | stationary
+    sensor: ""                  # empty = the observed ray pattern of the last scan
+    max_rays: 0                 # 0 = every ray of the sensor model
+    # outputs
+    occupancy_threshold: 0.5
+    max_occupancy_points: 200000
+    publish_occupancy: true
+    publish_bev: true
+    publish_future_points: true
+    # diagnostics
+    diagnostics_period_s: 1.0
+    latency_warn_ms: 300.0
+    latency_error_ms: 1000.0
+    drop_warn_ratio: 0.5
+    drop_error_ratio: 0.95
+    stale_input_s: 2.0

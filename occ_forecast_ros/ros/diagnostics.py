@@ -1,0 +1,204 @@
+"""Counters of the forecaster node and their /diagnostics report.
+
+`PipelineStats` is plain Python (thread-safe, filled from the executor thread and the
+inference worker); `diagnostic_array` turns a snapshot into diagnostic_msgs with
+WARN / ERROR levels from the node's thresholds. Three statuses are reported:
+``forecaster: latency`` (pipeline latency and processing time), ``forecaster: input``
+(clouds received, dropped by inference, bad input by kind, odometry problems) and
+``forecaster: buffer`` (history length, resets, whether a forecast can be made yet).
+"""
+from __future__ import annotations
+
+import threading
+import time
+from collections import Counter, deque
+from dataclasses import dataclass
+
+import numpy as np
+
+# Bad-input kinds counted separately (the README lists them).
+BAD_INPUT_KINDS = ("malformed_cloud", "unknown_frame", "no_odometry", "odometry_late",
+                   "stamp_backwards", "duplicate_stamp", "odometry_frame_mismatch",
+                   "forecast_failed")
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    latency_warn_ms: float
+    latency_error_ms: float
+    drop_warn_ratio: float
+    drop_error_ratio: float
+    stale_input_s: float
+
+
+class PipelineStats:
+    """Thread-safe counters and rolling windows (last `window` events) of the node."""
+
+    def __init__(self, window: int = 100):
+        self._lock = threading.Lock()
+        self.clouds = 0
+        self.frames_buffered = 0
+        self.forecasts = 0
+        self.dropped = 0
+        self.bad = Counter()
+        self.occupancy_truncated = 0
+        self.last_cloud_monotonic: float | None = None
+        self.history_frames = 0
+        self.history_resets = 0
+        self.waiting_reason = "no cloud yet"
+        self._latency_ms: deque[float] = deque(maxlen=window)
+        self._processing_ms: deque[float] = deque(maxlen=window)
+        # 1 = the cloud was skipped by inference (a newer one replaced it), 0 = forecast.
+        self._drop_events: deque[int] = deque(maxlen=window)
+        self._forecast_times: deque[float] = deque(maxlen=window)
+
+    def cloud_received(self) -> None:
+        with self._lock:
+            self.clouds += 1
+            self.last_cloud_monotonic = time.monotonic()
+
+    def frame_buffered(self, history_frames: int, history_resets: int) -> None:
+        with self._lock:
+            self.frames_buffered += 1
+            self.history_frames = history_frames
+            self.history_resets = history_resets
+
+    def occupancy_was_truncated(self) -> None:
+        with self._lock:
+            self.occupancy_truncated += 1
+
+    def bad_input(self, kind: str) -> None:
+        with self._lock:
+            self.bad[kind] += 1
+
+    def dropped_frame(self) -> None:
+        with self._lock:
+            self.dropped += 1
+            self._drop_events.append(1)
+
+    def waiting(self, reason: str) -> None:
+        with self._lock:
+            self.waiting_reason = reason
+
+    def forecast_published(self, latency_ms: float, processing_ms: float) -> None:
+        with self._lock:
+            self.forecasts += 1
+            self._latency_ms.append(latency_ms)
+            self._processing_ms.append(processing_ms)
+            self._drop_events.append(0)
+            self._forecast_times.append(time.monotonic())
+            self.waiting_reason = ""
+
+    def snapshot(self) -> dict:
+        """A consistent copy of every figure (percentiles over the rolling window)."""
+        with self._lock:
+            lat = np.array(self._latency_ms, dtype=np.float64)
+            proc = np.array(self._processing_ms, dtype=np.float64)
+            drops = list(self._drop_events)
+            times = list(self._forecast_times)
+            snap = {
+                "clouds": self.clouds, "frames_buffered": self.frames_buffered,
+                "forecasts": self.forecasts, "dropped": self.dropped,
+                "bad": dict(self.bad), "occupancy_truncated": self.occupancy_truncated,
+                "history_frames": self.history_frames, "history_resets": self.history_resets,
+                "waiting_reason": self.waiting_reason,
+                "since_last_cloud_s": (None if self.last_cloud_monotonic is None
+                                       else time.monotonic() - self.last_cloud_monotonic),
+            }
+        snap["latency_ms_p50"] = float(np.percentile(lat, 50)) if lat.size else None
+        snap["latency_ms_p95"] = float(np.percentile(lat, 95)) if lat.size else None
+        snap["latency_ms_last"] = float(lat[-1]) if lat.size else None
+        snap["processing_ms_p50"] = float(np.percentile(proc, 50)) if proc.size else None
+        snap["processing_ms_p95"] = float(np.percentile(proc, 95)) if proc.size else None
+        snap["drop_ratio"] = float(np.mean(drops)) if drops else 0.0
+        snap["forecasts_per_s"] = (float((len(times) - 1) / (times[-1] - times[0]))
+                                   if len(times) >= 2 and times[-1] > times[0] else 0.0)
+        return snap
+
+
+def levels(snap: dict, th: Thresholds) -> dict[str, tuple[int, str]]:
+    """(level 0 OK / 1 WARN / 2 ERROR, message) of the latency, input and buffer statuses."""
+    out = {}
+    p95 = snap["latency_ms_p95"]
+    if p95 is None:
+        out["latency"] = (0, "no forecast yet")
+    elif p95 > th.latency_error_ms:
+        out["latency"] = (2, f"p95 pipeline latency {p95:.0f} ms > {th.latency_error_ms:g} ms")
+    elif p95 > th.latency_warn_ms:
+        out["latency"] = (1, f"p95 pipeline latency {p95:.0f} ms > {th.latency_warn_ms:g} ms")
+    else:
+        out["latency"] = (0, f"p95 pipeline latency {p95:.0f} ms")
+
+    ratio = snap["drop_ratio"]
+    stale = snap["since_last_cloud_s"]
+    bad = sum(snap["bad"].values())
+    if stale is None:
+        out["input"] = (1, "no cloud received yet")
+    elif th.stale_input_s > 0 and stale > th.stale_input_s:
+        out["input"] = (2, f"no cloud for {stale:.1f} s")
+    elif ratio > th.drop_error_ratio:
+        out["input"] = (2, f"inference skips {100 * ratio:.0f} % of clouds")
+    elif ratio > th.drop_warn_ratio:
+        out["input"] = (1, f"inference skips {100 * ratio:.0f} % of clouds (newest win)")
+    elif bad:
+        out["input"] = (0, f"{bad} bad inputs skipped so far")
+    else:
+        out["input"] = (0, "ok")
+
+    if snap["waiting_reason"]:
+        out["buffer"] = (1, snap["waiting_reason"])
+    else:
+        out["buffer"] = (0, f"{snap['history_frames']} frames buffered")
+    return out
+
+
+def diagnostic_array(snap: dict, th: Thresholds, stamp, hardware_id: str):
+    """diagnostic_msgs/DiagnosticArray of the three statuses, key-values from `snap`."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    def kv(**items) -> list:
+        return [KeyValue(key=k, value=_fmt(v)) for k, v in items.items()]
+
+    lv = levels(snap, th)
+    values = {
+        "latency": kv(latency_ms_p50=snap["latency_ms_p50"], latency_ms_p95=snap["latency_ms_p95"],
+                      latency_ms_last=snap["latency_ms_last"],
+                      processing_ms_p50=snap["processing_ms_p50"],
+                      processing_ms_p95=snap["processing_ms_p95"],
+                      forecasts_per_s=snap["forecasts_per_s"],
+                      warn_ms=th.latency_warn_ms, error_ms=th.latency_error_ms),
+        "input": kv(clouds=snap["clouds"], forecasts=snap["forecasts"],
+                    dropped_frames=snap["dropped"], drop_ratio=snap["drop_ratio"],
+                    since_last_cloud_s=snap["since_last_cloud_s"],
+                    occupancy_truncated=snap["occupancy_truncated"],
+                    **{f"bad_{k}": snap["bad"].get(k, 0) for k in BAD_INPUT_KINDS}),
+        "buffer": kv(history_frames=snap["history_frames"], history_resets=snap["history_resets"],
+                     frames_buffered=snap["frames_buffered"], waiting=snap["waiting_reason"]),
+    }
+    msg = DiagnosticArray()
+    msg.header.stamp = stamp
+    for key in ("latency", "input", "buffer"):
+        level, text = lv[key]
+        msg.status.append(DiagnosticStatus(level=bytes([level]), name=f"forecaster: {key}",
+                                           message=text, hardware_id=hardware_id,
+                                           values=values[key]))
+    return msg
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.3f}"
+    return str(v)
+
+
+def parse_diagnostics(msg) -> dict[str, dict[str, str]]:
+    """{status name: {key: value}} of a DiagnosticArray (for tests, demo and bench)."""
+    out = {}
+    for st in msg.status:
+        d = {kv.key: kv.value for kv in st.values}
+        d["_level"] = str(st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level))
+        d["_message"] = st.message
+        out[st.name] = d
+    return out

@@ -1,0 +1,408 @@
+"""The `forecaster` rclpy node: live LiDAR + odometry in, 4D occupancy forecasts out.
+
+A thin shell around forecaster.Forecaster. The executor thread only decodes clouds,
+looks up their pose and appends them to the history (cheap); inference runs on a worker
+thread fed through a one-slot mailbox, so callbacks stay responsive and, when inference
+is slower than the input, the newest cloud wins and the skipped ones are counted.
+
+Topics (node-relative, remap them in a launch file):
+  in   ~/input/pointcloud   sensor_msgs/PointCloud2   (QoS: input_qos)
+  in   ~/input/odometry     nav_msgs/Odometry         (QoS: input_qos)
+  out  ~/output/occupancy   sensor_msgs/PointCloud2   x y z t probability (float32)
+  out  ~/output/bev/t_<k>   nav_msgs/OccupancyGrid    k = 1 .. n_output (t = k * period)
+  out  ~/output/future_points sensor_msgs/PointCloud2 x y z t (float32)
+  out  ~/debug/processing_time_ms, ~/debug/pipeline_latency_ms   std_msgs/Float64
+  out  /diagnostics         diagnostic_msgs/DiagnosticArray
+Outputs are depth-1 reliable, in forecast_frame, stamped with the input cloud's stamp.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_profile_sensor_data)
+
+from . import params as params_mod
+from .diagnostics import PipelineStats, Thresholds, diagnostic_array
+from .mailbox import LatestMailbox
+
+NODE_NAME = "forecaster"
+OUTPUT_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
+RELIABLE_INPUT_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
+                                history=HistoryPolicy.KEEP_LAST)
+# Clouds newer than the newest odometry wait at most this many at once.
+MAX_PENDING_CLOUDS = 4
+THROTTLE_S = 5.0
+
+
+class StartupError(RuntimeError):
+    """The node cannot start (bad parameter, checkpoint that does not load); exit non-zero."""
+
+
+def declare_parameters(node: Node) -> params_mod.NodeParams:
+    """Declare every parameter (description, range, read-only) and return the values."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+    from rclpy.exceptions import (InvalidParameterTypeException,
+                                  InvalidParameterValueException)
+
+    values = {}
+    for spec in params_mod.PARAMETERS:
+        desc = ParameterDescriptor(description=spec.description, read_only=True)
+        if spec.choices:
+            desc.additional_constraints = "one of: " + ", ".join(spec.choices)
+        if spec.range is not None:
+            if isinstance(spec.default, float):
+                desc.floating_point_range = [FloatingPointRange(
+                    from_value=float(spec.range[0]), to_value=float(spec.range[1]), step=0.0)]
+            else:
+                desc.integer_range = [IntegerRange(
+                    from_value=int(spec.range[0]), to_value=int(spec.range[1]), step=1)]
+        try:
+            values[spec.name] = node.declare_parameter(spec.name, spec.default, desc).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+            raise StartupError(f"parameter {spec.name}: {exc} (default {spec.default!r}; "
+                               f"{spec.description})") from None
+    try:
+        return params_mod.check_values(values)
+    except ValueError as exc:
+        raise StartupError(str(exc)) from None
+
+
+class ForecasterNode(Node):
+    """See the module docstring. Raises StartupError when it cannot start."""
+
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__(NODE_NAME, **node_kwargs)
+        self.p = declare_parameters(self)
+        self._load_model()
+        from .. import transforms
+
+        self.T_base_lidar = params_mod.lidar_extrinsic(self.p)
+        self.poses = transforms.PoseBuffer(max_extrapolation_s=self.p.odom_max_extrapolation_s,
+                                           max_age_s=self.p.odom_max_age_s)
+        self._poses_lock = threading.Lock()
+        self._newest_odom_ns: int | None = None
+        self._pending: deque = deque()
+        self.stats = PipelineStats()
+        self.thresholds = Thresholds(self.p.latency_warn_ms, self.p.latency_error_ms,
+                                     self.p.drop_warn_ratio, self.p.drop_error_ratio,
+                                     self.p.stale_input_s)
+        self._make_interfaces()
+        self.mailbox: LatestMailbox = LatestMailbox()
+        self._worker = threading.Thread(target=self._worker_loop, name="forecaster-inference",
+                                        daemon=True)
+        self._worker.start()
+
+    # ------------------------------------------------------------------ set-up
+    def _load_model(self) -> None:
+        import torch
+
+        from ..checkpoint import CheckpointError, load_checkpoint
+        from ..forecaster import Forecaster, resolve_device
+        from ..model import fuse_for_inference
+
+        path = Path(self.p.checkpoint) if self.p.checkpoint else params_mod.default_checkpoint()
+        try:
+            device = resolve_device(self.p.device)
+        except ValueError as exc:
+            raise StartupError(f"parameter {exc}") from None
+        if self.p.num_threads > 0:
+            torch.set_num_threads(self.p.num_threads)
+        if not path.is_file():
+            raise StartupError(f"checkpoint {path} does not exist (parameter checkpoint)")
+        try:
+            loaded = load_checkpoint(path, map_location=device)
+        except CheckpointError as exc:
+            raise StartupError(f"cannot load checkpoint: {exc}") from None
+        except Exception as exc:  # torch raises many kinds on a torn or foreign file
+            raise StartupError(f"cannot load checkpoint {path}: {type(exc).__name__}: {exc}") from None
+        self.config = loaded.config
+        self.checkpoint_path = path
+        sensor = self.p.sensor or None
+        try:
+            self.forecaster = Forecaster(
+                fuse_for_inference(loaded.model).to(device), self.config, device, sensor,
+                forecast_period_s=self.p.forecast_period_s, motion_model=self.p.motion_model,
+                max_history_frames=max(self.p.max_history_frames, self.config.horizon.n_input),
+                max_rays=self.p.max_rays)
+        except (KeyError, ValueError) as exc:
+            raise StartupError(f"parameter sensor / motion_model: {exc}") from None
+        g, h = self.config.grid, self.config.horizon
+        self.get_logger().info(
+            f"checkpoint {path} ({self.config.name}): grid {g.shape_zyx} at {g.voxel_size} m, "
+            f"{h.n_input} in / {h.n_output} out every {h.output_period_s} s, device {device}")
+
+    def _make_interfaces(self) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from nav_msgs.msg import OccupancyGrid, Odometry
+        from sensor_msgs.msg import PointCloud2
+        from std_msgs.msg import Float64
+
+        in_qos = qos_profile_sensor_data if self.p.input_qos == "sensor_data" else RELIABLE_INPUT_QOS
+        odom_qos = QoSProfile(depth=50, reliability=in_qos.reliability,
+                              history=HistoryPolicy.KEEP_LAST)
+        self.create_subscription(PointCloud2, "~/input/pointcloud", self.on_cloud, in_qos)
+        self.create_subscription(Odometry, "~/input/odometry", self.on_odometry, odom_qos)
+        self.pub_occupancy = self.create_publisher(PointCloud2, "~/output/occupancy", OUTPUT_QOS)
+        self.pub_points = self.create_publisher(PointCloud2, "~/output/future_points", OUTPUT_QOS)
+        self.pub_bev = [self.create_publisher(OccupancyGrid, f"~/output/bev/t_{k + 1}", OUTPUT_QOS)
+                        for k in range(self.config.horizon.n_output)]
+        self.pub_processing = self.create_publisher(Float64, "~/debug/processing_time_ms", OUTPUT_QOS)
+        self.pub_latency = self.create_publisher(Float64, "~/debug/pipeline_latency_ms", OUTPUT_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_timer(self.p.diagnostics_period_s, self.publish_diagnostics)
+
+    # ------------------------------------------------------------------ callbacks
+    def on_odometry(self, msg) -> None:
+        from .. import transforms
+        from .conversions import stamp_to_ns
+
+        stamp = stamp_to_ns(msg.header.stamp)
+        if msg.header.frame_id and msg.header.frame_id != self.p.forecast_frame:
+            self.stats.bad_input("odometry_frame_mismatch")
+            self.get_logger().warning(
+                f"odometry frame_id {msg.header.frame_id!r} is not forecast_frame "
+                f"{self.p.forecast_frame!r}; outputs are labelled {self.p.forecast_frame!r}",
+                throttle_duration_sec=THROTTLE_S)
+        try:
+            T = transforms.odometry_to_matrix(msg)
+        except (ValueError, ArithmeticError) as exc:
+            self.stats.bad_input("no_odometry")
+            self.get_logger().warning(f"odometry skipped: {exc}", throttle_duration_sec=THROTTLE_S)
+            return
+        if not np.all(np.isfinite(T)):
+            self.stats.bad_input("no_odometry")
+            self.get_logger().warning("odometry with a non-finite pose skipped",
+                                      throttle_duration_sec=THROTTLE_S)
+            return
+        with self._poses_lock:
+            if self._newest_odom_ns is not None and stamp < self._newest_odom_ns:
+                self.poses.clear()  # time went backwards (a replayed bag looped)
+            self.poses.add(stamp, T)
+            self._newest_odom_ns = stamp
+        self._retry_pending()
+
+    def on_cloud(self, msg) -> None:
+        from .. import pointcloud2
+        from .conversions import stamp_to_ns
+
+        received = time.monotonic()
+        self.stats.cloud_received()
+        stamp = stamp_to_ns(msg.header.stamp)
+        if self.p.lidar_frame and msg.header.frame_id != self.p.lidar_frame:
+            self.stats.bad_input("unknown_frame")
+            self.get_logger().warning(
+                f"cloud in frame {msg.header.frame_id!r} skipped: the extrinsic is for "
+                f"lidar_frame {self.p.lidar_frame!r}", throttle_duration_sec=THROTTLE_S)
+            return
+        extra = ("ring",) if any(f.name == "ring" for f in msg.fields) else ()
+        try:
+            points, fields = pointcloud2.read_points(msg, extra_fields=extra)
+        except pointcloud2.PointCloudError as exc:
+            self.stats.bad_input("malformed_cloud")
+            self.get_logger().warning(f"malformed cloud at {stamp} ns skipped: {exc}",
+                                      throttle_duration_sec=THROTTLE_S)
+            return
+        self._pending.append((stamp, points, fields, msg.header.frame_id, received))
+        while len(self._pending) > MAX_PENDING_CLOUDS:
+            self._pending.popleft()
+            self.stats.bad_input("odometry_late")
+        self._retry_pending()
+
+    def _retry_pending(self) -> None:
+        """Give clouds waiting for odometry their pose; skip those that waited too long."""
+        from .. import transforms
+        from ..frames import Frame
+
+        while self._pending:
+            stamp, points, fields, frame_id, received = self._pending[0]
+            with self._poses_lock:
+                newest = self._newest_odom_ns
+                T_odom_base = None
+                reason = ""
+                if newest is None:
+                    reason = "no odometry received yet"
+                else:
+                    try:
+                        T_odom_base = self.poses.lookup(stamp)
+                    except transforms.PoseLookupError as exc:
+                        reason = str(exc)
+            if T_odom_base is None:
+                waiting_for_newer = newest is not None and stamp > newest
+                if waiting_for_newer and time.monotonic() - received < self.p.odom_wait_s:
+                    return  # odometry may still come: try again on the next one
+                self._pending.popleft()
+                kind = "no_odometry" if newest is None else "odometry_late"
+                self.stats.bad_input(kind)
+                self.stats.waiting(f"cloud skipped: {reason}")
+                self.get_logger().warning(f"cloud at {stamp} ns skipped: {reason}",
+                                          throttle_duration_sec=THROTTLE_S)
+                continue
+            self._pending.popleft()
+            frame = Frame(stamp_ns=stamp, points=points, T_world_sensor=T_odom_base @ self.T_base_lidar,
+                          fields=fields, frame_id=frame_id)
+            self._buffer(frame, received)
+
+    def _buffer(self, frame, received: float) -> None:
+        outcome = self.forecaster.add_frame(frame)
+        if outcome == "duplicate":
+            self.stats.bad_input("duplicate_stamp")
+            self.get_logger().warning(f"cloud with a repeated stamp {frame.stamp_ns} ns skipped",
+                                      throttle_duration_sec=THROTTLE_S)
+            return
+        if outcome == "reset":
+            self.stats.bad_input("stamp_backwards")
+            self.get_logger().warning(f"cloud stamp {frame.stamp_ns} ns went backwards: history reset",
+                                      throttle_duration_sec=THROTTLE_S)
+        self.stats.frame_buffered(self.forecaster.history_length, self.forecaster.resets)
+        if self.forecaster.due(frame.stamp_ns):
+            if self.mailbox.put((frame.stamp_ns, received)) is not None:
+                self.stats.dropped_frame()
+
+    # ------------------------------------------------------------------ inference
+    def _worker_loop(self) -> None:
+        self._warm_up()
+        from ..forecaster import ForecastUnavailable
+
+        while not self.mailbox.closed:
+            item = self.mailbox.take(timeout=0.5)
+            if item is None:
+                continue
+            stamp, received = item
+            try:
+                fc = self.forecaster.forecast(stamp)
+            except ForecastUnavailable as exc:
+                self.stats.waiting(str(exc))
+                self.get_logger().info(f"no forecast yet: {exc}", throttle_duration_sec=THROTTLE_S)
+                continue
+            except Exception as exc:  # never let one bad frame end the worker
+                self.stats.bad_input("forecast_failed")
+                self.get_logger().error(f"forecast at {stamp} ns failed: {type(exc).__name__}: {exc}",
+                                        throttle_duration_sec=THROTTLE_S)
+                continue
+            try:
+                self.publish_forecast(fc, received)
+            except Exception as exc:
+                if self.mailbox.closed:
+                    return  # shutting down: the context is gone
+                self.stats.bad_input("forecast_failed")
+                self.get_logger().error(f"publishing the forecast at {stamp} ns failed: {exc}",
+                                        throttle_duration_sec=THROTTLE_S)
+
+    def _warm_up(self) -> None:
+        """Compile the renderer and touch the network once, before the first real frame."""
+        from ..frames import Frame
+
+        try:
+            from ..forecaster import Forecaster
+
+            h = self.config.horizon
+            probe = Forecaster(self.forecaster.model, self.config, self.forecaster.device,
+                               self.forecaster._fixed_sensor or "vlp16", max_rays=512)
+            rng = np.random.default_rng(0)
+            pts = (rng.normal(size=(2000, 3)) * [10, 10, 1]).astype(np.float32)
+            for k in range(h.n_input):
+                stamp = int(k * h.input_period_s * 1e9) + 1
+                probe.add_frame(Frame(stamp, pts, np.eye(4), {}, "warm-up"))
+            probe.forecast()
+            self.get_logger().info("forecaster ready")
+        except Exception as exc:
+            self.get_logger().warning(f"warm-up failed ({type(exc).__name__}: {exc}); "
+                                      "the first forecast will be slower")
+
+    def publish_forecast(self, fc, received: float) -> None:
+        from std_msgs.msg import Float64
+
+        from . import outputs
+
+        frame, grid = self.p.forecast_frame, self.config.grid
+        if self.p.publish_occupancy:
+            msg, truncated = outputs.occupancy_cloud_msg(fc, grid, frame, self.p.occupancy_threshold,
+                                                         self.p.max_occupancy_points)
+            if truncated:
+                self.stats.occupancy_was_truncated()
+            self.pub_occupancy.publish(msg)
+        if self.p.publish_bev:
+            for pub, msg in zip(self.pub_bev, outputs.bev_msgs(fc, grid, frame)):
+                pub.publish(msg)
+        if self.p.publish_future_points:
+            self.pub_points.publish(outputs.future_points_msg(fc, frame))
+        processing_ms = (time.monotonic() - received) * 1e3
+        latency_ms = (self.get_clock().now().nanoseconds - fc.stamp_ns) * 1e-6
+        self.pub_processing.publish(Float64(data=processing_ms))
+        self.pub_latency.publish(Float64(data=latency_ms))
+        self.stats.forecast_published(latency_ms, processing_ms)
+
+    def publish_diagnostics(self) -> None:
+        snap = self.stats.snapshot()
+        self.pub_diag.publish(diagnostic_array(snap, self.thresholds, self.get_clock().now().to_msg(),
+                                               self.get_fully_qualified_name()))
+
+    def destroy_node(self) -> None:
+        self.mailbox.close()
+        self._worker.join(timeout=5.0)
+        super().destroy_node()
+
+
+# ---------------------------------------------------------------------- command line
+def _usage_parser() -> argparse.ArgumentParser:
+    lines = [f"  {s.name} (default {s.default!r}): {s.description}" for s in params_mod.PARAMETERS]
+    return argparse.ArgumentParser(
+        prog="forecaster",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="ROS 2 node: forecasts 4D occupancy, BEV grids and future LiDAR scans "
+                    "from ~/input/pointcloud (sensor_msgs/PointCloud2) and ~/input/odometry "
+                    "(nav_msgs/Odometry).",
+        epilog="usage with ROS arguments:\n"
+               "  forecaster --ros-args --params-file config/forecaster.param.yaml "
+               "-p checkpoint:=models/cpu-1s.pt\n"
+               "  -r ~/input/pointcloud:=/points -r ~/input/odometry:=/odom\n"
+               "Without --params-file the installed (or source tree) config/"
+               f"{params_mod.PARAMS_FILE_NAME} is loaded first.\n\nparameters:\n" + "\n".join(lines))
+
+
+def with_default_params_file(argv: list[str]) -> list[str]:
+    """argv with the default parameter file prepended unless one is given (ROS arguments
+    that follow it, such as -p, still override it)."""
+    if "--params-file" in argv:
+        return list(argv)
+    default = params_mod.default_params_file()
+    if default is None:
+        return list(argv)
+    return [argv[0], "--ros-args", "--params-file", str(default), "--", *argv[1:]]
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv if argv is None else argv)
+    from rclpy.utilities import remove_ros_args
+
+    _usage_parser().parse_args(remove_ros_args(argv)[1:])  # --help exits 0 here
+    rclpy.init(args=with_default_params_file(argv))
+    node = None
+    try:
+        node = ForecasterNode()
+        rclpy.spin(node)
+    except StartupError as exc:
+        print(f"forecaster: error: {exc}", file=sys.stderr, flush=True)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,96 @@
+"""Forecast -> ROS messages: occupancy voxels, BEV occupancy grids, rendered future scans.
+
+All outputs are in `forecast_frame` (the world / odometry frame the poses are in) and
+stamped with the input cloud's stamp (Forecast.stamp_ns).
+
+- occupancy: sensor_msgs/PointCloud2, float32 fields x, y, z (voxel centre), t (seconds
+  after the stamp), probability; voxels with probability above the threshold, all
+  future times in one cloud.
+- BEV: one nav_msgs/OccupancyGrid per future time: cell = round(100 * max over z of the
+  column's probability), -1 where no ray of the t0 scan crossed or ended in the column.
+  The grid is the model grid's x-y plane; its origin pose is the grid's lower corner
+  under the reference frame's position and yaw (roll and pitch dropped, so a 2D planner
+  reads it directly); row-major, row = y index, column = x index.
+- future points: sensor_msgs/PointCloud2, float32 x, y, z, t: every future time's
+  rendered scan in one cloud.
+"""
+from __future__ import annotations
+
+import array
+
+import numpy as np
+
+from .. import transforms
+from ..config import GridConfig
+from ..forecaster import Forecast, bev_values, voxel_centres, yaw_only
+from . import conversions
+
+
+def occupancy_columns(fc: Forecast, grid: GridConfig, threshold: float,
+                      max_points: int) -> tuple[dict[str, np.ndarray], bool]:
+    """Columns x, y, z, t, probability of the voxels above threshold (world frame), and
+    whether max_points truncated them (the most probable are kept)."""
+    prob = fc.probability
+    it, iz, iy, ix = np.nonzero(prob > threshold)
+    p = prob[it, iz, iy, ix]
+    truncated = len(p) > max_points
+    if truncated:
+        keep = np.argpartition(-p, max_points - 1)[:max_points]
+        it, iz, iy, ix, p = it[keep], iz[keep], iy[keep], ix[keep], p[keep]
+    centres = transforms.transform_points(fc.T_world_ref, voxel_centres(grid, iz, iy, ix))
+    times = np.asarray(fc.times_s, dtype=np.float32)[it]
+    return ({"x": centres[:, 0].astype(np.float32), "y": centres[:, 1].astype(np.float32),
+             "z": centres[:, 2].astype(np.float32), "t": times,
+             "probability": p.astype(np.float32)}, truncated)
+
+
+def future_point_columns(fc: Forecast) -> dict[str, np.ndarray]:
+    """Columns x, y, z, t of the rendered future scans, world frame."""
+    world = fc.future_points_world()
+    pts = np.concatenate(world) if world else np.zeros((0, 3), np.float32)
+    t = np.concatenate([np.full(len(p), fc.times_s[k], np.float32) for k, p in enumerate(world)]) \
+        if world else np.zeros(0, np.float32)
+    return {"x": pts[:, 0].astype(np.float32), "y": pts[:, 1].astype(np.float32),
+            "z": pts[:, 2].astype(np.float32), "t": t.astype(np.float32)}
+
+
+def bev_origin(fc: Forecast, grid: GridConfig) -> np.ndarray:
+    """(4, 4) world pose of the BEV grid's cell (0, 0) corner."""
+    corner = np.eye(4)
+    corner[:2, 3] = grid.x_range[0], grid.y_range[0]
+    return yaw_only(fc.T_world_ref) @ corner
+
+
+def occupancy_cloud_msg(fc: Forecast, grid: GridConfig, frame_id: str, threshold: float,
+                        max_points: int):
+    """(PointCloud2, truncated)."""
+    cols, truncated = occupancy_columns(fc, grid, threshold, max_points)
+    return conversions.to_ros_cloud(fc.stamp_ns, frame_id, cols), truncated
+
+
+def future_points_msg(fc: Forecast, frame_id: str):
+    return conversions.to_ros_cloud(fc.stamp_ns, frame_id, future_point_columns(fc))
+
+
+def bev_msgs(fc: Forecast, grid: GridConfig, frame_id: str) -> list:
+    """One nav_msgs/OccupancyGrid per future time."""
+    from nav_msgs.msg import OccupancyGrid
+
+    _, ny, nx = grid.shape_zyx
+    stamp = conversions.ns_to_stamp(fc.stamp_ns)
+    origin = conversions.matrix_to_pose(bev_origin(fc, grid))
+    bev = fc.bev_probability()
+    out = []
+    for k in range(len(fc.times_s)):
+        msg = OccupancyGrid()
+        msg.header.stamp = stamp
+        msg.header.frame_id = frame_id
+        msg.info.map_load_time = stamp
+        msg.info.resolution = float(grid.voxel_size)
+        msg.info.width = nx
+        msg.info.height = ny
+        msg.info.origin = origin
+        # array('b') straight from the buffer: rclpy checks a plain sequence element-wise.
+        msg.data = array.array("b", bev_values(bev[k], fc.observed_columns).tobytes())
+        out.append(msg)
+    return out

@@ -1,0 +1,194 @@
+"""The forecaster node's parameters: one table with defaults, descriptions and ranges.
+
+The table is the single source for the declarations (rcl_interfaces ParameterDescriptor
+with FloatingPointRange / IntegerRange), for config/forecaster.param.yaml (test checks
+they agree) and for the README table. Values are read once at start-up into
+`NodeParams`; the node does not support changing them at run time (read_only).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+PACKAGE = "occ_forecast_ros"
+DEFAULT_CHECKPOINT_NAME = "cpu-1s.pt"
+PARAMS_FILE_NAME = "forecaster.param.yaml"
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    default: Any
+    description: str
+    range: tuple[float, float] | None = None  # inclusive bounds for int / float
+    choices: tuple[str, ...] | None = None
+
+
+PARAMETERS: tuple[ParamSpec, ...] = (
+    ParamSpec("checkpoint", "", "model checkpoint (.pt); empty = the shipped models/cpu-1s.pt "
+              "(package share directory, else the source tree)"),
+    ParamSpec("device", "auto", "torch device for the network and the renderer",
+              choices=("auto", "cpu", "cuda")),
+    ParamSpec("num_threads", 0, "torch intra-op CPU threads; 0 = torch's default", range=(0, 256)),
+    ParamSpec("forecast_frame", "odom", "frame of every output (the odometry frame the poses are in)"),
+    ParamSpec("lidar_frame", "lidar", "frame_id the input clouds must carry (the extrinsic below "
+              "is for it); empty = accept any frame_id"),
+    ParamSpec("lidar_xyz", [0.0, 0.0, 0.0], "T_base_lidar translation x, y, z (m)"),
+    ParamSpec("lidar_rotation", [0.0, 0.0, 0.0], "T_base_lidar rotation: 3 values = roll, pitch, "
+              "yaw (rad, fixed axes as in URDF), 4 values = quaternion x, y, z, w"),
+    ParamSpec("input_qos", "sensor_data", "QoS of ~/input/pointcloud: sensor_data (best effort, "
+              "depth 5) or reliable (depth 5)", choices=("sensor_data", "reliable")),
+    ParamSpec("occupancy_threshold", 0.5, "~/output/occupancy keeps voxels with probability above this",
+              range=(0.0, 1.0)),
+    ParamSpec("max_occupancy_points", 200000, "cap on ~/output/occupancy points (the most probable "
+              "are kept)", range=(1, 50_000_000)),
+    ParamSpec("forecast_period_s", 0.0, "cadence: at most one forecast per this much input time; "
+              "0 = every cloud", range=(0.0, 60.0)),
+    ParamSpec("motion_model", "constant_velocity", "future sensor poses: constant_velocity "
+              "(from the last two poses) or stationary", choices=("constant_velocity", "stationary")),
+    ParamSpec("sensor", "", "ray pattern of ~/output/future_points: empty = the last observed "
+              "scan's pattern, or a LiDAR model name (hdl32e, hdl64e, vlp16, vlp32c, os1-64, ...)"),
+    ParamSpec("max_rays", 0, "cap on rendered rays per future step (azimuths thinned); 0 = all",
+              range=(0, 10_000_000)),
+    ParamSpec("max_history_frames", 32, "hard cap on the history buffer length", range=(1, 1000)),
+    ParamSpec("odom_max_extrapolation_s", 0.1, "how far past the newest odometry a cloud stamp "
+              "may be extrapolated", range=(0.0, 5.0)),
+    ParamSpec("odom_wait_s", 0.2, "how long a cloud newer than the newest odometry waits for it "
+              "before it is skipped", range=(0.0, 5.0)),
+    ParamSpec("odom_max_age_s", 30.0, "odometry kept for interpolation (s)", range=(0.1, 3600.0)),
+    ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics", range=(0.05, 60.0)),
+    ParamSpec("latency_warn_ms", 300.0, "diagnostics WARN when p95 pipeline latency is above",
+              range=(0.0, 1e6)),
+    ParamSpec("latency_error_ms", 1000.0, "diagnostics ERROR when p95 pipeline latency is above",
+              range=(0.0, 1e6)),
+    ParamSpec("drop_warn_ratio", 0.5, "diagnostics WARN when the share of clouds skipped by "
+              "inference over the last window is above", range=(0.0, 1.0)),
+    ParamSpec("drop_error_ratio", 0.95, "diagnostics ERROR when that share is above",
+              range=(0.0, 1.0)),
+    ParamSpec("stale_input_s", 2.0, "diagnostics ERROR when no cloud arrived for this long "
+              "(after the first)", range=(0.0, 3600.0)),
+    ParamSpec("publish_occupancy", True, "publish ~/output/occupancy"),
+    ParamSpec("publish_bev", True, "publish ~/output/bev/t_<k>"),
+    ParamSpec("publish_future_points", True, "publish ~/output/future_points"),
+)
+
+
+@dataclass(frozen=True)
+class NodeParams:
+    """The parameter values the node runs with (see PARAMETERS for their meaning)."""
+
+    checkpoint: str
+    device: str
+    num_threads: int
+    forecast_frame: str
+    lidar_frame: str
+    lidar_xyz: tuple[float, ...]
+    lidar_rotation: tuple[float, ...]
+    input_qos: str
+    occupancy_threshold: float
+    max_occupancy_points: int
+    forecast_period_s: float
+    motion_model: str
+    sensor: str
+    max_rays: int
+    max_history_frames: int
+    odom_max_extrapolation_s: float
+    odom_wait_s: float
+    odom_max_age_s: float
+    diagnostics_period_s: float
+    latency_warn_ms: float
+    latency_error_ms: float
+    drop_warn_ratio: float
+    drop_error_ratio: float
+    stale_input_s: float
+    publish_occupancy: bool
+    publish_bev: bool
+    publish_future_points: bool
+
+
+def check_values(values: dict[str, Any]) -> NodeParams:
+    """Checks choices, vector lengths and ranges; ValueError names the parameter."""
+    for spec in PARAMETERS:
+        v = values[spec.name]
+        if spec.choices is not None and v not in spec.choices:
+            raise ValueError(f"parameter {spec.name} = {v!r} is not one of {', '.join(spec.choices)}")
+        if spec.range is not None and not spec.range[0] <= v <= spec.range[1]:
+            raise ValueError(f"parameter {spec.name} = {v!r} is out of range "
+                             f"[{spec.range[0]:g}, {spec.range[1]:g}]")
+    if len(values["lidar_xyz"]) != 3:
+        raise ValueError(f"parameter lidar_xyz = {list(values['lidar_xyz'])} must have 3 elements")
+    rot = values["lidar_rotation"]
+    if len(rot) not in (3, 4):
+        raise ValueError(f"parameter lidar_rotation = {list(rot)} must have 3 (roll, pitch, yaw) "
+                         "or 4 (quaternion x, y, z, w) elements")
+    if len(rot) == 4 and sum(c * c for c in rot) < 1e-12:
+        raise ValueError(f"parameter lidar_rotation = {list(rot)} is not a rotation (zero norm)")
+    if values["latency_error_ms"] < values["latency_warn_ms"]:
+        raise ValueError("parameter latency_error_ms is below latency_warn_ms")
+    if values["drop_error_ratio"] < values["drop_warn_ratio"]:
+        raise ValueError("parameter drop_error_ratio is below drop_warn_ratio")
+    conv = {k: (tuple(float(c) for c in v) if isinstance(v, (list, tuple)) else v)
+            for k, v in values.items()}
+    return NodeParams(**conv)
+
+
+def lidar_extrinsic(p: NodeParams):
+    """T_base_lidar (4, 4) from lidar_xyz and lidar_rotation (rpy or quaternion)."""
+    import numpy as np
+
+    from .. import transforms
+
+    if len(p.lidar_rotation) == 4:
+        q = np.asarray(p.lidar_rotation, dtype=np.float64)
+        R = transforms.quat_to_matrix(q / np.linalg.norm(q))
+    else:
+        R = rpy_to_matrix(*p.lidar_rotation)
+    return transforms.make_transform(R, np.asarray(p.lidar_xyz, dtype=np.float64))
+
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float):
+    """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF / tf2 convention for fixed-axis rpy."""
+    import numpy as np
+
+    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
+                              np.cos(yaw), np.sin(yaw))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def source_root() -> Path:
+    """The source checkout (parent of the package directory)."""
+    return Path(__file__).resolve().parents[2]
+
+
+def share_dir() -> Path | None:
+    """The installed share/occ_forecast_ros directory, when the package is installed."""
+    try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    except ImportError:
+        return None
+    try:
+        return Path(get_package_share_directory(PACKAGE))
+    except (PackageNotFoundError, ValueError, LookupError, OSError):  # OSError: no AMENT_PREFIX_PATH
+        return None
+
+
+def _first_existing(relative: str) -> Path | None:
+    roots = [r for r in (share_dir(), source_root()) if r is not None]
+    for root in roots:
+        if (root / relative).is_file():
+            return root / relative
+    return None
+
+
+def default_params_file() -> Path | None:
+    """config/forecaster.param.yaml from the share directory, else the source tree."""
+    return _first_existing(f"config/{PARAMS_FILE_NAME}")
+
+
+def default_checkpoint() -> Path:
+    """models/cpu-1s.pt from the share directory, else the source tree (may not exist)."""
+    found = _first_existing(f"models/{DEFAULT_CHECKPOINT_NAME}")
+    return found if found is not None else source_root() / "models" / DEFAULT_CHECKPOINT_NAME

@@ -1,0 +1,175 @@
+"""Subscribes to every output of a forecaster node and keeps them as numpy records.
+
+Used by `make demo`, the node benchmark and the end-to-end tests (through
+test/node_probe.py). Arrival times are wall-clock (time.time_ns) so that, with
+restamped input (`occ-forecast replay --restamp`), arrival - stamp is the true
+input-stamp-to-delivery latency.
+"""
+from __future__ import annotations
+
+import threading
+import time
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class CloudRecord:
+    stamp_ns: int
+    arrival_ns: int
+    frame_id: str
+    fields: list[tuple[str, int, int, int]]  # name, offset, datatype, count
+    columns: dict[str, np.ndarray]
+
+
+@dataclass
+class GridRecord:
+    stamp_ns: int
+    arrival_ns: int
+    frame_id: str
+    width: int
+    height: int
+    resolution: float
+    origin_xyz: tuple[float, float, float]
+    origin_quat_xyzw: tuple[float, float, float, float]
+    data: np.ndarray  # (height, width) int8
+
+
+@dataclass
+class Recording:
+    occupancy: list[CloudRecord] = field(default_factory=list)
+    future_points: list[CloudRecord] = field(default_factory=list)
+    bev: dict[int, list[GridRecord]] = field(default_factory=lambda: defaultdict(list))
+    processing_ms: list[float] = field(default_factory=list)
+    latency_ms: list[float] = field(default_factory=list)
+    diagnostics: list[dict] = field(default_factory=list)
+    input_stamps_ns: list[int] = field(default_factory=list)
+
+
+class ForecastRecorder:
+    """Records the outputs of the node `node_name` (e.g. "/forecaster") on `node`.
+
+    keep_points: store the point columns (False keeps only the stamps and sizes, for
+    long runs). input_topic: also record the stamps of the clouds the node is fed.
+    """
+
+    def __init__(self, node, node_name: str = "/forecaster", n_output: int = 5,
+                 keep_points: bool = True, input_topic: str | None = None):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from nav_msgs.msg import OccupancyGrid
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import PointCloud2
+        from std_msgs.msg import Float64
+
+        self.keep_points = keep_points
+        self.rec = Recording()
+        self._lock = threading.Lock()
+        self.last_output_monotonic: float | None = None
+        qos = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE)
+        base = node_name.rstrip("/")
+        node.create_subscription(PointCloud2, f"{base}/output/occupancy",
+                                 lambda m: self._cloud(m, self.rec.occupancy, ("t", "probability")), qos)
+        node.create_subscription(PointCloud2, f"{base}/output/future_points",
+                                 lambda m: self._cloud(m, self.rec.future_points, ("t",)), qos)
+        for k in range(1, n_output + 1):
+            node.create_subscription(OccupancyGrid, f"{base}/output/bev/t_{k}",
+                                     lambda m, k=k: self._grid(m, k), qos)
+        node.create_subscription(Float64, f"{base}/debug/processing_time_ms",
+                                 lambda m: self._append(self.rec.processing_ms, m.data), qos)
+        node.create_subscription(Float64, f"{base}/debug/pipeline_latency_ms",
+                                 lambda m: self._append(self.rec.latency_ms, m.data), qos)
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._diag, 10)
+        if input_topic:
+            from rclpy.qos import qos_profile_sensor_data
+
+            node.create_subscription(PointCloud2, input_topic, self._input, qos_profile_sensor_data)
+
+    def _touch(self) -> None:
+        self.last_output_monotonic = time.monotonic()
+
+    def _append(self, target: list, value) -> None:
+        with self._lock:
+            target.append(value)
+
+    def _input(self, msg) -> None:
+        from .conversions import stamp_to_ns
+
+        with self._lock:
+            self.rec.input_stamps_ns.append(stamp_to_ns(msg.header.stamp))
+
+    def _cloud(self, msg, target: list, extras: tuple[str, ...]) -> None:
+        from .. import pointcloud2
+        from .conversions import stamp_to_ns
+
+        arrival = time.time_ns()
+        fields = [(f.name, f.offset, f.datatype, f.count) for f in msg.fields]
+        columns: dict[str, np.ndarray] = {}
+        if self.keep_points:
+            xyz, extra = pointcloud2.read_points(msg, extra_fields=extras)
+            columns = {"xyz": xyz, **extra}
+        else:
+            columns = {"n": np.array([msg.width * msg.height])}
+        with self._lock:
+            target.append(CloudRecord(stamp_to_ns(msg.header.stamp), arrival, msg.header.frame_id,
+                                      fields, columns))
+        self._touch()
+
+    def _grid(self, msg, k: int) -> None:
+        from .conversions import stamp_to_ns
+
+        arrival = time.time_ns()
+        data = np.array(msg.data, dtype=np.int8)
+        if self.keep_points:
+            data = data.reshape(msg.info.height, msg.info.width).copy()
+        else:
+            data = np.array([data.min(initial=0), data.max(initial=0), data.size], dtype=np.int64)
+        p, q = msg.info.origin.position, msg.info.origin.orientation
+        with self._lock:
+            self.rec.bev[k].append(GridRecord(
+                stamp_to_ns(msg.header.stamp), arrival, msg.header.frame_id, msg.info.width,
+                msg.info.height, msg.info.resolution, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), data))
+        self._touch()
+
+    def _diag(self, msg) -> None:
+        from .diagnostics import parse_diagnostics
+
+        parsed = parse_diagnostics(msg)
+        if any(name.startswith("forecaster") for name in parsed):
+            self._append(self.rec.diagnostics, parsed)
+
+    def snapshot(self) -> Recording:
+        with self._lock:
+            r = self.rec
+            return Recording(list(r.occupancy), list(r.future_points),
+                             {k: list(v) for k, v in r.bev.items()}, list(r.processing_ms),
+                             list(r.latency_ms), list(r.diagnostics), list(r.input_stamps_ns))
+
+
+def spin_until(node, done, timeout_s: float, period_s: float = 0.05) -> bool:
+    """Spin `node` until done() is true or timeout_s passes; returns done()."""
+    import rclpy
+
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end and rclpy.ok():
+        rclpy.spin_once(node, timeout_sec=period_s)
+        if done():
+            return True
+    return bool(done())
+
+
+def latency_figures(rec: Recording) -> dict[str, float]:
+    """Input stamp -> arrival latency (ms) of the occupancy outputs: p50, p95, count and
+    forecasts per second over the recording."""
+    arrivals = np.array([r.arrival_ns for r in rec.occupancy], dtype=np.int64)
+    stamps = np.array([r.stamp_ns for r in rec.occupancy], dtype=np.int64)
+    if len(arrivals) == 0:
+        return {"latency_ms_p50": float("nan"), "latency_ms_p95": float("nan"),
+                "forecasts": 0, "forecasts_per_s": 0.0}
+    lat = (arrivals - stamps) * 1e-6
+    span = (arrivals.max() - arrivals.min()) * 1e-9
+    return {"latency_ms_p50": float(np.percentile(lat, 50)),
+            "latency_ms_p95": float(np.percentile(lat, 95)),
+            "forecasts": int(len(lat)),
+            "forecasts_per_s": float((len(lat) - 1) / span) if span > 0 else 0.0}

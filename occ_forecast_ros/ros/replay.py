@@ -1,0 +1,255 @@
+"""`occ-forecast replay BAG`: publish a bag's clouds and odometry on live ROS 2 topics.
+
+For machines without `ros2 bag play`. Messages are read with bagio.BagReader (rosbag2
+mcap / sqlite3 or ROS1 bags), re-serialized to CDR with the rosbags typestore and
+deserialized into the rclpy message class of the same type, so every field travels
+unchanged; then published in bag-time order at the bag's rate (or --rate times it).
+
+  --remap /points:=/lidar   publish a bag topic under another name (repeatable)
+  --loop                    start again at the end (header stamps then go backwards,
+                            unless --restamp, which keeps them increasing)
+  --clock                   publish rosgraph_msgs/Clock on /clock (for use_sim_time)
+  --restamp                 shift header stamps by a constant so they read as "now"
+                            (pipeline latency against the wall clock is then real)
+"""
+from __future__ import annotations
+
+import argparse
+import heapq
+import importlib
+import itertools
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Iterator, Sequence
+
+DEFAULT_CLOCK_HZ = 100.0
+
+
+def parse_remaps(rules: Sequence[str]) -> dict[str, str]:
+    """['/a:=/b', ...] -> {'/a': '/b'}; ValueError names a malformed rule."""
+    out = {}
+    for rule in rules:
+        src, sep, dst = rule.partition(":=")
+        if not sep or not src or not dst:
+            raise ValueError(f"--remap {rule!r} is not FROM:=TO (e.g. /points:=/lidar/points)")
+        out[src] = dst
+    return out
+
+
+def rclpy_message_class(msgtype: str):
+    """'sensor_msgs/msg/PointCloud2' -> the rclpy class sensor_msgs.msg.PointCloud2."""
+    pkg, _, name = msgtype.rpartition("/")
+    module = pkg.replace("/", ".")
+    try:
+        return getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError):
+        raise ValueError(f"message type {msgtype} is not installed for rclpy "
+                         f"(no module {module} with {name})") from None
+
+
+class BagReplayer:
+    """Publishes a bag's cloud and odometry topics through an rclpy node.
+
+    node: any rclpy node (publishers are created on it).
+    rate: playback speed factor (1 = real time).
+    remaps: bag topic -> published topic.
+    qos: "reliable" (depth 10; matches both reliable and best-effort subscribers) or
+        "sensor_data" (best effort).
+    restamp: shift header stamps so the first message reads as the wall-clock time at
+        start; `stamp_offset_ns` is the shift of the current loop.
+    """
+
+    def __init__(self, node, bag: str | Path, *, rate: float = 1.0,
+                 remaps: dict[str, str] | None = None, loop: bool = False, clock: bool = False,
+                 restamp: bool = False, qos: str = "reliable", cloud_topic: str | None = None,
+                 odom_topic: str | None = None, clock_hz: float = DEFAULT_CLOCK_HZ):
+        from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+        from ..bagio import BagReader
+        from ..pointcloud2 import jazzy_typestore
+
+        if not rate > 0:
+            raise ValueError(f"--rate {rate} must be > 0")
+        self.node = node
+        self.reader = BagReader(bag, cloud_topic=cloud_topic, odom_topic=odom_topic)
+        self.topics = [self.reader.cloud_topic, self.reader.odom_topic]
+        self.rate, self.loop, self.restamp = float(rate), loop, restamp
+        self.remaps = dict(remaps or {})
+        self.typestore = jazzy_typestore()
+        all_topics = self.reader.topics()
+        self.msgtypes = {t: all_topics[t][0] for t in self.topics}
+        qos_profile = (qos_profile_sensor_data if qos == "sensor_data"
+                       else QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self.classes = {t: rclpy_message_class(self.msgtypes[t]) for t in self.topics}
+        self.publishers = {t: node.create_publisher(self.classes[t], self.remaps.get(t, t), qos_profile)
+                           for t in self.topics}
+        self.clock_pub = None
+        self.clock_period = 1.0 / clock_hz if clock_hz > 0 else None
+        if clock:
+            from rosgraph_msgs.msg import Clock
+            self._Clock = Clock
+            self.clock_pub = node.create_publisher(Clock, "/clock", 10)
+        self.stamp_offset_ns = 0
+        self.published = {t: 0 for t in self.topics}
+        self.loops = 0
+
+    def published_topic(self, bag_topic: str) -> str:
+        return self.remaps.get(bag_topic, bag_topic)
+
+    def _merged(self) -> Iterator[tuple[int, str, object]]:
+        def tagged(topic: str):
+            for ts, msg in self.reader.messages(topic):
+                yield ts, topic, msg
+
+        streams = [tagged(topic) for topic in self.topics]
+        # Tie-break equal stamps by topic order (odometry before the cloud it poses would
+        # be nicer, but bag order among equal stamps is all a bag promises).
+        return heapq.merge(*streams, key=lambda item: item[0])
+
+    def wait_for_subscribers(self, timeout_s: float) -> bool:
+        """Wait until the cloud topic has a subscriber (DDS discovery), up to timeout_s."""
+        pub = self.publishers[self.reader.cloud_topic]
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if pub.get_subscription_count() > 0:
+                return True
+            time.sleep(0.05)
+        return pub.get_subscription_count() > 0
+
+    def _to_rclpy(self, topic: str, msg):
+        from rclpy.serialization import deserialize_message
+
+        raw = self.typestore.serialize_cdr(msg, self.msgtypes[topic])
+        out = deserialize_message(bytes(raw), self.classes[topic])
+        if self.stamp_offset_ns and hasattr(out, "header"):
+            from .conversions import ns_to_stamp, stamp_to_ns
+            out.header.stamp = ns_to_stamp(stamp_to_ns(out.header.stamp) + self.stamp_offset_ns)
+        return out
+
+    def _publish_clock(self, ns: int) -> None:
+        if self.clock_pub is not None:
+            from .conversions import ns_to_stamp
+            self.clock_pub.publish(self._Clock(clock=ns_to_stamp(ns)))
+
+    def run(self, stop: threading.Event | None = None, max_messages: int | None = None) -> int:
+        """Play (and loop) until the end, `stop` is set, the ROS context shuts down or
+        max_messages were sent. Returns the number of messages published."""
+        import rclpy
+
+        stop = stop or threading.Event()
+        sent = 0
+        duration_ns = 0  # of one loop, known after the first
+        wall_start = time.monotonic()
+        for loop_index in itertools.count():
+            self.loops = loop_index
+            loop_first = loop_last = None
+            count = 0
+            for bag_ns, topic, msg in self._merged():
+                if (stop.is_set() or not rclpy.ok()
+                        or (max_messages is not None and sent >= max_messages)):
+                    return sent
+                if loop_first is None:
+                    loop_first = bag_ns
+                    if self.restamp and loop_index == 0:
+                        self.stamp_offset_ns = time.time_ns() - bag_ns
+                # Bag time since the very start, loops laid end to end.
+                elapsed_bag = (bag_ns - loop_first) + loop_index * duration_ns
+                live_ns = bag_ns + self.stamp_offset_ns
+                self._sleep_until(wall_start + elapsed_bag * 1e-9 / self.rate, stop, live_ns)
+                out = self._to_rclpy(topic, msg)
+                try:
+                    self._publish_clock(live_ns)
+                    self.publishers[topic].publish(out)
+                except Exception:
+                    if not rclpy.ok():  # interrupted: the context went away mid-publish
+                        return sent
+                    raise
+                self.published[topic] += 1
+                sent += 1
+                count += 1
+                loop_last = bag_ns
+            if loop_first is None or not self.loop:
+                return sent
+            if duration_ns == 0:
+                # The next loop starts one mean message gap after this one ended.
+                span = loop_last - loop_first
+                duration_ns = span + max(1, span // max(1, count - 1))
+            if self.restamp:
+                self.stamp_offset_ns += duration_ns
+        return sent
+
+    def _sleep_until(self, wall_target: float, stop: threading.Event, clock_ns: int) -> None:
+        while not stop.is_set():
+            now = time.monotonic()
+            left = wall_target - now
+            if left <= 0:
+                return
+            if self.clock_pub is not None and self.clock_period is not None:
+                # Keep /clock ticking between messages, never running ahead of the next one.
+                step = min(left, self.clock_period)
+                stop.wait(step)
+                ahead = int((wall_target - time.monotonic()) * 1e9 * self.rate)
+                self._publish_clock(clock_ns - max(ahead, 0))
+            else:
+                stop.wait(min(left, 0.5))
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("bag", help="rosbag2 folder, .mcap/.db3 file or ROS1 .bag")
+    parser.add_argument("--rate", type=float, default=1.0, help="playback speed factor (default 1)")
+    parser.add_argument("--remap", action="append", default=[], metavar="FROM:=TO",
+                        help="publish bag topic FROM as TO (repeatable), e.g. /points:=/lidar/points")
+    parser.add_argument("--loop", action="store_true", help="play again from the start at the end")
+    parser.add_argument("--clock", action="store_true", help="publish /clock (rosgraph_msgs/Clock)")
+    parser.add_argument("--restamp", action="store_true",
+                        help="shift header stamps so that they read as the current wall time")
+    parser.add_argument("--qos", choices=("reliable", "sensor_data"), default="reliable",
+                        help="publisher QoS (reliable also serves best-effort subscribers)")
+    parser.add_argument("--cloud-topic", help="PointCloud2 topic when the bag has several")
+    parser.add_argument("--odom-topic", help="Odometry topic when the bag has several")
+    parser.add_argument("--wait-subscribers", type=float, default=0.0, metavar="SECONDS",
+                        help="wait up to this long for a subscriber on the cloud topic first")
+
+
+def run(args: argparse.Namespace) -> int:
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    from ..bagio import BagError
+
+    try:
+        remaps = parse_remaps(args.remap)
+    except ValueError as exc:
+        print(f"occ-forecast replay: error: {exc}", file=sys.stderr)
+        return 2
+    rclpy.init()
+    node = rclpy.create_node("occ_forecast_replay")
+    try:
+        replayer = BagReplayer(node, args.bag, rate=args.rate, remaps=remaps, loop=args.loop,
+                               clock=args.clock, restamp=args.restamp, qos=args.qos,
+                               cloud_topic=args.cloud_topic, odom_topic=args.odom_topic)
+    except (BagError, ValueError) as exc:
+        print(f"occ-forecast replay: error: {exc}", file=sys.stderr)
+        node.destroy_node()
+        rclpy.try_shutdown()
+        return 1
+    shown = ", ".join(f"{t} -> {replayer.published_topic(t)}" for t in replayer.topics)
+    print(f"replaying {args.bag} ({shown}) at {args.rate:g}x"
+          f"{', looping' if args.loop else ''}{', with /clock' if args.clock else ''}", flush=True)
+    if args.wait_subscribers > 0:
+        replayer.wait_for_subscribers(args.wait_subscribers)
+    try:
+        sent = replayer.run()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        sent = sum(replayer.published.values())
+    except BagError as exc:
+        print(f"occ-forecast replay: error: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    print(f"published {sent} messages "
+          f"({', '.join(f'{t}: {n}' for t, n in replayer.published.items())})", flush=True)
+    return 0

@@ -1,0 +1,148 @@
+"""Shared pieces of the node tests: a tiny checkpoint, a synthetic street bag, and
+starting / stopping ROS processes with bounded waits (never leaving one behind)."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+PYTHON = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python").exists() \
+    else sys.executable
+FORECASTER = [PYTHON, "-m", "occ_forecast_ros.ros.node"]
+# The lidar sits 1.7 m above base_link; the street's ground is z = 0 in odom.
+LIDAR_HEIGHT = 1.7
+
+
+def tiny_config():
+    from occ_forecast_ros.config import Config, GridConfig, HorizonConfig, ModelConfig
+
+    return Config(name="tiny-e2e", grid=GridConfig((-12.0, 12.0), (-12.0, 12.0), (-2.0, 2.0), 0.5),
+                  horizon=HorizonConfig(3, 2, 0.1, 0.1, 0.03),
+                  model=ModelConfig(encoder_widths=(4, 4, 4, 4, 4), encoder_layers=(1, 1, 1, 1, 1),
+                                    decoder_widths=(4, 4)))
+
+
+def make_checkpoint(path: Path, config=None, density_bias: float = 0.2) -> Path:
+    """An untrained OccupancyNet of a tiny config, saved like a trained one. The output
+    biases are raised to density_bias so that the untrained net predicts some density
+    everywhere (rays stop, voxels pass the threshold) instead of ReLU zeros."""
+    import torch
+
+    from occ_forecast_ros.checkpoint import save_checkpoint
+    from occ_forecast_ros.model import OccupancyNet
+
+    torch.manual_seed(0)
+    config = config or tiny_config()
+    model = OccupancyNet(config)
+    with torch.no_grad():
+        model.skip.bias.fill_(density_bias)
+    save_checkpoint(path, model, config)
+    return path
+
+
+def street_scan(T_odom_lidar: np.ndarray, azimuth_count: int = 450,
+                half_width: float = 6.0) -> np.ndarray:
+    """(N, 3) float32 returns, lidar frame, of a VLP-16 pattern in a straight street
+    (ground z = 0, walls at y = +-half_width in odom); rays hitting nothing are dropped."""
+    from occ_forecast_ros import sensors
+
+    vlp = sensors.get_sensor("vlp16")
+    elev = vlp.elevations_rad
+    az = np.arange(azimuth_count) * 2 * np.pi / azimuth_count
+    e, a = np.meshgrid(elev, az, indexing="ij")
+    d_l = np.stack([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)], -1).reshape(-1, 3)
+    R, o = T_odom_lidar[:3, :3], T_odom_lidar[:3, 3]
+    d = d_l @ R.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_ground = np.where(d[:, 2] < 0, -o[2] / d[:, 2], np.inf)
+        t_wall = np.where(d[:, 1] > 0, (half_width - o[1]) / d[:, 1],
+                          np.where(d[:, 1] < 0, (-half_width - o[1]) / d[:, 1], np.inf))
+    t = np.minimum(t_ground, t_wall)
+    keep = np.isfinite(t) & (t < 60.0) & (t > 0.5)
+    return (d_l[keep] * t[keep, None]).astype(np.float32)
+
+
+def T_base_lidar() -> np.ndarray:
+    T = np.eye(4)
+    T[2, 3] = LIDAR_HEIGHT
+    return T
+
+
+def write_street_bag(path: Path, n_frames: int = 30, rate_hz: float = 10.0, speed: float = 5.0,
+                     start_ns: int = 1_700_000_000_000_000_000, lidar_frame: str = "lidar") -> list[int]:
+    """A rosbag2 (mcap) of a car driving along the street: /points, /odom (2x the cloud
+    rate), /tf_static. Returns the cloud stamps."""
+    from occ_forecast_ros.bagio import BagWriter
+
+    stamps = []
+    with BagWriter(path, overwrite=True) as bag:
+        bag.write_tf_static(start_ns, [("base_link", lidar_frame, T_base_lidar())])
+        period_ns = int(1e9 / rate_hz)
+        for k in range(2 * n_frames):
+            stamp = start_ns + k * period_ns // 2
+            T = np.eye(4)
+            T[0, 3] = speed * (stamp - start_ns) * 1e-9
+            bag.write_odometry("/odom", stamp, T, linear_velocity=(speed, 0, 0))
+            if k % 2 == 0:
+                pts = street_scan(T @ T_base_lidar())
+                bag.write_cloud("/points", stamp, lidar_frame,
+                                {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2]})
+                stamps.append(stamp)
+    return stamps
+
+
+def node_command(checkpoint: Path, *ros_args: str) -> list[str]:
+    return [*FORECASTER, "--ros-args", "-p", f"checkpoint:={checkpoint}", "-p", "device:=cpu",
+            "-p", f"lidar_xyz:=[0.0, 0.0, {LIDAR_HEIGHT}]",
+            "-r", "~/input/pointcloud:=/points", "-r", "~/input/odometry:=/odom",
+            *ros_args]
+
+
+def start(cmd: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
+    """Start a process in its own process group, output to `log`."""
+    fh = open(log, "w")
+    return subprocess.Popen(cmd, env=env, stdout=fh, stderr=subprocess.STDOUT, cwd=REPO,
+                            start_new_session=True)
+
+
+def stop(proc: subprocess.Popen, timeout: float = 10.0) -> int | None:
+    """SIGINT (clean rclpy shutdown), then SIGKILL after timeout; returns the exit code."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+            return proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            return proc.wait(5)
+        except ProcessLookupError:
+            pass
+    return proc.poll()
+
+
+def wait_for_line(log: Path, text: str, proc: subprocess.Popen, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if log.exists() and text in log.read_text(errors="replace"):
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(0.2)
+    return False
+
+
+def rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    raise RuntimeError(f"no VmRSS for pid {pid}")
+
+
+def read_json(path: Path) -> dict:
+    return json.loads(path.read_text())

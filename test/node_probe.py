@@ -1,0 +1,86 @@
+"""Subscriber process of the end-to-end tests: records every output of a forecaster node
+and writes a JSON summary (per message: stamp, frame, fields, sizes, value ranges).
+
+python test/node_probe.py --out probe.json --n-output 2 --timeout 60 --idle 4
+Stops after --timeout seconds, or --idle seconds after the last output once
+--min-forecasts forecasts were seen, or when the file given by --stop-file appears.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+
+from occ_forecast_ros.ros.recorder import ForecastRecorder
+
+
+def cloud_summary(r) -> dict:
+    cols = r.columns
+    out = {"stamp_ns": r.stamp_ns, "arrival_ns": r.arrival_ns, "frame_id": r.frame_id,
+           "fields": [list(f) for f in r.fields], "n": int(len(cols["xyz"]))}
+    out["finite"] = bool(np.all(np.isfinite(cols["xyz"])))
+    for name in ("t", "probability"):
+        if name in cols:
+            v = np.asarray(cols[name], dtype=np.float64)
+            out[f"{name}_values"] = sorted({round(float(x), 4) for x in np.unique(v)})[:50]
+            out[f"{name}_min"] = float(v.min()) if v.size else None
+            out[f"{name}_max"] = float(v.max()) if v.size else None
+    return out
+
+
+def grid_summary(g) -> dict:
+    d = g.data
+    return {"stamp_ns": g.stamp_ns, "frame_id": g.frame_id, "width": g.width, "height": g.height,
+            "resolution": g.resolution, "n": int(d.size), "min": int(d.min()), "max": int(d.max()),
+            "unknown": int((d == -1).sum()), "origin_xyz": list(g.origin_xyz),
+            "origin_quat_xyzw": list(g.origin_quat_xyzw)}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--node", default="/forecaster")
+    ap.add_argument("--n-output", type=int, required=True)
+    ap.add_argument("--timeout", type=float, default=60.0)
+    ap.add_argument("--idle", type=float, default=4.0)
+    ap.add_argument("--min-forecasts", type=int, default=1)
+    ap.add_argument("--stop-file")
+    ap.add_argument("--input-topic", default="/points")
+    args = ap.parse_args()
+
+    rclpy.init()
+    node = rclpy.create_node("node_probe")
+    recorder = ForecastRecorder(node, args.node, args.n_output, keep_points=True,
+                                input_topic=args.input_topic)
+    Path(args.out + ".ready").write_text("ready")
+    end = time.monotonic() + args.timeout
+    while time.monotonic() < end and rclpy.ok():
+        rclpy.spin_once(node, timeout_sec=0.05)
+        last = recorder.last_output_monotonic
+        if (len(recorder.rec.occupancy) >= args.min_forecasts and last is not None
+                and time.monotonic() - last > args.idle):
+            break
+        if args.stop_file and Path(args.stop_file).exists():
+            break
+    rec = recorder.snapshot()
+    summary = {
+        "occupancy": [cloud_summary(r) for r in rec.occupancy],
+        "future_points": [cloud_summary(r) for r in rec.future_points],
+        "bev": {str(k): [grid_summary(g) for g in v] for k, v in rec.bev.items()},
+        "processing_ms": rec.processing_ms, "latency_ms": rec.latency_ms,
+        "diagnostics": rec.diagnostics[-3:], "n_diagnostics": len(rec.diagnostics),
+        "input_stamps_ns": rec.input_stamps_ns,
+    }
+    Path(args.out).write_text(json.dumps(summary))
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""End to end over Fast DDS: `occ-forecast replay` feeds a bag to a running forecaster
+node while a separate subscriber process checks every output topic."""
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import isolated_ros_env
+from node_helpers import (PYTHON, make_checkpoint, node_command, read_json, start, stop,
+                          tiny_config, wait_for_line, write_street_bag)
+
+FLOAT32 = 7
+
+
+def field_names(fields) -> list[str]:
+    return [f[0] for f in fields]
+
+
+def test_replayed_bag_gives_every_output(tmp_path: Path):
+    config = tiny_config()
+    ckpt = make_checkpoint(tmp_path / "tiny.pt", config)
+    bag = tmp_path / "street"
+    stamps = write_street_bag(bag, n_frames=30)
+    env = isolated_ros_env()
+    probe_out = tmp_path / "probe.json"
+    procs = []
+    try:
+        node_log = tmp_path / "node.log"
+        node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1"), env, node_log)
+        procs.append(node)
+        assert wait_for_line(node_log, "forecaster ready", node, 90), node_log.read_text()
+        probe = start([PYTHON, "test/node_probe.py", "--out", str(probe_out), "--n-output", "2",
+                       "--timeout", "90", "--idle", "4", "--min-forecasts", "5"],
+                      env, tmp_path / "probe.log")
+        procs.append(probe)
+        replay = subprocess.run(
+            [PYTHON, "-m", "occ_forecast_ros.cli", "replay", str(bag), "--wait-subscribers", "30"],
+            env=env, capture_output=True, text=True, timeout=90, cwd=Path(__file__).parents[1])
+        assert replay.returncode == 0, replay.stderr
+        assert "published 90 messages" in replay.stdout  # 30 clouds + 60 odometry
+        assert probe.wait(timeout=90) == 0, (tmp_path / "probe.log").read_text()
+        assert node.poll() is None, node_log.read_text()
+    finally:
+        codes = [stop(p) for p in procs]
+    assert codes[0] == 0, node_log.read_text()  # clean shutdown on SIGINT
+
+    rec = read_json(probe_out)
+    bag_stamps = set(stamps)
+    assert sorted(rec["input_stamps_ns"]) == stamps  # the probe saw every replayed cloud
+    occ = rec["occupancy"]
+    assert len(occ) >= 10, f"only {len(occ)} forecasts from 30 clouds"
+    occ_stamps = [m["stamp_ns"] for m in occ]
+    assert set(occ_stamps) <= bag_stamps and len(set(occ_stamps)) == len(occ_stamps)
+    assert min(occ_stamps) >= stamps[2]  # three inputs needed
+    times = {round(t, 4) for t in config.horizon.output_times_s}
+    for m in occ:
+        assert m["frame_id"] == "odom"
+        assert field_names(m["fields"]) == ["x", "y", "z", "t", "probability"]
+        assert all(f[2] == FLOAT32 and f[3] == 1 for f in m["fields"])
+        assert m["n"] > 0 and m["finite"]
+        assert set(m["t_values"]) <= times
+        assert 0.1 < m["probability_min"] and m["probability_max"] <= 1.0
+
+    pts = rec["future_points"]
+    assert [m["stamp_ns"] for m in pts] == occ_stamps
+    for m in pts:
+        assert m["frame_id"] == "odom"
+        assert field_names(m["fields"]) == ["x", "y", "z", "t"]
+        assert all(f[2] == FLOAT32 for f in m["fields"])
+        assert m["n"] > 0 and m["finite"] and set(m["t_values"]) <= times
+
+    z, y, x = config.grid.shape_zyx
+    assert sorted(rec["bev"]) == ["1", "2"]
+    for k, grids in rec["bev"].items():
+        assert [g["stamp_ns"] for g in grids] == occ_stamps  # one grid per step per forecast
+        for g in grids:
+            assert g["frame_id"] == "odom"
+            assert (g["width"], g["height"], g["n"]) == (x, y, x * y)
+            assert g["resolution"] == pytest.approx(config.grid.voxel_size)
+            assert -1 <= g["min"] and g["max"] <= 100
+            # Beyond the street walls (|y| > 6 m) nothing was observed; the street was.
+            assert 0 < g["unknown"] < x * y
+            qx, qy, qz, qw = g["origin_quat_xyzw"]
+            assert abs(qz) < 1e-6 and abs(qw) == pytest.approx(1.0)  # driving along +x
+            assert g["origin_xyz"][1] == pytest.approx(-12.0)
+            t0 = (g["stamp_ns"] - stamps[0]) * 1e-9
+            assert g["origin_xyz"][0] == pytest.approx(5.0 * t0 - 12.0, abs=1e-3)
+
+    assert len(rec["latency_ms"]) >= len(occ) - 1 and len(rec["processing_ms"]) >= len(occ) - 1
+    assert all(np.isfinite(rec["processing_ms"])) and min(rec["processing_ms"]) > 0
+    assert rec["n_diagnostics"] >= 2
+    diag = rec["diagnostics"][-1]
+    assert set(diag) == {"forecaster: latency", "forecaster: input", "forecaster: buffer"}
+    assert int(diag["forecaster: input"]["clouds"]) == 30
+    assert int(diag["forecaster: input"]["forecasts"]) == len(occ)
+    assert int(diag["forecaster: input"]["bad_malformed_cloud"]) == 0
