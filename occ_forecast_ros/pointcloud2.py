@@ -147,7 +147,7 @@ def read_points(msg: Any, extra_fields: Sequence[str] = ()
     for name in extra:
         col = cloud[name]
         col = col if keep_all else col[finite]
-        columns[name] = np.ascontiguousarray(col, dtype=col.dtype.newbyteorder("="))
+        columns[name] = np.ascontiguousarray(col, dtype=np.dtype(col.dtype.type))  # native order
     return points, columns
 
 
