@@ -25,10 +25,12 @@ demo: venv
 bench: venv
 	$(PY) bench/run.py --out bench/results.json
 
-# Regenerates the bundled simulated bags (deterministic by seed).
+# Regenerates the bundled simulated bags (deterministic by seed: same bytes every time).
+# VLP-16 at 600 firings per revolution keeps both bags near 35 MB with zstd mcap chunks.
+SIM_BAG_ARGS := --sensor vlp16 --azimuth-count 600 --rate 10 --overwrite --quiet
 sample-bags: venv
-	$(PY) -m occ_forecast_ros.cli simulate --seed 0 --duration 60 --out bags/sim_train.mcap
-	$(PY) -m occ_forecast_ros.cli simulate --seed 1 --duration 20 --out bags/sim_heldout.mcap
+	$(PY) -m occ_forecast_ros.cli simulate --seed 0 --duration 40 --out bags/sim_train.mcap $(SIM_BAG_ARGS)
+	$(PY) -m occ_forecast_ros.cli simulate --seed 1 --duration 15 --out bags/sim_heldout.mcap $(SIM_BAG_ARGS)
 
 # Trains the shipped CPU checkpoint on the bundled training bag.
 train-demo: venv

@@ -1,0 +1,45 @@
+"""`occ-forecast simulate`: a procedural street drive into a rosbag2 with ground truth."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..sensors import SENSOR_NAMES, SensorError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seed", type=int, default=0, help="world and noise seed (same seed = same bytes)")
+    parser.add_argument("--duration", type=float, default=60.0, metavar="SECONDS", help="length of the drive")
+    parser.add_argument("--out", required=True, metavar="BAG",
+                        help="output rosbag2 folder, or a path ending in .mcap for one mcap file")
+    parser.add_argument("--sensor", default="vlp32c", metavar="NAME",
+                        help=f"LiDAR model (default vlp32c): {', '.join(SENSOR_NAMES)}")
+    parser.add_argument("--rate", type=float, default=10.0, metavar="HZ", help="sweeps per second (default 10)")
+    parser.add_argument("--azimuth-count", type=int, default=None, metavar="N",
+                        help="firings per revolution (default: the sensor's); fewer makes smaller bags")
+    parser.add_argument("--max-range", type=float, default=None, metavar="M",
+                        help="drop returns beyond this range (default: the sensor's maximum)")
+    parser.add_argument("--no-compress", action="store_true", help="write uncompressed mcap chunks")
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing bag")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    from .simulate import simulate
+
+    if args.duration <= 0 or args.rate <= 0:
+        print(f"error: --duration ({args.duration}) and --rate ({args.rate}) must be positive", file=sys.stderr)
+        return 2
+    if args.azimuth_count is not None and args.azimuth_count < 1:
+        print(f"error: --azimuth-count {args.azimuth_count} must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        summary = simulate(args.out, seed=args.seed, duration_s=args.duration, sensor=args.sensor,
+                           rate_hz=args.rate, max_range=args.max_range, azimuth_count=args.azimuth_count,
+                           compress=not args.no_compress, overwrite=args.overwrite, progress=not args.quiet)
+    except (SensorError, FileExistsError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps({"out": str(args.out), **summary}, default=float))
+    return 0

@@ -1,0 +1,207 @@
+"""Analytic ray casting against the world's primitives (numba, parallel over rays).
+
+Exact intersections: the ground plane z = 0, oriented boxes (slab test in the box frame)
+and vertical capped cylinders. A ray that starts inside a solid reports no hit on it
+(the ego vehicle is not a primitive, but agents may brush past the sensor).
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .world import GROUND, Primitives
+
+NO_HIT = -1
+N_SECTORS = 720  # azimuth sectors of the ray/primitive culling
+
+
+@numba.njit(cache=True, fastmath=False)
+def _box_hit(ox, oy, oz, dx, dy, dz, b):
+    """Entry distance of a ray into box b = (cx, cy, cz, lx, ly, lz, yaw, cos, sin); inf if none.
+
+    Also returns the axis (0, 1, 2) of the face entered, for the surface normal.
+    """
+    c, s = b[7], b[8]
+    # Into the box frame (rotation by -yaw about z).
+    px, py, pz = ox - b[0], oy - b[1], oz - b[2]
+    lx = c * px + s * py
+    ly = -s * px + c * py
+    ldx = c * dx + s * dy
+    ldy = -s * dx + c * dy
+    t0, t1 = -np.inf, np.inf
+    axis = -1
+    for k in range(3):
+        if k == 0:
+            p, d, h = lx, ldx, b[3] * 0.5
+        elif k == 1:
+            p, d, h = ly, ldy, b[4] * 0.5
+        else:
+            p, d, h = pz, dz, b[5] * 0.5
+        if abs(d) < 1e-12:
+            if p < -h or p > h:
+                return np.inf, -1
+            continue
+        ta = (-h - p) / d
+        tb = (h - p) / d
+        if ta > tb:
+            ta, tb = tb, ta
+        if ta > t0:
+            t0 = ta
+            axis = k
+        if tb < t1:
+            t1 = tb
+        if t0 > t1:
+            return np.inf, -1
+    if t0 <= 0.0:  # origin inside (or box behind)
+        return np.inf, -1
+    return t0, axis
+
+
+@numba.njit(cache=True)
+def _cylinder_hit(ox, oy, oz, dx, dy, dz, cyl):
+    """Entry distance into a vertical capped cylinder (cx, cy, z0, z1, r); inf if none. Cap flag."""
+    px, py = ox - cyl[0], oy - cyl[1]
+    r = cyl[4]
+    a = dx * dx + dy * dy
+    t_side0, t_side1 = -np.inf, np.inf
+    if a > 1e-14:
+        bq = px * dx + py * dy
+        cq = px * px + py * py - r * r
+        disc = bq * bq - a * cq
+        if disc < 0.0:
+            return np.inf, False
+        sq = np.sqrt(disc)
+        t_side0 = (-bq - sq) / a
+        t_side1 = (-bq + sq) / a
+    elif px * px + py * py > r * r:
+        return np.inf, False
+    if abs(dz) > 1e-12:
+        ta = (cyl[2] - oz) / dz
+        tb = (cyl[3] - oz) / dz
+        if ta > tb:
+            ta, tb = tb, ta
+    else:
+        if oz < cyl[2] or oz > cyl[3]:
+            return np.inf, False
+        ta, tb = -np.inf, np.inf
+    t0 = max(t_side0, ta)
+    t1 = min(t_side1, tb)
+    if t0 > t1 or t0 <= 0.0:
+        return np.inf, False
+    return t0, ta > t_side0
+
+
+@numba.njit(parallel=True, cache=True)
+def _cast(origins, dirs, boxes, cylinders, sector_start, sector_items, n_sectors, max_range,
+          out_t, out_obj, out_cos):
+    n = origins.shape[0]
+    nb = boxes.shape[0]
+    for i in numba.prange(n):
+        ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
+        dx, dy, dz = dirs[i, 0], dirs[i, 1], dirs[i, 2]
+        best = max_range
+        obj = -1
+        cosi = 0.0
+        if dz < -1e-9:  # ground plane z = 0
+            t = -oz / dz
+            if 0.0 < t < best:
+                best, obj, cosi = t, -2, -dz
+        az = np.arctan2(dy, dx)
+        sec = int((az + np.pi) / (2 * np.pi) * n_sectors)
+        if sec >= n_sectors:
+            sec = n_sectors - 1
+        for q in range(sector_start[sec], sector_start[sec + 1]):
+            j = sector_items[q]
+            if j < nb:
+                t, axis = _box_hit(ox, oy, oz, dx, dy, dz, boxes[j])
+                if t < best:
+                    best, obj = t, j
+                    c, s = boxes[j, 7], boxes[j, 8]
+                    if axis == 0:
+                        cosi = abs(c * dx + s * dy)
+                    elif axis == 1:
+                        cosi = abs(-s * dx + c * dy)
+                    else:
+                        cosi = abs(dz)
+            else:
+                cj = j - nb
+                t, cap = _cylinder_hit(ox, oy, oz, dx, dy, dz, cylinders[cj])
+                if t < best:
+                    best, obj = t, j
+                    if cap:
+                        cosi = abs(dz)
+                    else:
+                        hx = ox + t * dx - cylinders[cj, 0]
+                        hy = oy + t * dy - cylinders[cj, 1]
+                        hn = np.sqrt(hx * hx + hy * hy) + 1e-12
+                        cosi = abs(hx * dx + hy * dy) / hn
+        out_t[i] = best
+        out_obj[i] = obj
+        out_cos[i] = cosi
+
+
+def _azimuth_sectors(centre_xy: np.ndarray, prim_xy: np.ndarray, prim_radius: np.ndarray, n_sectors: int,
+                     origin_spread: float) -> tuple[np.ndarray, np.ndarray]:
+    """CSR lists of the primitives whose bounding circle each azimuth sector (seen from centre) may touch.
+
+    Rays are binned by the azimuth of their direction; the origins lie within origin_spread
+    of centre, which widens every primitive's angular interval accordingly. This is what
+    makes casting fast: a ray tests a dozen primitives instead of hundreds.
+    """
+    rel = prim_xy - centre_xy
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    reach = prim_radius + origin_spread
+    ang = np.arctan2(rel[:, 1], rel[:, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        half = np.where(dist > reach, np.arcsin(np.clip(reach / np.maximum(dist, 1e-9), 0, 1)), np.pi)
+    width = 2 * np.pi / n_sectors
+    lo = np.floor((ang - half + np.pi) / width).astype(np.int64)
+    hi = np.floor((ang + half + np.pi) / width).astype(np.int64)
+    full = half >= np.pi - 1e-9
+    items, sectors = [], []
+    for j in range(len(dist)):
+        if full[j] or hi[j] - lo[j] + 1 >= n_sectors:
+            secs = np.arange(n_sectors)
+        else:
+            secs = np.arange(lo[j], hi[j] + 1) % n_sectors
+        sectors.append(secs)
+        items.append(np.full(len(secs), j, np.int64))
+    if items:
+        sectors_a, items_a = np.concatenate(sectors), np.concatenate(items)
+    else:
+        sectors_a, items_a = np.zeros(0, np.int64), np.zeros(0, np.int64)
+    order = np.argsort(sectors_a, kind="stable")
+    start = np.zeros(n_sectors + 1, np.int64)
+    np.add.at(start, sectors_a + 1, 1)
+    return np.cumsum(start), items_a[order]
+
+
+def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_range: float
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """First hit of every ray (world frame): distance (R,) (inf = none within max_range),
+    class index (R,) (NO_HIT = none) and |cos| of the incidence angle (R,)."""
+    boxes = np.zeros((len(prims.boxes), 9))
+    if len(prims.boxes):
+        boxes[:, :7] = prims.boxes
+        boxes[:, 7] = np.cos(prims.boxes[:, 6])
+        boxes[:, 8] = np.sin(prims.boxes[:, 6])
+    cyl = np.ascontiguousarray(prims.cylinders, dtype=np.float64).reshape(-1, 5)
+    n = len(origins)
+    t = np.empty(n)
+    obj = np.empty(n, np.int64)
+    cosi = np.empty(n)
+    origins = np.ascontiguousarray(origins, np.float64)
+    centre = origins[:, :2].mean(axis=0) if n else np.zeros(2)
+    spread = float(np.max(np.hypot(*(origins[:, :2] - centre).T))) if n else 0.0
+    prim_xy = np.concatenate([boxes[:, :2], cyl[:, :2]])
+    prim_r = np.concatenate([0.5 * np.hypot(boxes[:, 3], boxes[:, 4]), cyl[:, 4]])
+    start, items = _azimuth_sectors(centre, prim_xy, prim_r, N_SECTORS, spread)
+    _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl, start, items, N_SECTORS,
+          float(max_range), t, obj, cosi)
+    classes = np.concatenate([prims.box_class, prims.cyl_class]).astype(np.int64)
+    cls = np.full(n, NO_HIT, np.int64)
+    hit_obj = obj >= 0
+    cls[hit_obj] = classes[obj[hit_obj]]
+    cls[obj == -2] = GROUND
+    t[obj == -1] = np.inf
+    return t, cls, cosi

@@ -1,0 +1,123 @@
+"""Write a simulated drive as a rosbag2: clouds, odometry, the LiDAR mount and ground truth."""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from ..sensors import SensorModel, as_sensor
+from .lidar import GROUND_TRUTH_MARGIN, simulate_sweep
+from .markers import GROUND_TRUTH_STATIC_TOPIC, GROUND_TRUTH_TOPIC, MARKER_ARRAY_TYPE, primitives_to_markers
+from .world import BLOCK, T_BASE_LIDAR, World
+
+START_STAMP_NS = 1_700_000_000_000_000_000  # 2023-11-14T22:13:20Z: an arbitrary, fixed epoch
+LIDAR_FRAME = "lidar"
+BASE_FRAME = "base_link"
+
+
+def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0, sensor: SensorModel | str | None = "vlp32c",
+             rate_hz: float = 10.0, max_range: float | None = None, azimuth_count: int | None = None,
+             compress: bool = True, overwrite: bool = False, progress: bool = True) -> dict:
+    """Simulate `duration_s` seconds of driving at `rate_hz` sweeps per second into the bag `out`.
+
+    out: a rosbag2 folder, or a path ending in ".mcap" for a single mcap file.
+    compress: zstd-compress the mcap chunks (what keeps the bundled bags small).
+    Deterministic: the same arguments give a byte-identical bag. Returns a summary dict
+    (frames, points, objects, seconds per frame).
+    """
+    import time
+
+    from ..bagio import BagWriter
+
+    if duration_s <= 0 or rate_hz <= 0:
+        raise ValueError(f"duration ({duration_s} s) and rate ({rate_hz} Hz) must be positive")
+    model = as_sensor(sensor)
+    if azimuth_count is not None:
+        model = dataclasses.replace(model, azimuth_count=int(azimuth_count))
+    world = World.generate(seed, duration_s, rate_hz)
+    period_ns = int(round(1e9 / rate_hz))
+    stamps = START_STAMP_NS + period_ns * np.arange(world.n_frames, dtype=np.int64)
+    t_start = time.perf_counter()
+    n_points = 0
+    lo = np.floor(world.ego_xy.min(axis=0) / BLOCK - 3) * BLOCK
+    hi = np.ceil(world.ego_xy.max(axis=0) / BLOCK + 3) * BLOCK
+    out = Path(out)
+    if out.exists() and not overwrite:
+        raise FileExistsError(f"{out}: exists already (use --overwrite)")
+    # Written uncompressed into a folder first, then rewritten with zstd chunks (BagWriter
+    # has no compression option).
+    staging = out.with_name(out.name + ".uncompressed") if compress else out
+    with BagWriter(staging, overwrite=True if compress else overwrite) as bag:
+        bag.write_tf_static(int(stamps[0]), [(BASE_FRAME, LIDAR_FRAME, T_BASE_LIDAR)])
+        bag.write(GROUND_TRUTH_STATIC_TOPIC, MARKER_ARRAY_TYPE,
+                  primitives_to_markers(world.static, int(stamps[0]), GROUND_TRUTH_MARGIN, (lo[0], lo[1], hi[0], hi[1])),
+                  int(stamps[0]))
+        moving = _moving_only(world)
+        frames = range(world.n_frames)
+        for k in tqdm(frames, desc=f"simulate {Path(out).name}", unit="frame", disable=not progress):
+            stamp = int(stamps[k])
+            yaw_rate = float(np.gradient(np.unwrap(world.ego_yaw), world.times_s)[k]) if world.n_frames > 1 else 0.0
+            bag.write_odometry("/odom", stamp, world.T_odom_base(k), linear_velocity=(world.ego_speed[k], 0.0, 0.0),
+                               angular_velocity=(0.0, 0.0, yaw_rate))
+            rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x1DA7, k]))
+            cols = simulate_sweep(world, k, model, T_BASE_LIDAR, rng, max_range=max_range)
+            n_points += len(cols["x"])
+            bag.write_cloud("/points", stamp, LIDAR_FRAME, cols)
+            bag.write(GROUND_TRUTH_TOPIC, MARKER_ARRAY_TYPE,
+                      primitives_to_markers(moving(k), stamp, GROUND_TRUTH_MARGIN), stamp)
+    if compress:
+        compress_bag(staging, out)
+    elapsed = time.perf_counter() - t_start
+    return {"frames": world.n_frames, "points": n_points, "sensor": model.name, "rate_hz": rate_hz,
+            "seconds_per_frame": elapsed / world.n_frames, **world.info}
+
+
+def _moving_only(world: World):
+    """k -> Primitives of the moving agents at frame k."""
+    from .world import Primitives
+
+    empty = np.zeros((0, 5)), np.zeros(0, np.int64), np.zeros(0, np.int64)
+
+    def at(k: int) -> Primitives:
+        boxes = np.array([[a.xy[k, 0], a.xy[k, 1], a.size[2] / 2, *a.size, a.yaw[k]] for a in world.agents]
+                         ).reshape(-1, 7)
+        return Primitives(boxes, np.array([a.cls for a in world.agents], np.int64),
+                          np.array([a.obj_id for a in world.agents], np.int64), *empty)
+    return at
+
+
+def compress_bag(src: Path, dst: Path) -> None:
+    """Rewrite the rosbag2 folder src as dst (folder, or single ".mcap" file) with zstd mcap chunks.
+
+    Messages are copied as raw CDR bytes in their recorded order, so the content (and the
+    byte-for-byte determinism) is unchanged; src is removed afterwards.
+    """
+    import shutil
+
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
+
+    from ..pointcloud2 import jazzy_typestore
+
+    single = dst.suffix == ".mcap"
+    folder = dst.with_name(dst.name + ".partial") if single else dst
+    for p in (folder, dst):
+        if p.is_dir():
+            shutil.rmtree(p)
+        elif p.exists():
+            p.unlink()
+    with Reader(src) as reader:
+        writer = Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP)
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        with writer:
+            conns = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=jazzy_typestore(),
+                                                 offered_qos_profiles=c.ext.offered_qos_profiles)
+                     for c in reader.connections}
+            for conn, stamp, raw in reader.messages():
+                writer.write(conns[conn.id], stamp, raw)
+    if single:
+        (folder / f"{folder.name}.mcap").rename(dst)
+        shutil.rmtree(folder)
+    shutil.rmtree(src)
+

@@ -1,0 +1,384 @@
+"""The procedural street world: a Manhattan grid of streets lined with buildings, poles,
+parked cars, traffic and pedestrians, and the ego vehicle's drive through it.
+
+Everything is solid primitives in the world (odometry) frame, z up, ground at z = 0:
+oriented boxes (buildings, vehicles, pedestrians) and vertical cylinders (poles, trees).
+The world is a pure function of the seed: `World.generate(seed, duration_s, rate_hz)`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .paths import Route, arc_length_at_times, lane_route, random_walk, speed_profile
+
+# Street layout (metres).
+BLOCK = 64.0  # distance between street centre lines
+LANE_OFFSET = 1.9  # driving lane centre, right of the centre line
+PARKING_OFFSET = 5.2  # parking lane centre
+CURB = 6.5  # road half width
+SIDEWALK = 3.5  # sidewalk width (building fronts at CURB + SIDEWALK + setback)
+RADIUS_RIGHT = 6.0
+RADIUS_LEFT = 9.5
+
+# Primitive classes (Marker ids are offset by class; intensities by reflectivity).
+GROUND, BUILDING, POLE, PARKED_CAR, CAR, PEDESTRIAN = range(6)
+CLASS_NAMES = ("ground", "building", "pole", "parked_car", "car", "pedestrian")
+REFLECTIVITY = np.array([0.25, 0.45, 0.6, 0.8, 0.8, 0.35])
+
+# Ego vehicle: base_link at the rear axle on the ground, LiDAR on the roof.
+EGO_SIZE = np.array([4.7, 1.9, 1.6])
+EGO_BASE_TO_CENTRE = 1.35  # box centre ahead of the rear axle
+T_BASE_LIDAR = np.array([[1, 0, 0, 1.0], [0, 1, 0, 0.0], [0, 0, 1, 1.85], [0, 0, 0, 1.0]])
+
+
+@dataclass
+class Primitives:
+    """Solid primitives at one instant, world frame.
+
+    boxes: (B, 7) cx, cy, cz, length (x), width (y), height (z), yaw.
+    box_class: (B,) class index; box_id: (B,) stable object id.
+    cylinders: (C, 5) cx, cy, z_bottom, z_top, radius; cyl_class, cyl_id likewise.
+    """
+
+    boxes: np.ndarray
+    box_class: np.ndarray
+    box_id: np.ndarray
+    cylinders: np.ndarray
+    cyl_class: np.ndarray
+    cyl_id: np.ndarray
+
+    def near(self, xy: np.ndarray, radius: float) -> "Primitives":
+        """The primitives whose footprint comes within radius of xy (for fast ray casting)."""
+        half_diag = 0.5 * np.hypot(self.boxes[:, 3], self.boxes[:, 4])
+        bk = np.hypot(self.boxes[:, 0] - xy[0], self.boxes[:, 1] - xy[1]) < radius + half_diag
+        ck = np.hypot(self.cylinders[:, 0] - xy[0], self.cylinders[:, 1] - xy[1]) < radius + self.cylinders[:, 4]
+        return Primitives(self.boxes[bk], self.box_class[bk], self.box_id[bk],
+                          self.cylinders[ck], self.cyl_class[ck], self.cyl_id[ck])
+
+    @staticmethod
+    def concatenate(parts: list["Primitives"]) -> "Primitives":
+        return Primitives(*(np.concatenate([getattr(p, f) for p in parts]) for f in
+                            ("boxes", "box_class", "box_id", "cylinders", "cyl_class", "cyl_id")))
+
+
+@dataclass
+class Agent:
+    """A moving object: box size (3,), class, and its trajectory at the frame times."""
+
+    size: np.ndarray
+    cls: int
+    xy: np.ndarray  # (T, 2)
+    yaw: np.ndarray  # (T,)
+    obj_id: int = 0
+
+
+@dataclass
+class World:
+    """Static primitives, moving agents and the ego trajectory sampled at the frame times."""
+
+    seed: int
+    times_s: np.ndarray
+    static: Primitives
+    agents: list[Agent]
+    ego_xy: np.ndarray
+    ego_yaw: np.ndarray
+    ego_speed: np.ndarray
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_frames(self) -> int:
+        return len(self.times_s)
+
+    def T_odom_base(self, k: int) -> np.ndarray:
+        """Ego pose at frame k: base_link in the odometry frame (planar motion on the ground)."""
+        c, s = np.cos(self.ego_yaw[k]), np.sin(self.ego_yaw[k])
+        T = np.eye(4)
+        T[:2, :2] = [[c, -s], [s, c]]
+        T[:2, 3] = self.ego_xy[k]
+        return T
+
+    def primitives_at(self, k: int) -> Primitives:
+        """Static and moving primitives at frame k (the ego vehicle itself is not included)."""
+        if not self.agents:
+            return self.static
+        boxes = np.array([[a.xy[k, 0], a.xy[k, 1], a.size[2] / 2, a.size[0], a.size[1], a.size[2], a.yaw[k]]
+                          for a in self.agents])
+        moving = Primitives(boxes, np.array([a.cls for a in self.agents]), np.array([a.obj_id for a in self.agents]),
+                            np.zeros((0, 5)), np.zeros(0, np.int64), np.zeros(0, np.int64))
+        return Primitives.concatenate([self.static, moving])
+
+    @classmethod
+    def generate(cls, seed: int, duration_s: float, rate_hz: float, *, n_cars: int | None = None,
+                 n_pedestrians: int | None = None) -> "World":
+        rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x51D]))
+        n = int(round(duration_s * rate_hz))
+        times = np.arange(n) / rate_hz
+
+        # Ego: a walk over the grid starting mid-block on the street y = 0 heading +x.
+        ego_cruise = float(rng.uniform(7.0, 10.0))
+        n_nodes = int(np.ceil(duration_s * ego_cruise / BLOCK)) + 2
+        nodes, dirs = random_walk(rng, (0, 0), 0, n_nodes, p_turn=0.6)
+        start = np.array([-BLOCK / 2, -LANE_OFFSET])
+        ego_route = lane_route(start, 0, nodes, dirs, BLOCK, LANE_OFFSET, RADIUS_RIGHT, RADIUS_LEFT)
+        ego_v = speed_profile(ego_route, ego_cruise, start_speed=ego_cruise)
+        ego_s = arc_length_at_times(ego_route, ego_v, times)
+        ego_xy, ego_yaw = ego_route.at(ego_s)
+        ego_speed = np.interp(ego_s, ego_route.s, ego_v)
+
+        # Blocks the ego sees: every block within two of a visited intersection.
+        visited = {(int(np.floor(x / BLOCK)), int(np.floor(y / BLOCK))) for x, y in ego_xy[::5]}
+        blocks = sorted({(i + di, j + dj) for i, j in visited for di in range(-2, 2) for dj in range(-2, 2)})
+        static = _static_scene(int(seed), blocks)
+
+        # Traffic and pedestrians near the ego's path.
+        area_nodes = sorted({(i, j) for i, j in blocks})
+        n_cars = int(n_cars if n_cars is not None else max(40, 12 * len(visited)))
+        # A car ahead of the ego in its lane and one behind, following its route with a gap
+        # that breathes (so the relative motion is not zero), then independent traffic.
+        agents = [_follower(rng, ego_route, ego_s, times, ahead=True), _follower(rng, ego_route, ego_s, times, ahead=False)]
+        obj = 100000
+        for _ in range(n_cars):
+            agents.append(_random_car(rng, area_nodes, times, ego_xy))
+        n_peds = int(n_pedestrians if n_pedestrians is not None else max(40, 10 * len(visited)))
+        for _ in range(n_peds):
+            agents.append(_random_pedestrian(rng, ego_xy, times))
+        agents = _remove_collisions(agents, ego_xy, ego_yaw)
+        for a in agents:
+            a.obj_id = obj
+            obj += 1
+        static = _drop_overlapping_static(static, agents, ego_xy, ego_yaw)
+        info = {"ego_cruise_m_s": ego_cruise, "n_cars": sum(a.cls == CAR for a in agents),
+                "n_pedestrians": sum(a.cls == PEDESTRIAN for a in agents),
+                "n_static": len(static.boxes) + len(static.cylinders)}
+        return cls(int(seed), times, static, agents, ego_xy, ego_yaw, ego_speed, info)
+
+
+def _static_scene(seed: int, blocks: list[tuple[int, int]]) -> Primitives:
+    """Buildings, poles, trees and parked cars of the given blocks (each block from its own seed)."""
+    boxes, bcls, cyls, ccls = [], [], [], []
+    for bi, bj in blocks:
+        # Each block from its own stream, so a block looks the same whatever the ego's route.
+        brng = np.random.default_rng(np.random.SeedSequence([seed, 0xB10C, bi + 10000, bj + 10000]))
+        x0, y0 = bi * BLOCK, bj * BLOCK
+        inner = CURB + SIDEWALK
+        # Four block sides: (start corner, along direction, outward normal to the street).
+        sides = [((x0 + inner, y0 + inner), (1, 0), (0, -1)),
+                 ((x0 + BLOCK - inner, y0 + BLOCK - inner), (-1, 0), (0, 1)),
+                 ((x0 + inner, y0 + BLOCK - inner), (0, -1), (-1, 0)),
+                 ((x0 + BLOCK - inner, y0 + inner), (0, 1), (1, 0))]
+        side_len = BLOCK - 2 * inner
+        for (cx, cy), along, out in sides:
+            along, out = np.array(along, float), np.array(out, float)
+            corner = np.array([cx, cy])
+            u = float(brng.uniform(0, 3))
+            while u < side_len - 4:
+                width = float(min(brng.uniform(7, 20), side_len - u))
+                if brng.random() < 0.2:  # a gap between buildings (driveway, courtyard)
+                    u += width * 0.5
+                    continue
+                depth = float(brng.uniform(8, 16))
+                height = float(brng.uniform(5, 22))
+                setback = float(brng.uniform(0, 2.5))
+                centre = corner + along * (u + width / 2) - out * (setback + depth / 2)
+                yaw = np.arctan2(along[1], along[0])
+                boxes.append([centre[0], centre[1], height / 2, width, depth, height, yaw])
+                bcls.append(BUILDING)
+                u += width + float(brng.uniform(0, 1.5))
+            # Poles and trees on the sidewalk, 1 m from the curb.
+            u = float(brng.uniform(2, 10))
+            while u < side_len:
+                p = corner + along * u + out * (SIDEWALK - 1.0)
+                if brng.random() < 0.5:
+                    cyls.append([p[0], p[1], 0.0, float(brng.uniform(4, 8)), float(brng.uniform(0.12, 0.2))])
+                else:  # a tree: a trunk and a wide crown on top
+                    h = float(brng.uniform(2.5, 3.5))
+                    cyls.append([p[0], p[1], 0.0, h, 0.18])
+                    cyls.append([p[0], p[1], h, h + float(brng.uniform(2, 4)), float(brng.uniform(1.2, 2.0))])
+                    ccls.append(POLE)
+                ccls.append(POLE)
+                u += float(brng.uniform(12, 25))
+            # Parked cars in the parking lane along this side.
+            u = float(brng.uniform(0, 6))
+            while u < side_len - 5:
+                if brng.random() < 0.55:
+                    length, width, height = brng.uniform(3.9, 5.0), brng.uniform(1.7, 2.0), brng.uniform(1.4, 1.9)
+                    p = corner + along * (u + length / 2) + out * (SIDEWALK + CURB - PARKING_OFFSET)
+                    yaw = np.arctan2(along[1], along[0]) + brng.normal(0, 0.03)
+                    boxes.append([p[0], p[1], height / 2, length, width, height, yaw])
+                    bcls.append(PARKED_CAR)
+                    u += length + brng.uniform(0.8, 2.5)
+                else:
+                    u += brng.uniform(3, 8)
+    boxes_a = np.array(boxes, dtype=np.float64).reshape(-1, 7)
+    cyls_a = np.array(cyls, dtype=np.float64).reshape(-1, 5)
+    return Primitives(boxes_a, np.array(bcls, np.int64), np.arange(len(boxes_a)),
+                      cyls_a, np.array(ccls, np.int64), 50000 + np.arange(len(cyls_a)))
+
+
+def _follower(rng: np.random.Generator, route: Route, ego_s: np.ndarray, times: np.ndarray, ahead: bool) -> Agent:
+    """A car on the ego's own route, a varying 12-30 m ahead of (or behind) the ego."""
+    period = float(rng.uniform(8.0, 16.0))
+    phase = float(rng.uniform(0, 2 * np.pi))
+    gap = 21.0 + 8.0 * np.sin(2 * np.pi * times / period + phase)
+    s = ego_s + (gap if ahead else -gap)
+    xy, yaw = route.at(s)
+    # Behind the start of the route the car is placed on the lane's backward extension.
+    before = s < 0
+    if before.any():
+        xy[before] = route.points[0] + s[before, None] * np.array([np.cos(route.heading[0]), np.sin(route.heading[0])])
+    size = np.array([rng.uniform(4.0, 5.2), rng.uniform(1.75, 2.05), rng.uniform(1.45, 1.95)])
+    return Agent(size=size, cls=CAR, xy=xy, yaw=yaw)
+
+
+def _random_car(rng: np.random.Generator, nodes: list[tuple[int, int]], times: np.ndarray,
+                ego_xy: np.ndarray) -> Agent:
+    """A car driving its own walk over the grid from a start near the ego's path.
+
+    Half the cars are already driving at t = 0. The other half wait at their start (as at
+    a traffic light) and pull away shortly before the ego passes them, so that traffic
+    stays around the ego for the whole drive.
+    """
+    k = int(rng.integers(len(ego_xy)))
+    px, py = ego_xy[k] + rng.normal(0, 20, 2)
+    if rng.random() < 0.5:  # street along x (y = j * BLOCK) or along y
+        j = int(np.round(py / BLOCK))
+        d = 0 if rng.random() < 0.5 else 2
+        i = int(np.floor(px / BLOCK)) if d == 0 else int(np.ceil(px / BLOCK))
+    else:
+        i = int(np.round(px / BLOCK))
+        d = 1 if rng.random() < 0.5 else 3
+        j = int(np.floor(py / BLOCK)) if d == 1 else int(np.ceil(py / BLOCK))
+    node = (i, j)
+    dvec = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]][d], float)
+    right = np.array([dvec[1], -dvec[0]])
+    start = np.array(node, float) * BLOCK + dvec * rng.uniform(8, BLOCK - 20) + right * LANE_OFFSET
+    walk_nodes, dirs = random_walk(rng, node, d, int(times[-1] * 14 / BLOCK) + 3, p_turn=0.5)
+    route = lane_route(start, d, walk_nodes, dirs, BLOCK, LANE_OFFSET, RADIUS_RIGHT, RADIUS_LEFT)
+    cruise = float(rng.uniform(5.0, 13.0))
+    waiting = rng.random() < 0.5
+    t_depart = max(0.0, float(times[k] - rng.uniform(0.0, 4.0))) if waiting else 0.0
+    v = speed_profile(route, cruise, start_speed=0.0 if waiting else cruise)
+    s = arc_length_at_times(route, v, np.maximum(times - t_depart, 0.0))
+    xy, yaw = route.at(s)
+    size = np.array([rng.uniform(4.0, 5.2), rng.uniform(1.75, 2.05), rng.uniform(1.45, 1.95)])
+    if rng.random() < 0.1:  # a van or a small truck
+        size = np.array([rng.uniform(6.0, 9.0), rng.uniform(2.2, 2.5), rng.uniform(2.5, 3.4)])
+    return Agent(size=size, cls=CAR, xy=xy, yaw=yaw)
+
+
+def _random_pedestrian(rng: np.random.Generator, ego_xy: np.ndarray, times: np.ndarray) -> Agent:
+    """A pedestrian walking along a sidewalk, passing near the ego's path at a random frame;
+    some cross the street on the way."""
+    k = int(rng.integers(len(ego_xy)))
+    px, py = ego_xy[k] + rng.normal(0, 15, 2)
+    side = 1 if rng.random() < 0.5 else -1
+    offset = side * (CURB + SIDEWALK * rng.uniform(0.5, 0.85))
+    speed = float(rng.uniform(0.9, 1.7))
+    if rng.random() < 0.5:  # along a street that runs along x
+        heading = 0.0 if rng.random() < 0.5 else np.pi
+        anchor = np.array([px, np.round(py / BLOCK) * BLOCK + offset])
+    else:
+        heading = np.pi / 2 if rng.random() < 0.5 else -np.pi / 2
+        anchor = np.array([np.round(px / BLOCK) * BLOCK + offset, py])
+    d = np.array([np.cos(heading), np.sin(heading)])
+    rel = times - times[k]  # the walk passes the anchor at frame k
+    if rng.random() < 0.3:  # crossing to the other sidewalk, starting near the anchor
+        t_turn = float(rng.uniform(-3.0, 3.0))
+        cross = _street_normal(heading, offset)
+        t_end = t_turn + 2 * abs(offset) / speed
+        seg1 = np.minimum(rel, t_turn)
+        seg2 = np.clip(rel - t_turn, 0, t_end - t_turn)
+        seg3 = np.maximum(rel - t_end, 0)
+        xy = anchor + speed * (seg1[:, None] * d + seg2[:, None] * cross + seg3[:, None] * d)
+        yaw = np.where((rel > t_turn) & (rel < t_end), np.arctan2(cross[1], cross[0]), heading)
+    else:
+        xy = anchor + speed * rel[:, None] * d
+        yaw = np.full(len(times), heading)
+    size = np.array([rng.uniform(0.45, 0.7), rng.uniform(0.5, 0.75), rng.uniform(1.55, 1.9)])
+    return Agent(size=size, cls=PEDESTRIAN, xy=xy, yaw=np.asarray(yaw, float))
+
+
+def _street_normal(heading: float, offset: float) -> np.ndarray:
+    """Unit vector from a sidewalk at signed offset from the centre line towards the other side."""
+    along_x = abs(np.cos(heading)) > 0.5
+    return np.array([0.0, -np.sign(offset)]) if along_x else np.array([-np.sign(offset), 0.0])
+
+
+def _corners(xy: np.ndarray, yaw: np.ndarray, size: np.ndarray, margin: float) -> np.ndarray:
+    """(T, 4, 2) footprint corners of a box trajectory, grown by margin."""
+    hl, hw = size[0] / 2 + margin, size[1] / 2 + margin
+    local = np.array([[hl, hw], [hl, -hw], [-hl, -hw], [-hl, hw]])
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    x = xy[:, None, 0] + c * local[None, :, 0] - s * local[None, :, 1]
+    y = xy[:, None, 1] + s * local[None, :, 0] + c * local[None, :, 1]
+    return np.stack([x, y], axis=-1)
+
+
+def _overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(T,) whether footprints a and b (T, 4, 2) overlap at each time (separating axis test)."""
+    hit = np.ones(len(a), bool)
+    for poly in (a, b):
+        for e in range(2):
+            edge = poly[:, e + 1] - poly[:, e]
+            axis = np.stack([-edge[:, 1], edge[:, 0]], axis=1)
+            pa = np.einsum("tkd,td->tk", a, axis)
+            pb = np.einsum("tkd,td->tk", b, axis)
+            hit &= (pa.max(1) >= pb.min(1)) & (pb.max(1) >= pa.min(1))
+    return hit
+
+
+def _ego_footprint(ego_xy: np.ndarray, ego_yaw: np.ndarray, margin: float) -> np.ndarray:
+    centre = ego_xy + EGO_BASE_TO_CENTRE * np.stack([np.cos(ego_yaw), np.sin(ego_yaw)], axis=1)
+    return _corners(centre, ego_yaw, EGO_SIZE, margin)
+
+
+def _remove_collisions(agents: list[Agent], ego_xy: np.ndarray, ego_yaw: np.ndarray) -> list[Agent]:
+    """Keep agents (greedily, in order) that never overlap the ego or an agent already kept.
+
+    The traffic is not interactive (no car following), so agents whose independent paths
+    would collide are dropped instead.
+    """
+    ego = _ego_footprint(ego_xy, ego_yaw, 0.5)
+    kept: list[tuple[Agent, np.ndarray]] = []
+    for a in agents:
+        fp = _corners(a.xy, a.yaw, a.size, 0.3)
+        if _overlap(fp, ego).any():
+            continue
+        if any(_overlap(fp, other).any() for _, other in kept):
+            continue
+        kept.append((a, fp))
+    return [a for a, _ in kept]
+
+
+def _drop_overlapping_static(static: Primitives, agents: list[Agent], ego_xy: np.ndarray,
+                             ego_yaw: np.ndarray) -> Primitives:
+    """Remove parked cars, poles and trunks that the ego or a moving agent would pass through."""
+    from scipy.spatial import cKDTree
+
+    paths = [_ego_footprint(ego_xy, ego_yaw, 0.3)] + [_corners(a.xy, a.yaw, a.size, 0.2) for a in agents]
+    fp = np.concatenate(paths)  # (P*T, 4, 2) every footprint at every frame
+    centres = fp.mean(axis=1)
+    reach = np.max(np.linalg.norm(fp - centres[:, None], axis=2))
+    tree = cKDTree(centres)
+
+    keep_b = np.ones(len(static.boxes), bool)
+    for j, (b, c) in enumerate(zip(static.boxes, static.box_class)):
+        if c != PARKED_CAR:
+            continue
+        near = tree.query_ball_point(b[:2], reach + 0.5 * np.hypot(b[3], b[4]))
+        if near:
+            box_fp = np.repeat(_corners(b[None, :2], b[None, 6], b[3:6], 0.0), len(near), axis=0)
+            keep_b[j] = not _overlap(box_fp, fp[near]).any()
+    # Tree crowns start above every agent's head; only trunks and poles can be walked into.
+    keep_c = np.ones(len(static.cylinders), bool)
+    for j, c in enumerate(static.cylinders):
+        if c[2] > 2.0:
+            continue
+        near = tree.query_ball_point(c[:2], reach + c[4])
+        if near:
+            pole_fp = np.repeat(_corners(c[None, :2], np.zeros(1), np.full(3, 2 * c[4]), 0.0), len(near), axis=0)
+            keep_c[j] = not _overlap(pole_fp, fp[near]).any()
+    return Primitives(static.boxes[keep_b], static.box_class[keep_b], static.box_id[keep_b],
+                      static.cylinders[keep_c], static.cyl_class[keep_c], static.cyl_id[keep_c])
