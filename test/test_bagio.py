@@ -432,3 +432,43 @@ def test_truncated_sqlite3_bag(tmp_path):
     db.write_bytes(db.read_bytes()[: db.stat().st_size // 2])
     with pytest.raises(BagError, match=r"sq.db3: not a readable bag .*malformed"):
         BagReader(db)
+
+
+def test_info_command(tmp_path, capsys):
+    import json
+
+    from occ_forecast_ros.cli import main
+    from occ_forecast_ros.config import Config, HorizonConfig
+    bag = write_synthetic(tmp_path / "info.mcap", n_clouds=10)
+    preset = tmp_path / "h.yaml"
+    Config(name="two-two", horizon=HorizonConfig(2, 2, 0.1, 0.1, 0.03)).save_yaml(preset)
+    assert main(["info", str(bag), "--preset", str(preset)]) == 0
+    out = capsys.readouterr().out
+    lines = [line.split() for line in out.splitlines()]
+    assert ["/points", "10", "sensor_msgs/msg/PointCloud2"] in lines
+    assert ["/odom", "56", "nav_msgs/msg/Odometry"] in lines
+    assert ["/tf_static", "1", "tf2_msgs/msg/TFMessage"] in lines
+    assert "cloud topic: /points (frame 'lidar')" in out
+    assert "odometry topic: /odom (child frame 'base_link')" in out
+    assert "T_base_lidar (/tf_static):" in out
+    assert "frames: 10 of 10 clouds have a pose (0 skipped" in out
+    assert "samples (two-two): 7 built from 10 windows; 3 skipped for missing frames" in out
+    assert main(["info", str(bag), "--preset", "kitti-1s", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    # kitti-1s spans 1.8 s (5 in / 5 out at 0.2 s): 0.9 s of clouds give no sample.
+    assert info["samples"]["built"] == 0 and info["samples"]["skipped_missing_frames"] == 10
+    np.testing.assert_allclose(info["T_base_lidar"], T_BASE_MOUNT @ T_MOUNT_LIDAR, atol=1e-6)
+
+    two = write_synthetic(tmp_path / "two", n_clouds=1, cloud_topics=("/a", "/b"))
+    assert main(["info", str(two)]) == 1
+    assert "choose one with cloud_topic= (command line: --cloud-topic)" in capsys.readouterr().err
+    assert main(["info", str(two), "--cloud-topic", "/b"]) == 0
+    capsys.readouterr()
+    notf = write_synthetic(tmp_path / "notf", n_clouds=1, tf=False)
+    assert main(["info", str(notf), "--T-base-lidar", "1,2"]) == 1
+    assert "--T-base-lidar '1,2': expected x,y,z,qx,qy,qz,qw (7 numbers), got 2" in capsys.readouterr().err
+    assert main(["info", str(notf), "--T-base-lidar", "0,0,1.5,0,0,0,1", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["T_base_lidar_source"] == "argument" and info["T_base_lidar"][2][3] == 1.5
+    assert main(["info", str(bag), "--preset", "nope"]) == 1
+    assert "unknown preset 'nope'" in capsys.readouterr().err
