@@ -409,31 +409,42 @@ class BagWriter:
                        child_frame_id: str = "base_link", linear_velocity=(0.0, 0.0, 0.0),
                        angular_velocity=(0.0, 0.0, 0.0)) -> None:
         """nav_msgs/Odometry with pose T_odom_base; twist (in child frame) optional."""
-        types = jazzy_typestore().types
-        vec = types["geometry_msgs/msg/Vector3"]
-        odom = types[ODOM_TYPE](
-            header=rosbags_header(stamp_ns, frame_id), child_frame_id=child_frame_id,
-            pose=types["geometry_msgs/msg/PoseWithCovariance"](
-                pose=_rosbags_pose(T_odom_base), covariance=np.zeros(36)),
-            twist=types["geometry_msgs/msg/TwistWithCovariance"](
-                twist=types["geometry_msgs/msg/Twist"](linear=vec(*map(float, linear_velocity)),
-                                                       angular=vec(*map(float, angular_velocity))),
-                covariance=np.zeros(36)))
-        self.write(topic, ODOM_TYPE, odom, stamp_ns)
+        self.write(topic, ODOM_TYPE, odometry_msg(stamp_ns, T_odom_base, frame_id, child_frame_id,
+                                                  linear_velocity, angular_velocity), stamp_ns)
 
     def write_tf_static(self, stamp_ns: int, transforms: Iterable[tuple[str, str, Any]]) -> None:
         """One tf2_msgs/TFMessage on /tf_static with (parent, child, T_parent_child) entries."""
-        types = jazzy_typestore().types
-        msgs = []
-        for parent, child, T in transforms:
-            T = np.asarray(T, dtype=np.float64)
-            q = matrix_to_quat(T[:3, :3])
-            msgs.append(types["geometry_msgs/msg/TransformStamped"](
-                header=rosbags_header(stamp_ns, parent), child_frame_id=child,
-                transform=types["geometry_msgs/msg/Transform"](
-                    translation=types["geometry_msgs/msg/Vector3"](*map(float, T[:3, 3])),
-                    rotation=types["geometry_msgs/msg/Quaternion"](*map(float, q)))))
-        self.write(TF_STATIC_TOPIC, TF_TYPE, types[TF_TYPE](transforms=msgs), stamp_ns)
+        self.write(TF_STATIC_TOPIC, TF_TYPE, tf_msg(stamp_ns, transforms), stamp_ns)
+
+
+def odometry_msg(stamp_ns: int, T_odom_base, frame_id: str = "odom", child_frame_id: str = "base_link",
+                 linear_velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0)):
+    """A rosbags nav_msgs/msg/Odometry (zero covariances)."""
+    types = jazzy_typestore().types
+    vec = types["geometry_msgs/msg/Vector3"]
+    return types[ODOM_TYPE](
+        header=rosbags_header(stamp_ns, frame_id), child_frame_id=child_frame_id,
+        pose=types["geometry_msgs/msg/PoseWithCovariance"](
+            pose=_rosbags_pose(T_odom_base), covariance=np.zeros(36)),
+        twist=types["geometry_msgs/msg/TwistWithCovariance"](
+            twist=types["geometry_msgs/msg/Twist"](linear=vec(*map(float, linear_velocity)),
+                                                   angular=vec(*map(float, angular_velocity))),
+            covariance=np.zeros(36)))
+
+
+def tf_msg(stamp_ns: int, transforms: Iterable[tuple[str, str, Any]]):
+    """A rosbags tf2_msgs/msg/TFMessage from (parent, child, T_parent_child) entries."""
+    types = jazzy_typestore().types
+    msgs = []
+    for parent, child, T in transforms:
+        T = np.asarray(T, dtype=np.float64)
+        q = matrix_to_quat(T[:3, :3])
+        msgs.append(types["geometry_msgs/msg/TransformStamped"](
+            header=rosbags_header(stamp_ns, parent), child_frame_id=child,
+            transform=types["geometry_msgs/msg/Transform"](
+                translation=types["geometry_msgs/msg/Vector3"](*map(float, T[:3, 3])),
+                rotation=types["geometry_msgs/msg/Quaternion"](*map(float, q)))))
+    return types[TF_TYPE](transforms=msgs)
 
 
 def _rosbags_pose(T):

@@ -472,3 +472,33 @@ def test_info_command(tmp_path, capsys):
     assert info["T_base_lidar_source"] == "argument" and info["T_base_lidar"][2][3] == 1.5
     assert main(["info", str(bag), "--preset", "nope"]) == 1
     assert "unknown preset 'nope'" in capsys.readouterr().err
+
+
+
+def test_topics_without_messages_and_changing_odometry_frames(tmp_path):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from occ_forecast_ros.bagio import odometry_msg
+    from occ_forecast_ros.pointcloud2 import to_rosbags_cloud
+    ts = jazzy_typestore()
+    for name, odom_count, cloud_count in (("noclouds", 2, 0), ("noodommsgs", 0, 1)):
+        with Writer(tmp_path / name, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+            c_odom = writer.add_connection("/odom", "nav_msgs/msg/Odometry", typestore=ts)
+            c_pts = writer.add_connection("/points", "sensor_msgs/msg/PointCloud2", typestore=ts)
+            for i in range(odom_count):
+                writer.write(c_odom, T0 + i, ts.serialize_cdr(odometry_msg(T0 + i, np.eye(4), child_frame_id="lidar"),
+                                                            "nav_msgs/msg/Odometry"))
+            for i in range(cloud_count):
+                writer.write(c_pts, T0, ts.serialize_cdr(to_rosbags_cloud(T0, "lidar", {"xyz": cloud_points(0)}),
+                                                         "sensor_msgs/msg/PointCloud2"))
+    with pytest.raises(BagError, match=r"noclouds: cloud topic '/points' has no messages"):
+        list(BagReader(tmp_path / "noclouds").frames())
+    with pytest.raises(BagError, match=r"noodommsgs: odometry topic '/odom' has no messages"):
+        list(BagReader(tmp_path / "noodommsgs").frames())
+    with BagWriter(tmp_path / "switch") as bag:
+        bag.write_odometry("/odom", T0, np.eye(4), child_frame_id="base_link")
+        bag.write_odometry("/odom", T0 + S, np.eye(4), child_frame_id="base_footprint")
+        bag.write_cloud("/points", T0, "base_link", {"xyz": cloud_points(0)})
+    with pytest.raises(BagError, match=r"switch: odometry on '/odom' changes child_frame_id "
+                                       r"\(base_footprint, base_link\)"):
+        list(BagReader(tmp_path / "switch").frames())
