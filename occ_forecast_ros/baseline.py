@@ -15,6 +15,7 @@ import torch
 
 from .config import GridConfig
 from .frames import Sample
+from .metrics import points_along_rays
 from .render import OCCUPIED_SIGMA, render
 from .voxelize import voxelize
 
@@ -71,8 +72,4 @@ def ray_tracing_points(sample: Sample, grid: GridConfig, **kwargs) -> np.ndarray
     """
     origins, ends, _ = sample.output_rays()
     depth, _ = ray_tracing_depths(sample, grid, **kwargs)
-    o = np.asarray(origins, np.float64)
-    d = np.asarray(ends, np.float64) - o
-    with np.errstate(invalid="ignore", divide="ignore"):
-        d /= np.linalg.norm(d, axis=1, keepdims=True)
-    return o + depth[:, None] * d
+    return points_along_rays(origins, ends, depth)

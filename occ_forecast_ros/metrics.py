@@ -40,7 +40,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 __all__ = [
-    "volume_bounds", "inside_volume", "clamp_rays", "near_field_errors",
+    "volume_bounds", "inside_volume", "points_along_rays", "clamp_rays", "near_field_errors",
     "chamfer_distance", "chamfer_near_field", "time_key", "MetricAccumulator",
     "format_table", "METRIC_NAMES",
 ]
@@ -88,6 +88,24 @@ def _as_points(name: str, a: np.ndarray) -> np.ndarray:
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise ValueError(f"{name} must have shape (N, 3), got {arr.shape}")
     return arr
+
+
+def points_along_rays(origins: np.ndarray, ends: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """Predicted points P = O + lambda_hat * d, d = (Q - O) / |OQ|, as (N, 3) float64.
+
+    ``depth`` (N,) is lambda_hat in metres (a rendered or fitted depth); a NaN depth, or
+    a zero-length ray, gives a NaN row ("no prediction" for the metrics).
+    """
+    o = _as_points("origins", origins)
+    q = _as_points("ends", ends)
+    lam = np.asarray(depth, dtype=np.float64).reshape(-1)
+    if not (len(o) == len(q) == len(lam)):
+        raise ValueError(f"origins ({len(o)}), ends ({len(q)}) and depth ({len(lam)}) must match")
+    d = q - o
+    n = np.linalg.norm(d, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        d = np.where(n > 0, d / np.where(n > 0, n, 1.0), np.nan)
+    return o + lam[:, None] * d
 
 
 def clamp_rays(origins: np.ndarray, ends: np.ndarray, lower: np.ndarray, upper: np.ndarray
