@@ -1,0 +1,114 @@
+"""Bad input never kills the node; bad start-up fails clearly; parameters and help."""
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import yaml
+
+from conftest import isolated_ros_env
+from node_helpers import (FORECASTER, PYTHON, REPO, make_checkpoint, node_command, read_json,
+                          start, stop, wait_for_line)
+
+from occ_forecast_ros.ros import params as params_mod
+from occ_forecast_ros.ros.node import with_default_params_file
+
+
+def test_malformed_input_between_good_clouds(tmp_path: Path):
+    ckpt = make_checkpoint(tmp_path / "tiny.pt")
+    env = isolated_ros_env()
+    probe_out, sent_out = tmp_path / "probe.json", tmp_path / "sent.json"
+    node_log = tmp_path / "node.log"
+    procs = []
+    try:
+        node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1"), env, node_log)
+        procs.append(node)
+        assert wait_for_line(node_log, "forecaster ready", node, 90), node_log.read_text()
+        probe = start([PYTHON, "test/node_probe.py", "--out", str(probe_out), "--n-output", "2",
+                       "--timeout", "120", "--idle", "4", "--min-forecasts", "5"],
+                      env, tmp_path / "probe.log")
+        procs.append(probe)
+        pub = subprocess.run([PYTHON, "test/node_publish.py", "bad", "--out", str(sent_out)],
+                             env=env, capture_output=True, text=True, timeout=120, cwd=REPO)
+        assert pub.returncode == 0, pub.stdout + pub.stderr
+        assert probe.wait(timeout=60) == 0, (tmp_path / "probe.log").read_text()
+        assert node.poll() is None, "the node died:\n" + node_log.read_text()
+    finally:
+        codes = [stop(p) for p in procs]
+    log = node_log.read_text()
+    assert codes[0] == 0, log
+
+    sent, rec = read_json(sent_out), read_json(probe_out)
+    forecast_stamps = {m["stamp_ns"] for m in rec["occupancy"]}
+    # An empty cloud, and clouds whose points are (partly or all) NaN, still forecast.
+    for case in ("empty", "some_nan", "all_nan"):
+        assert sent[case][0] in forecast_stamps, f"no forecast for the {case} cloud"
+    # Malformed clouds and clouds in an unknown frame give no forecast at their stamp.
+    for case in ("missing_z", "truncated_data", "bad_point_step", "field_past_point",
+                 "unknown_frame"):
+        assert sent[case][0] not in forecast_stamps, case
+    # Forecasts go on after every bad case, right to the end.
+    assert max(forecast_stamps) >= sent["good"][-3]
+    after_gap = [s for s in forecast_stamps if s > sent["odometry_gap"][-1]]
+    assert len(after_gap) >= 3
+
+    inp = rec["diagnostics"][-1]["forecaster: input"]
+    buf = rec["diagnostics"][-1]["forecaster: buffer"]
+    assert int(inp["bad_malformed_cloud"]) == 4
+    assert int(inp["bad_unknown_frame"]) == 1
+    assert int(inp["bad_stamp_backwards"]) == 1 and int(buf["history_resets"]) == 1
+    assert int(inp["bad_odometry_late"]) >= 3  # the clouds of the 1 s odometry gap
+    assert int(inp["bad_no_odometry"]) >= 1  # the NaN pose
+    assert int(inp["bad_forecast_failed"]) == 0
+    # Warnings are throttled: four malformed clouds within 5 s, fewer lines than that.
+    assert 1 <= log.count("malformed cloud") < 4, log
+    assert "history reset" in log and "'camera_front' skipped" in log
+
+
+def test_checkpoint_that_does_not_load_fails_at_start_up(tmp_path: Path):
+    env = isolated_ros_env()
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(b"this is not a checkpoint")
+    for path, expect in ((garbage, "cannot load checkpoint"),
+                         (tmp_path / "missing.pt", "does not exist")):
+        r = subprocess.run([*FORECASTER, "--ros-args", "-p", f"checkpoint:={path}"], env=env,
+                           capture_output=True, text=True, timeout=60, cwd=REPO)
+        assert r.returncode != 0
+        assert expect in r.stderr and str(path) in r.stderr, r.stderr
+
+
+def test_out_of_range_parameter_fails_at_start_up(tmp_path: Path):
+    ckpt = make_checkpoint(tmp_path / "tiny.pt")
+    env = isolated_ros_env()
+    for arg, name in (("occupancy_threshold:=1.5", "occupancy_threshold"),
+                      ("device:=tpu", "device"), ("lidar_rotation:=[0.0, 1.0]", "lidar_rotation")):
+        r = subprocess.run(node_command(ckpt, "-p", arg), env=env, capture_output=True,
+                           text=True, timeout=60, cwd=REPO)
+        assert r.returncode != 0 and name in r.stderr, (arg, r.stderr)
+
+
+def test_help_exits_zero():
+    r = subprocess.run([str(REPO / ".venv" / "bin" / "forecaster"), "--help"], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0
+    assert "~/input/pointcloud" in r.stdout and "occupancy_threshold" in r.stdout
+
+
+def test_param_file_declares_every_parameter_with_valid_values():
+    data = yaml.safe_load((REPO / "config" / "forecaster.param.yaml").read_text())
+    values = data["/**"]["ros__parameters"]
+    names = [s.name for s in params_mod.PARAMETERS]
+    assert sorted(values) == sorted(names)
+    merged = {s.name: values[s.name] for s in params_mod.PARAMETERS}
+    for spec in params_mod.PARAMETERS:  # same types as the declared defaults
+        assert type(values[spec.name]) is type(spec.default), spec.name
+    params_mod.check_values(merged)
+    assert params_mod.default_params_file() is not None
+
+
+def test_default_params_file_goes_first_so_arguments_override_it():
+    argv = with_default_params_file(["forecaster", "--ros-args", "-p", "device:=cpu"])
+    assert argv[1:3] == ["--ros-args", "--params-file"] and argv[4] == "--"
+    assert argv[-3:] == ["--ros-args", "-p", "device:=cpu"]
+    given = ["forecaster", "--ros-args", "--params-file", "mine.yaml"]
+    assert with_default_params_file(given) == given
