@@ -123,3 +123,22 @@ def test_kitti_held_out_returns(kitti_scan):
     assert np.nanmedian(err) < 0.03
     assert np.nanmean(err) < 0.4
     assert np.nanmean(err / rng[1::2]) < 0.02
+
+
+def test_surface_fit_feeds_the_ray_metrics(kitti_scan):
+    # A point-cloud forecast scored on the ray metrics: fitted depth -> P -> accumulator.
+    from occ_forecast_ros.config import GridConfig
+    from occ_forecast_ros.metrics import MetricAccumulator, points_along_rays
+
+    scan, _ = kitti_scan
+    origin = np.zeros(3)
+    queries = scan[1::2]
+    depth = depths_from_points(scan[::2], origin, queries)
+    pred = points_along_rays(np.zeros_like(queries), queries, depth)
+    acc = MetricAccumulator([0.1])
+    grid = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-3.0, 3.4), 0.2)
+    acc.add_sample(np.zeros(len(queries), np.int64), np.zeros_like(queries), queries, pred, grid)
+    s = acc.summary()["0.1"]
+    assert s["rays"] + s["rays_no_prediction"] + s["rays_outside"] == len(queries)
+    assert s["l1"] < 0.3 and s["absrel"] < 0.02
+    assert s["chamfer_near_field"] < 0.05
