@@ -326,15 +326,21 @@ class BagWriter:
     path: the bag folder (it gets metadata.yaml and <name>.mcap). A path ending in
     ".mcap" instead gives a single self-contained mcap file, which BagReader and
     ``ros2 bag`` both read. Existing paths are refused unless overwrite=True.
+    compress=True zstd-compresses the mcap chunks (ros2 bag's storage compression; a
+    third of the size for point clouds, read back transparently).
     Output is a function of the written messages only: deterministic input gives
     byte-identical files.
     """
 
-    def __init__(self, path: str | Path, *, overwrite: bool = False) -> None:
+    def __init__(self, path: str | Path, *, overwrite: bool = False, compress: bool = False) -> None:
         self.path = Path(path)
+        self.compress = bool(compress)
         self.single_file = self.path.suffix == ".mcap"
-        # Single-file output is written as a folder beside the target, then moved.
-        self._folder = self.path.with_name(self.path.name + ".partial") if self.single_file else self.path
+        # Single-file output is written as a bag folder named like the file's stem inside a
+        # hidden staging folder beside the target (so the storage file, and the file name
+        # recorded inside it, is already <stem>.mcap), then moved into place.
+        self._staging = self.path.with_name(f".{self.path.name}.partial") if self.single_file else None
+        self._folder = self._staging / self.path.stem if self._staging else self.path
         self.overwrite = overwrite
         self._writer = None
         self._connections: dict[tuple[str, str], Any] = {}
@@ -346,11 +352,14 @@ class BagWriter:
             if not self.overwrite:
                 raise BagError(f"{self.path}: exists already (not overwriting)")
             self._remove_existing(self.path)
-        if self._folder != self.path and self._folder.exists():
-            self._remove_existing(self._folder)
+        if self._staging is not None and self._staging.exists():
+            shutil.rmtree(self._staging)  # left over from a crashed write of this same path
         self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
             self._writer = Writer(self._folder, version=9, storage_plugin=StoragePlugin.MCAP)
+            if self.compress:
+                from rosbags.rosbag2 import CompressionFormat, CompressionMode
+                self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
             self._writer.open()
         except WriterError as exc:
             raise BagError(f"{self.path}: cannot create bag: {exc}") from None
@@ -360,7 +369,7 @@ class BagWriter:
     def _remove_existing(path: Path) -> None:
         if path.is_file() and path.suffix == ".mcap":
             path.unlink()
-        elif path.is_dir() and ((path / "metadata.yaml").exists() or path.name.endswith(".partial")):
+        elif path.is_dir() and (path / "metadata.yaml").exists():
             shutil.rmtree(path)
         else:
             raise BagError(f"{path}: exists and is not a bag; not removing it")
@@ -369,14 +378,13 @@ class BagWriter:
         writer, self._writer = self._writer, None
         if writer is None:
             return
-        if exc_type is not None:
-            writer.close()
-            shutil.rmtree(self._folder, ignore_errors=True)
-            return
         writer.close()
-        if self.single_file:
+        if exc_type is not None:
+            shutil.rmtree(self._staging or self._folder, ignore_errors=True)
+            return
+        if self._staging is not None:
             (self._folder / f"{self._folder.name}.mcap").rename(self.path)
-            shutil.rmtree(self._folder)
+            shutil.rmtree(self._staging)
 
     def close(self) -> None:
         self.__exit__(None, None, None)

@@ -366,6 +366,26 @@ def _digest(path: Path) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in files if p.is_file()}
 
 
+def test_compressed_bags_are_deterministic_and_read_back(tmp_path):
+    paths = []
+    for name in ("a/bag.mcap", "b/bag.mcap"):
+        with BagWriter(tmp_path / name, compress=True) as bag:
+            bag.write_odometry("/odom", T0, np.eye(4), child_frame_id="lidar")
+            bag.write_odometry("/odom", T0 + S, np.eye(4), child_frame_id="lidar")
+            for k in range(5):
+                pts = np.round(cloud_points(k, 20000), 2)  # compressible, like real ranges
+                bag.write_cloud("/points", T0 + k * S // 10, "lidar", {"xyz": pts})
+        paths.append(tmp_path / name)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    with BagWriter(tmp_path / "plain.mcap") as bag:
+        for k in range(5):
+            bag.write_cloud("/points", T0 + k * S // 10, "lidar", {"xyz": np.round(cloud_points(k, 20000), 2)})
+    assert paths[0].stat().st_size < 0.8 * (tmp_path / "plain.mcap").stat().st_size
+    frames = list(BagReader(paths[0]).frames())
+    assert len(frames) == 5
+    np.testing.assert_array_equal(frames[3].points, np.round(cloud_points(3, 20000), 2))
+
+
 def test_writer_output_is_deterministic(tmp_path):
     a = _digest(write_synthetic(tmp_path / "a" / "bag", n_clouds=4))
     b1 = _digest(write_synthetic(tmp_path / "a" / "one.mcap", n_clouds=4))
