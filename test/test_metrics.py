@@ -140,6 +140,27 @@ def test_clamp_is_vectorised_over_many_rays():
     np.testing.assert_allclose(ec[both_in], e[both_in])
 
 
+def test_clamp_matches_dense_sampling_of_the_segment():
+    # Independent check of the slab arithmetic: sample each segment densely and take the
+    # first and last samples inside the box.
+    rng = np.random.default_rng(5)
+    o = rng.uniform(-10, 20, (300, 3))
+    e = rng.uniform(-10, 20, (300, 3))
+    oc, ec, v = clamp_rays(o, e, LO, HI)
+    t = np.linspace(0.0, 1.0, 20001)
+    pts = o[:, None, :] + t[None, :, None] * (e - o)[:, None, :]
+    inside = np.all((pts >= LO) & (pts <= HI), axis=2)
+    hits = inside.any(axis=1)
+    step = np.linalg.norm(e - o, axis=1) / 20000
+    # Segments that only graze the box between samples may be missed by sampling.
+    assert (v[hits]).all()
+    for i in np.nonzero(hits)[0]:
+        first, last = np.argmax(inside[i]), len(t) - 1 - np.argmax(inside[i][::-1])
+        assert np.linalg.norm(oc[i] - pts[i, first]) <= step[i] + 1e-9
+        assert np.linalg.norm(ec[i] - pts[i, last]) <= step[i] + 1e-9
+    assert (~hits & v).sum() <= 2
+
+
 def test_volume_bounds_from_grid_config():
     grid = GridConfig((-70, 70), (-60, 60), (-4.5, 4.5), 0.5)
     lo, hi = volume_bounds(grid)
