@@ -7,9 +7,11 @@ buildings, poles, trees, parked cars and the ground slab) and ``/ground_truth/ob
 box: pose = centre and orientation, scale = size) or CYLINDER (pose = centre, scale =
 diameter, diameter, height; axis along the marker's z). See sim/markers.py.
 
-`GroundTruth.occupancy(stamp_ns, T_world_ref, grid)` marks a voxel occupied when the closed
-voxel cube and a solid primitive overlap (exact: separating-axis test for boxes; for
-cylinders exact when their axis is along the grid's z, else their bounding box is used).
+`GroundTruth.occupancy(stamp_ns, T_world_ref, grid)` marks a voxel occupied when it and a
+solid primitive overlap (exact: separating-axis test for boxes; for cylinders exact when
+their axis is along the grid's z, else their bounding box is used). Voxels are taken
+half-open, [lower, lower + size), like the voxel index floor((x - min) / size): a face
+lying exactly on a voxel boundary occupies the voxel that a return on it falls into.
 """
 from __future__ import annotations
 

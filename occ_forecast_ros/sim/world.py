@@ -218,10 +218,13 @@ def _static_scene(seed: int, blocks: list[tuple[int, int]]) -> Primitives:
 
 
 def _follower(rng: np.random.Generator, route: Route, ego_s: np.ndarray, times: np.ndarray, ahead: bool) -> Agent:
-    """A car on the ego's own route, a varying 12-30 m ahead of (or behind) the ego."""
-    period = float(rng.uniform(8.0, 16.0))
+    """A car on the ego's own route, a varying 14-26 m ahead of (or behind) the ego.
+
+    The gap changes by at most 6 * 2 pi / 12 ~ 3 m/s relative to the ego's speed.
+    """
+    period = float(rng.uniform(12.0, 20.0))
     phase = float(rng.uniform(0, 2 * np.pi))
-    gap = 21.0 + 8.0 * np.sin(2 * np.pi * times / period + phase)
+    gap = 20.0 + 6.0 * np.sin(2 * np.pi * times / period + phase)
     s = ego_s + (gap if ahead else -gap)
     xy, yaw = route.at(s)
     # Behind the start of the route the car is placed on the lane's backward extension.
