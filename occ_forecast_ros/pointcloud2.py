@@ -140,7 +140,10 @@ def read_points(msg: Any, extra_fields: Sequence[str] = ()
 
     xyz = np.empty((cloud.shape[0], 3), dtype=np.float32)
     xyz[:, 0], xyz[:, 1], xyz[:, 2] = cloud["x"], cloud["y"], cloud["z"]
-    finite = np.isfinite(xyz).all(axis=1)
+    # Column-wise: an all(axis=1) reduction over (N, 3) is several times slower.
+    finite = np.isfinite(xyz[:, 0])
+    finite &= np.isfinite(xyz[:, 1])
+    finite &= np.isfinite(xyz[:, 2])
     keep_all = bool(finite.all())
     points = xyz if keep_all else xyz[finite]
     columns: dict[str, np.ndarray] = {}

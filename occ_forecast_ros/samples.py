@@ -27,10 +27,14 @@ from .transforms import extrapolate_constant_velocity, invert, transform_points
 def remove_ego(points: np.ndarray, samples_cfg: SampleConfig) -> np.ndarray:
     """Boolean mask of the points to keep: those outside the ego box (sensor frame)."""
     points = np.asarray(points)
-    lo = np.asarray(samples_cfg.ego_box_min, dtype=np.float64)
-    hi = np.asarray(samples_cfg.ego_box_max, dtype=np.float64)
-    inside = np.all((points[:, :3] >= lo) & (points[:, :3] <= hi), axis=1)
-    return ~inside
+    lo, hi = samples_cfg.ego_box_min, samples_cfg.ego_box_max
+    # Column by column: much faster than an all(axis=1) over (N, 3) comparisons.
+    outside = np.zeros(len(points), dtype=bool)
+    for axis in range(3):
+        col = points[:, axis]
+        outside |= col < lo[axis]
+        outside |= col > hi[axis]
+    return outside
 
 
 def _points_in_ref(frame: Frame, T_ref_world: np.ndarray, index: int,
