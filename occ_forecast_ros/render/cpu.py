@@ -170,21 +170,31 @@ def forward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid_i
             trans = one
             acc = zero
             t_end = t1
-            n_steps = 0
+            rx0 = rx
+            ry0 = ry
+            rz0 = rz
             while True:
-                n_steps += 1
+                # Next boundary: the axis whose crossing comes first. Its counter says
+                # whether this is the last voxel inside the grid (then d = t1).
                 if tmx <= tmy and tmx <= tmz:
                     tn = tmx
-                    ax = 0
+                    last = rx == 0
+                    rx -= 1
+                    step = sx
+                    tmx += tdx
                 elif tmy <= tmz:
                     tn = tmy
-                    ax = 1
+                    last = ry == 0
+                    ry -= 1
+                    step = sy
+                    tmy += tdy
                 else:
                     tn = tmz
-                    ax = 2
-                last = tn >= t1
-                if last:
-                    tn = t1
+                    last = rz == 0
+                    rz -= 1
+                    step = sz
+                    tmz += tdz
+                tn = min(tn, t1)
                 s = sigma[lin]
                 if s != zero:
                     delta = tn - tprev
@@ -199,25 +209,8 @@ def forward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid_i
                 tprev = tn
                 if last:
                     break
-                # Step to the next voxel; leaving the grid before t1 is float rounding.
-                if ax == 0:
-                    if rx == 0:
-                        break
-                    rx -= 1
-                    lin += sx
-                    tmx += tdx
-                elif ax == 1:
-                    if ry == 0:
-                        break
-                    ry -= 1
-                    lin += sy
-                    tmy += tdy
-                else:
-                    if rz == 0:
-                        break
-                    rz -= 1
-                    lin += sz
-                    tmz += tdz
+                lin += step
+            n_steps = (rx0 - rx) + (ry0 - ry) + (rz0 - rz)
             depth[r] = acc + trans * t_end
             target[r] = lam if lam < t1 else t1
             d_exit[r] = t1
@@ -275,16 +268,23 @@ def _backward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid
             while True:
                 if tmx <= tmy and tmx <= tmz:
                     tn = tmx
-                    ax = 0
+                    last = rx == 0
+                    rx -= 1
+                    step = sx
+                    tmx += tdx
                 elif tmy <= tmz:
                     tn = tmy
-                    ax = 1
+                    last = ry == 0
+                    ry -= 1
+                    step = sy
+                    tmy += tdy
                 else:
                     tn = tmz
-                    ax = 2
-                last = tn >= t1
-                if last:
-                    tn = t1
+                    last = rz == 0
+                    rz -= 1
+                    step = sz
+                    tmz += tdz
+                tn = min(tn, t1)
                 delta = tn - tprev
                 if delta > zero:
                     s = sigma[lin]
@@ -302,24 +302,7 @@ def _backward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid
                 tprev = tn
                 if last:
                     break
-                if ax == 0:
-                    if rx == 0:
-                        break
-                    rx -= 1
-                    lin += sx
-                    tmx += tdx
-                elif ax == 1:
-                    if ry == 0:
-                        break
-                    ry -= 1
-                    lin += sy
-                    tmy += tdy
-                else:
-                    if rz == 0:
-                        break
-                    rz -= 1
-                    lin += sz
-                    tmz += tdz
+                lin += step
 
 
 @njit(parallel=True, cache=True)
@@ -415,34 +398,29 @@ def _visibility_kernel(nz, ny, nx, origins, ends, params, free, hit, n_tasks):
             while True:
                 if tmx <= tmy and tmx <= tmz:
                     tn = tmx
-                    ax = 0
+                    last = rx == 0
+                    rx -= 1
+                    step = sx
+                    tmx += tdx
                 elif tmy <= tmz:
                     tn = tmy
-                    ax = 1
-                else:
-                    tn = tmz
-                    ax = 2
-                if tn >= lam or tn >= t1:
-                    break  # the end point (or the boundary) lies in this voxel
-                free[lin] = 1
-                if ax == 0:
-                    if rx == 0:
-                        break
-                    rx -= 1
-                    lin += sx
-                    tmx += tdx
-                elif ax == 1:
-                    if ry == 0:
-                        break
+                    last = ry == 0
                     ry -= 1
-                    lin += sy
+                    step = sy
                     tmy += tdy
                 else:
-                    if rz == 0:
-                        break
+                    tn = tmz
+                    last = rz == 0
                     rz -= 1
-                    lin += sz
+                    step = sz
                     tmz += tdz
+                tn = min(tn, t1)
+                if tn >= lam:
+                    break  # the end point lies in this voxel
+                free[lin] = 1
+                if last:
+                    break
+                lin += step
 
 
 def visibility(shape_zyx, origins: np.ndarray, ends: np.ndarray, params: np.ndarray):

@@ -152,21 +152,29 @@ def _build(ftype):
         trans = one
         acc = zero
         t_end = t1
-        n_steps = 0
+        rx0 = rx
+        ry0 = ry
+        rz0 = rz
         while True:
-            n_steps += 1
             if tmx <= tmy and tmx <= tmz:
                 tn = tmx
-                ax = 0
+                last = rx == 0
+                rx -= 1
+                step = sx
+                tmx += tdx
             elif tmy <= tmz:
                 tn = tmy
-                ax = 1
+                last = ry == 0
+                ry -= 1
+                step = sy
+                tmy += tdy
             else:
                 tn = tmz
-                ax = 2
-            last = tn >= t1
-            if last:
-                tn = t1
+                last = rz == 0
+                rz -= 1
+                step = sz
+                tmz += tdz
+            tn = min(tn, t1)
             s = sigma[lin]
             if s != zero:
                 delta = tn - tprev
@@ -181,24 +189,8 @@ def _build(ftype):
             tprev = tn
             if last:
                 break
-            if ax == 0:
-                if rx == 0:
-                    break
-                rx -= 1
-                lin += sx
-                tmx += tdx
-            elif ax == 1:
-                if ry == 0:
-                    break
-                ry -= 1
-                lin += sy
-                tmy += tdy
-            else:
-                if rz == 0:
-                    break
-                rz -= 1
-                lin += sz
-                tmz += tdz
+            lin += step
+        n_steps = (rx0 - rx) + (ry0 - ry) + (rz0 - rz)
         depth[r] = acc + trans * t_end
         target[r] = lam if lam < t1 else t1
         d_exit[r] = t1
@@ -236,16 +228,23 @@ def _build(ftype):
         while True:
             if tmx <= tmy and tmx <= tmz:
                 tn = tmx
-                ax = 0
+                last = rx == 0
+                rx -= 1
+                step = sx
+                tmx += tdx
             elif tmy <= tmz:
                 tn = tmy
-                ax = 1
+                last = ry == 0
+                ry -= 1
+                step = sy
+                tmy += tdy
             else:
                 tn = tmz
-                ax = 2
-            last = tn >= t1
-            if last:
-                tn = t1
+                last = rz == 0
+                rz -= 1
+                step = sz
+                tmz += tdz
+            tn = min(tn, t1)
             delta = tn - tprev
             if delta > zero:
                 s = sigma[lin]
@@ -262,24 +261,7 @@ def _build(ftype):
             tprev = tn
             if last:
                 break
-            if ax == 0:
-                if rx == 0:
-                    break
-                rx -= 1
-                lin += sx
-                tmx += tdx
-            elif ax == 1:
-                if ry == 0:
-                    break
-                ry -= 1
-                lin += sy
-                tmy += tdy
-            else:
-                if rz == 0:
-                    break
-                rz -= 1
-                lin += sz
-                tmz += tdz
+            lin += step
 
     return forward_kernel, backward_kernel
 
