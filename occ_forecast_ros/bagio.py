@@ -35,6 +35,7 @@ TF_STATIC_TOPIC = "/tf_static"
 DEFAULT_CLOUD_TOPIC = "/points"
 DEFAULT_ODOM_TOPIC = "/odom"
 POSE_ERROR_POLICIES = ("skip", "error")
+_LOGGED_SKIPS = 5  # clouds without a pose logged one by one; the rest are summed up
 
 
 class BagError(RuntimeError):
@@ -305,7 +306,8 @@ class BagReader:
                 if self.pose_errors == "error":
                     raise BagError(f"{self.name}: no pose for the cloud at {stamp} ns: {exc}") from None
                 self.stats["skipped_no_pose"] += 1
-                log.warning("%s: skipping the cloud at %d ns: %s", self.name, stamp, exc)
+                if self.stats["skipped_no_pose"] <= _LOGGED_SKIPS:  # a long gap would flood the log
+                    log.warning("%s: skipping the cloud at %d ns: %s", self.name, stamp, exc)
                 continue
             if points:
                 try:
@@ -318,6 +320,9 @@ class BagReader:
             self.stats["frames"] += 1
             yield Frame(stamp_ns=stamp, points=xyz, T_world_sensor=T_odom_base @ T_base_lidar,
                         fields=fields, frame_id=frame_id)
+        if self.stats["skipped_no_pose"] > _LOGGED_SKIPS:
+            log.warning("%s: %d of %d clouds skipped in all for want of a pose", self.name,
+                        self.stats["skipped_no_pose"], self.stats["clouds"])
 
 
 class BagWriter:

@@ -422,6 +422,16 @@ def test_writer_refuses_to_overwrite_and_writes_any_message(tmp_path):
     assert (tmp_path / "notabag" / "keep.txt").exists()
 
 
+def test_writing_outside_the_context_manager_is_refused(tmp_path):
+    writer = BagWriter(tmp_path / "closed")
+    with pytest.raises(BagError, match=r"closed: bag is not open \(use BagWriter as a context manager\)"):
+        writer.write_odometry("/odom", T0, np.eye(4))
+    with writer:
+        writer.write_odometry("/odom", T0, np.eye(4))
+    with pytest.raises(BagError, match=r"bag is not open"):
+        writer.write_odometry("/odom", T0 + 1, np.eye(4))
+
+
 def test_a_failed_write_leaves_no_half_bag(tmp_path):
     with pytest.raises(RuntimeError, match="boom"):
         with BagWriter(tmp_path / "half.mcap") as bag:
