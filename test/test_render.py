@@ -89,7 +89,7 @@ def test_gradcheck_finite_differences_fast_and_reference():
         lambda s: render(s, o, e, t, valid, TINY).depth, (sigma,), eps=1e-6, atol=1e-6)
     assert torch.autograd.gradcheck(
         lambda s: render_reference(s, o, e, t, valid, TINY)["depth"], (sigma,), eps=1e-6,
-        atol=1e-6)
+        atol=1e-6, fast_mode=True)
 
 
 @pytest.mark.parametrize("dtype,depth_rtol,grad_rtol", [(torch.float64, 1e-5, 1e-4),

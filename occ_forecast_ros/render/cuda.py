@@ -17,11 +17,13 @@ import math
 import numpy as np
 
 try:  # numba.cuda imports without a GPU or driver; only the launch needs them
-    from numba import cuda as _nb_cuda
+    # The kernels must see the module under the global name ``cuda``: numba's CUDA
+    # simulator (used by the tests) swaps that global for its own implementation.
+    from numba import cuda
     import numba as _numba
     _IMPORT_ERROR = None
 except Exception as exc:  # pragma: no cover - depends on the numba build
-    _nb_cuda = None
+    cuda = None
     _numba = None
     _IMPORT_ERROR = exc
 
@@ -34,13 +36,13 @@ _KERNELS: dict = {}
 
 def available() -> tuple[bool, str]:
     """(True, "") when CUDA kernels can run here, else (False, the reason)."""
-    if _nb_cuda is None:
+    if cuda is None:
         return False, f"numba.cuda cannot be imported ({_IMPORT_ERROR})"
     try:
         import torch
         if not torch.cuda.is_available():
             return False, "torch reports no CUDA device"
-        if not _nb_cuda.is_available():
+        if not cuda.is_available():
             return False, "numba.cuda finds no usable CUDA driver/toolkit"
     except Exception as exc:  # a broken driver raises here rather than returning False
         return False, f"CUDA initialisation failed ({exc})"
@@ -51,7 +53,7 @@ def kernels(dtype):
     """(forward_kernel, backward_kernel) for numpy dtype float32 or float64."""
     key = np.dtype(dtype).name
     if key not in _KERNELS:
-        if _nb_cuda is None:
+        if cuda is None:
             raise RuntimeError(f"numba.cuda cannot be imported ({_IMPORT_ERROR})")
         ftype = _numba.float32 if key == "float32" else _numba.float64
         _KERNELS[key] = _build(ftype)
@@ -59,8 +61,6 @@ def kernels(dtype):
 
 
 def _build(ftype):
-    cuda = _nb_cuda
-
     @cuda.jit(device=True, inline=True)
     def axis_slab(o, d, n, tnear, tfar):
         zero = ftype(0.0)
@@ -272,7 +272,7 @@ def _blocks(n: int) -> int:
 
 def _stream(device):
     import torch
-    return _nb_cuda.external_stream(torch.cuda.current_stream(device).cuda_stream)
+    return cuda.external_stream(torch.cuda.current_stream(device).cuda_stream)
 
 
 def forward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
@@ -286,8 +286,8 @@ def forward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
     steps = torch.empty(n, dtype=torch.int64, device=dev)
     fwd, _ = kernels(np.float32 if sigma_flat.dtype == torch.float32 else np.float64)
     nz, ny, nx = shape_zyx
-    a = _nb_cuda.as_cuda_array
-    with _nb_cuda.gpus[dev.index or 0]:
+    a = cuda.as_cuda_array
+    with cuda.gpus[dev.index or 0]:
         fwd[_blocks(n), THREADS_PER_BLOCK, _stream(dev)](
             a(sigma_flat), n_t_sigma, nz, ny, nx, a(origins), a(ends), a(t_index), a(valid),
             max(rays_per_batch, 1), a(params), early_stop, a(out[0]), a(out[1]), a(out[2]),
@@ -304,8 +304,8 @@ def backward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
     grad = torch.zeros_like(sigma_flat)
     _, bwd = kernels(np.float32 if sigma_flat.dtype == torch.float32 else np.float64)
     nz, ny, nx = shape_zyx
-    a = _nb_cuda.as_cuda_array
-    with _nb_cuda.gpus[dev.index or 0]:
+    a = cuda.as_cuda_array
+    with cuda.gpus[dev.index or 0]:
         bwd[_blocks(n), THREADS_PER_BLOCK, _stream(dev)](
             a(sigma_flat), n_t_sigma, nz, ny, nx, a(origins), a(ends), a(t_index), a(valid),
             max(rays_per_batch, 1), a(params), early_stop, a(depth), a(grad_depth), a(grad))

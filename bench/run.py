@@ -1,0 +1,188 @@
+"""Benchmark harness behind `make bench`: runs every bench/bench_*.py and merges results.
+
+    .venv/bin/python bench/run.py [--out bench/results.json] [--only NAME] [--timeout S]
+
+Each module defines ``run() -> dict`` returning its own top-level section(s), e.g.
+{"render": {...}}. Every module runs in its own Python process, so that thread settings,
+compiled-kernel caches and the peak-memory figure (ru_maxrss) of one module never leak
+into another, and a module that crashes or fails to import cannot take the others down.
+The dicts are deep-merged into --out together with a "machine" section (CPU model, core
+count, library versions, load average before and after). A failing module is reported
+under "errors" (with its traceback) and makes the harness exit non-zero at the end.
+
+--only NAME (``render`` or ``bench_render``) runs one module and updates its sections in
+an existing --out file, keeping the others.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import importlib.util
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import traceback
+from pathlib import Path
+
+BENCH_DIR = Path(__file__).resolve().parent
+REPO = BENCH_DIR.parent
+
+
+def discover() -> list[str]:
+    """Module names bench_*.py in this folder, sorted."""
+    return sorted(p.stem for p in BENCH_DIR.glob("bench_*.py"))
+
+
+def deep_merge(into: dict, new: dict) -> dict:
+    """Merge ``new`` into ``into`` recursively (dicts merge, other values replace)."""
+    for key, value in new.items():
+        if isinstance(value, dict) and isinstance(into.get(key), dict):
+            deep_merge(into[key], value)
+        else:
+            into[key] = value
+    return into
+
+
+def machine_info() -> dict:
+    """What the figures were measured on."""
+    info = {"platform": platform.platform(), "python": platform.python_version(),
+            "cpu_count": os.cpu_count(), "cpu_model": _cpu_model()}
+    for lib in ("numpy", "torch", "numba"):
+        try:
+            info[lib] = __import__(lib).__version__
+        except Exception as exc:  # the harness reports, it does not need them
+            info[lib] = f"unavailable ({exc})"
+    return info
+
+
+def _cpu_model() -> str:
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, timeout=10).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name:"):
+                return line.split(":", 1)[1].strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return platform.processor() or "unknown"
+
+
+def _load() -> float:
+    return round(os.getloadavg()[0], 2)
+
+
+def run_module_here(name: str) -> dict:
+    """Import bench/<name>.py and call its run(); used inside the child process."""
+    path = BENCH_DIR / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"bench_modules.{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(REPO))
+    spec.loader.exec_module(module)
+    if not callable(getattr(module, "run", None)):
+        raise TypeError(f"{path} defines no run() function")
+    result = module.run()
+    if not isinstance(result, dict):
+        raise TypeError(f"{path}: run() returned {type(result).__name__}, expected a dict")
+    return result
+
+
+def _child(name: str, out: Path) -> int:
+    try:
+        payload = {"result": run_module_here(name)}
+        code = 0
+    except BaseException:  # report everything, including SystemExit from a module
+        payload = {"error": traceback.format_exc()}
+        code = 1
+    out.write_text(json.dumps(payload, default=_json_default))
+    return code
+
+
+def _json_default(value):
+    try:  # numpy scalars and arrays
+        return value.tolist()
+    except AttributeError:
+        return str(value)
+
+
+def run_module(name: str, timeout: float | None) -> tuple[dict | None, str | None]:
+    """Run one module in a fresh interpreter: (result, None) or (None, error text)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "result.json"
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--child", name, "--out", str(out)]
+        try:
+            proc = subprocess.run(cmd, cwd=REPO, timeout=timeout, stdout=sys.stderr,
+                                  stderr=subprocess.PIPE, text=True)
+        except subprocess.TimeoutExpired:
+            return None, f"timed out after {timeout} s"
+        sys.stderr.write(proc.stderr)
+        if not out.exists():
+            return None, (f"process exited with code {proc.returncode} without a result; "
+                          f"stderr tail:\n{proc.stderr[-4000:]}")
+        payload = json.loads(out.read_text())
+    if "error" in payload:
+        return None, payload["error"]
+    return payload["result"], None
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", type=Path, default=BENCH_DIR / "results.json")
+    ap.add_argument("--only", help="run one module: NAME or bench_NAME")
+    ap.add_argument("--timeout", type=float, default=None,
+                    help="seconds allowed per module (default: no limit)")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        return _child(args.child, args.out)
+
+    names = discover()
+    results: dict = {}
+    if args.only:
+        wanted = args.only if args.only.startswith("bench_") else f"bench_{args.only}"
+        if wanted not in names:
+            print(f"bench/run.py: no module {wanted}.py in {BENCH_DIR} "
+                  f"(have: {', '.join(names) or 'none'})", file=sys.stderr)
+            return 2
+        names = [wanted]
+        if args.out.exists():  # update this module's sections, keep the others
+            try:
+                results = json.loads(args.out.read_text())
+            except json.JSONDecodeError:
+                print(f"bench/run.py: {args.out} is not valid JSON; starting afresh",
+                      file=sys.stderr)
+        results.get("errors", {}).pop(wanted, None)
+    else:
+        results.pop("errors", None)
+
+    load_before = _load()
+    failed = []
+    for name in names:
+        print(f"bench/run.py: {name} ...", file=sys.stderr, flush=True)
+        result, error = run_module(name, args.timeout)
+        if error is None:
+            deep_merge(results, result)
+        else:
+            failed.append(name)
+            results.setdefault("errors", {})[name] = error
+            print(f"bench/run.py: {name} FAILED:\n{error}", file=sys.stderr)
+    machine = machine_info()
+    machine.update(load_1min_before=load_before, load_1min_after=_load(),
+                   finished_utc=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                   command=" ".join([Path(sys.executable).name, "bench/run.py"] +
+                                    (argv if argv is not None else sys.argv[1:])))
+    results["machine"] = deep_merge(results.get("machine", {}), machine)
+    if not results.get("errors"):
+        results.pop("errors", None)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.out.with_suffix(args.out.suffix + ".tmp")
+    tmp.write_text(json.dumps(results, indent=2, sort_keys=True, default=_json_default) + "\n")
+    tmp.replace(args.out)
+    print(f"bench/run.py: wrote {args.out}" +
+          (f"; FAILED: {', '.join(failed)}" if failed else ""), file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
