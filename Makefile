@@ -32,10 +32,13 @@ sample-bags: venv
 	$(PY) -m occ_forecast_ros.cli simulate --seed 0 --duration 40 --out bags/sim_train.mcap $(SIM_BAG_ARGS)
 	$(PY) -m occ_forecast_ros.cli simulate --seed 1 --duration 15 --out bags/sim_heldout.mcap $(SIM_BAG_ARGS)
 
-# Trains the shipped CPU checkpoint on the bundled training bag.
+# Trains the shipped CPU checkpoint on the bundled training bag (about 30 min on 2 cores;
+# the last 10% of the drive is validation), then exports its weights (float16) to
+# models/cpu-1s.pt. Rerunning resumes runs/train-demo/checkpoint.pt if it exists.
 train-demo: venv
-	$(PY) -m occ_forecast_ros.cli train --preset cpu-1s --out runs/train-demo bags/sim_train.mcap
-	cp runs/train-demo/checkpoint.pt models/cpu-1s.pt
+	$(PY) -m occ_forecast_ros.cli train --preset cpu-1s --val-fraction 0.1 --threads 2 \
+		--checkpoint-every 50 --resume --out runs/train-demo bags/sim_train.mcap
+	$(PY) -m occ_forecast_ros.checkpoint export runs/train-demo/model.pt models/cpu-1s.pt
 
 clean:
 	rm -rf $(VENV) build install log demo_out .pytest_cache

@@ -60,6 +60,7 @@ def save_checkpoint(path: str | Path, model: nn.Module, config: Config, **state:
                "model": unwrap(model).state_dict(), "state": _plain(state)}
     fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o644)  # mkstemp creates 0600; a checkpoint is an ordinary file
         with os.fdopen(fd, "wb") as fh:
             torch.save(payload, fh)
             fh.flush()
@@ -145,3 +146,48 @@ def check_compatible(ckpt_config: Config, wanted_config: Config,
         raise CheckpointError(
             f"{where}checkpoint config {ckpt_config.name!r} does not match the requested "
             f"config {wanted_config.name!r} (checkpoint != requested): " + "; ".join(diffs))
+
+
+def export_model(src: str | Path, dst: str | Path, half: bool = True) -> Path:
+    """A small inference checkpoint from a training one: weights (float16 by default,
+    halving the file; loading casts them back to float32), config, epoch/step and the
+    validation record; no optimiser state."""
+    payload = read_checkpoint(src)
+    weights = {k: (v.half() if half and v.is_floating_point() else v)
+               for k, v in payload["model"].items()}
+    state = {k: payload["state"][k] for k in ("epoch", "step", "validation")
+             if k in payload["state"]}
+    state["exported_from"] = str(src)
+    state["weights_dtype"] = "float16" if half else "float32"
+    config = Config.from_dict(payload["config"])
+
+    class _Weights(nn.Module):  # save_checkpoint takes a module; this one only holds a dict
+        def state_dict(self, *args, **kwargs):  # noqa: D401
+            return weights
+
+    return save_checkpoint(dst, _Weights(), config, **state)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """python -m occ_forecast_ros.checkpoint export SRC DST [--float32]"""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m occ_forecast_ros.checkpoint",
+                                     description="checkpoint utilities")
+    sub = parser.add_subparsers(dest="command", required=True)
+    exp = sub.add_parser("export", help="write a small inference checkpoint")
+    exp.add_argument("src", type=Path)
+    exp.add_argument("dst", type=Path)
+    exp.add_argument("--float32", action="store_true", help="keep float32 weights")
+    args = parser.parse_args(argv)
+    try:
+        out = export_model(args.src, args.dst, half=not args.float32)
+    except CheckpointError as exc:
+        print(f"error: {exc}")
+        return 2
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

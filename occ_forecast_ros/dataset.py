@@ -2,10 +2,11 @@
 
 Two ways to feed the trainer:
 
-* ``load_samples`` / ``SampleList``: every Sample of the bags is built once and kept in
-  memory (the bundled simulated bags are small: a minute of 10 Hz LiDAR is a few hundred
-  samples and well under a GB). Epochs then cost no bag decoding, and a seeded
-  permutation per epoch gives an exact, resumable data order.
+* ``load_samples`` -> ``CachedSamples``: every frame of the bags is decoded once and
+  kept in memory (the bundled simulated bags are small: a minute of 10 Hz LiDAR is
+  about 0.4 GB of points); samples are built from the cached frames when indexed.
+  Epochs then cost no bag decoding, and a seeded permutation per epoch gives an
+  exact, resumable data order.
 * ``BagSampleStream``: an IterableDataset that decodes the bags while training, with a
   bounded shuffle buffer, for logs too big for memory. Memory stays bounded by the
   buffer; the order is still a pure function of (seed, epoch), so resume skips exactly
@@ -16,7 +17,8 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Iterator, Sequence
+from collections.abc import Sequence
+from typing import Iterable, Iterator
 
 import numpy as np
 import torch
@@ -126,33 +128,115 @@ def samples_from_frames(frames: Iterable[Frame], config: Config, stride: int = 1
                                     counter["last"], config)
 
 
+class CachedSamples(Sequence):
+    """The samples of one bag with its frames decoded once and kept in memory.
+
+    Overlapping windows share frames, so caching the frames (not the Samples) costs
+    one copy of the log: a minute of 10 Hz, 50k-point sweeps is about 0.4 GB, where the
+    built Samples would hold every frame ten times. Indexing builds the Sample
+    (samples.make_sample: a transform of the window's points, a few ms).
+    """
+
+    def __init__(self, frames: list[Frame], windows: list[tuple[tuple[int, ...], tuple[int, ...]]],
+                 config: Config, source: str | Path = "<frames>"):
+        self.frames = frames
+        self.windows = windows
+        self.config = config
+        self.source = Path(source)
+
+    @classmethod
+    def from_frames(cls, frames: Iterable[Frame], config: Config, stride: int = 1,
+                    source: str | Path = "<frames>") -> "CachedSamples":
+        kept: list[Frame] = []
+
+        def keep(it: Iterable[Frame]) -> Iterator[Frame]:
+            for f in it:
+                kept.append(f)
+                yield f
+
+        windows = []
+        index_of: dict[int, int] = {}
+        for sample in samples_from_frames(keep(frames), config, stride, source):
+            # Builder frames arrive in order; map the window's stamps back to frame indices.
+            for i in range(len(index_of), len(kept)):
+                index_of.setdefault(int(kept[i].stamp_ns), i)
+            windows.append((tuple(index_of[int(t)] for t in sample.input_stamps_ns),
+                            tuple(index_of[int(t)] for t in sample.output_stamps_ns)))
+        return cls(kept, windows, config, source)
+
+    def __len__(self) -> int:
+        return len(self.windows)
+
+    def __getitem__(self, i):  # type: ignore[override]
+        if isinstance(i, slice):
+            return CachedSamples(self.frames, self.windows[i], self.config, self.source)
+        from .samples import make_sample
+
+        ins, outs = self.windows[i]
+        return make_sample([self.frames[k] for k in ins], [self.frames[k] for k in outs],
+                           self.config)
+
+    def stamps(self, i: int) -> tuple[int, int]:
+        """(oldest input stamp, last output stamp) of window i, without building it."""
+        ins, outs = self.windows[i]
+        return int(self.frames[ins[0]].stamp_ns), int(self.frames[outs[-1]].stamp_ns)
+
+    def subset(self, indices: Iterable[int]) -> "CachedSamples":
+        return CachedSamples(self.frames, [self.windows[i] for i in indices], self.config,
+                             self.source)
+
+
+class ConcatSamples(Sequence):
+    """Several CachedSamples (or lists) indexed as one sequence."""
+
+    def __init__(self, parts: Sequence[Sequence[Sample]]):
+        self.parts = [p for p in parts if len(p)]
+        self.offsets = np.cumsum([0] + [len(p) for p in self.parts])
+
+    def __len__(self) -> int:
+        return int(self.offsets[-1])
+
+    def __getitem__(self, i):  # type: ignore[override]
+        if i < 0:
+            i += len(self)
+        if not 0 <= i < len(self):
+            raise IndexError(i)
+        k = int(np.searchsorted(self.offsets, i, side="right") - 1)
+        return self.parts[k][i - int(self.offsets[k])]
+
+
 def load_samples(bags: Sequence[str | Path], config: Config, stride: int = 1,
-                 progress: bool = False) -> dict[Path, list[Sample]]:
-    """Every sample of every bag, kept in memory, keyed by bag path (in order)."""
-    out: dict[Path, list[Sample]] = {}
+                 progress: bool = False) -> dict[Path, CachedSamples]:
+    """The samples of every bag, frames cached in memory, keyed by bag path (in order)."""
+    out: dict[Path, CachedSamples] = {}
     for bag in expand_bag_paths(bags):
-        samples = list(samples_from_frames(frames_from_bag(bag), config, stride, bag))
-        out[bag] = samples
+        out[bag] = CachedSamples.from_frames(frames_from_bag(bag), config, stride, bag)
         if progress:
-            print(f"{bag}: {len(samples)} samples", flush=True)
+            print(f"{bag}: {len(out[bag].frames)} frames, {len(out[bag])} samples", flush=True)
     return out
 
 
-def split_by_time(samples: Sequence[Sample], val_fraction: float) -> tuple[list[Sample], list[Sample]]:
-    """Hold out the last `val_fraction` of a bag's time line.
+def split_by_time(samples: Sequence[Sample], val_fraction: float):
+    """Hold out the last `val_fraction` of a bag's time line: (train, val).
 
     A sample is in validation when its oldest input frame is at or after the cut and in
     training when its last output frame is before it; windows straddling the cut are
     dropped so that no frame is seen by both.
     """
-    if not samples or val_fraction <= 0:
-        return list(samples), []
-    first = min(int(s.input_stamps_ns[0]) for s in samples)
-    last = max(int(s.output_stamps_ns[-1]) for s in samples)
+    if len(samples) == 0 or val_fraction <= 0:
+        return samples, samples[:0]
+    if isinstance(samples, CachedSamples):
+        spans = [samples.stamps(i) for i in range(len(samples))]
+    else:
+        spans = [(int(s.input_stamps_ns[0]), int(s.output_stamps_ns[-1])) for s in samples]
+    first = min(a for a, _ in spans)
+    last = max(b for _, b in spans)
     cut = last - val_fraction * (last - first)
-    train = [s for s in samples if s.output_stamps_ns[-1] < cut]
-    val = [s for s in samples if s.input_stamps_ns[0] >= cut]
-    return train, val
+    train = [i for i, (_, b) in enumerate(spans) if b < cut]
+    val = [i for i, (a, _) in enumerate(spans) if a >= cut]
+    if isinstance(samples, CachedSamples):
+        return samples.subset(train), samples.subset(val)
+    return [samples[i] for i in train], [samples[i] for i in val]
 
 
 def select_rays(sample: Sample, rays_per_sample: int, rng: np.random.Generator | None
@@ -193,14 +277,6 @@ def collate_samples(samples: Sequence[Sample], config: Config, device: torch.dev
                  t_index=torch.from_numpy(t_index).to(device),
                  valid=torch.from_numpy(valid).to(device),
                  samples=list(samples))
-
-
-def epoch_order(n: int, seed: int, epoch: int, shuffle: bool = True) -> list[int]:
-    """The sample order of one epoch: a pure function of (seed, epoch), so resumable."""
-    if not shuffle:
-        return list(range(n))
-    g = torch.Generator().manual_seed(seed * 100_003 + epoch)
-    return torch.randperm(n, generator=g).tolist()
 
 
 def ray_rng(seed: int, epoch: int, index: int) -> np.random.Generator:

@@ -44,7 +44,7 @@ from torch.utils.data import DistributedSampler
 from .bagio import BagError
 from .checkpoint import CheckpointError, read_checkpoint, save_checkpoint, unwrap
 from .config import LOSSES, Config, ConfigError, TrainConfig, load_config
-from .dataset import (BagSampleStream, Batch, DatasetError, collate_samples, epoch_order,
+from .dataset import (BagSampleStream, Batch, ConcatSamples, DatasetError, collate_samples,
                       load_samples, ray_rng, split_by_time)
 from .frames import Sample
 from .model import OccupancyNet
@@ -394,14 +394,17 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
                 break
         if stop:
             save("step")
+            if info.is_main:
+                save_checkpoint(out_dir / MODEL_NAME, model, config, epoch=epoch, step=step,
+                                validation=val_history[-1] if val_history else None)
             break
         epoch += 1
         step_in_epoch = 0
         scheduler.step()
         if info.enabled:
             _broadcast_buffers(model)
-        if info.is_main and val_samples:
-            val = validate(model, list(val_samples)[:opts.max_val_samples], config, device,
+        if info.is_main and len(val_samples):
+            val = validate(model, _spread(val_samples, opts.max_val_samples), config, device,
                            tc.loss, tc.batch_size, amp)
             val_record = {"epoch": epoch, "step": step, **val}
             val_history.append(val_record)
@@ -421,6 +424,13 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
             dist.barrier()
     return TrainResult(model=model, history=history, val_history=val_history,
                        step=step, epoch=epoch)
+
+
+def _spread(samples: Sequence[Sample], n: int) -> list[Sample]:
+    """At most n samples spread evenly over the sequence (the whole of it when n <= 0)."""
+    if n <= 0 or len(samples) <= n:
+        return [samples[i] for i in range(len(samples))]
+    return [samples[int(i)] for i in np.linspace(0, len(samples) - 1, n).round()]
 
 
 def _broadcast_buffers(model: torch.nn.Module) -> None:
@@ -518,21 +528,20 @@ def run(args: argparse.Namespace) -> int:
         if args.stream:
             train_data: Sequence[Sample] | BagSampleStream = BagSampleStream(
                 args.bags, config, seed=config.train.seed, stride=args.stride)
-            val = [s for ss in load_samples(args.val_bags, config).values() for s in ss] \
+            val = ConcatSamples(list(load_samples(args.val_bags, config).values())) \
                 if args.val_bags else []
         elif args.val_bags:
-            train_data = [s for ss in load_samples(args.bags, config, args.stride, True).values()
-                          for s in ss]
-            val = [s for ss in load_samples(args.val_bags, config, 1, True).values() for s in ss]
+            train_data = ConcatSamples(list(load_samples(args.bags, config, args.stride,
+                                                         True).values()))
+            val = ConcatSamples(list(load_samples(args.val_bags, config, 1, True).values()))
         else:
             fraction = 0.1 if args.val_fraction is None else args.val_fraction
             if not 0.0 <= fraction < 1.0:
                 raise ConfigError(f"--val-fraction = {fraction} must be in [0, 1)")
-            train_data, val = [], []
-            for bag, samples in load_samples(args.bags, config, args.stride, True).items():
-                tr, va = split_by_time(samples, fraction)
-                train_data += tr
-                val += va
+            parts = [split_by_time(samples, fraction)
+                     for samples in load_samples(args.bags, config, args.stride, True).values()]
+            train_data = ConcatSamples([tr for tr, _ in parts])
+            val = ConcatSamples([va for _, va in parts])
         if not args.stream:
             print(f"{len(train_data)} training and {len(val)} validation samples "
                   f"(cached in memory)", flush=True)

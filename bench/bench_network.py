@@ -1,0 +1,276 @@
+"""Network and online-step benchmarks (section "network" + "online_step_ms" + "training").
+
+    .venv/bin/python bench/bench_network.py [--out FILE] [--candidates] [--quick]
+
+run() -> {"online_step_ms": {...}, "network": {...}, "training": {...}, "machine": {...}}:
+
+* online_step_ms.cpu_preset_median / _p95: the whole online step of the cpu-1s preset on
+  a simulated street (5 past sweeps -> voxelize -> network -> render one 30k-ray future
+  scan per output time, 5 times), with the inference settings the preset ships with
+  (torch.inference_mode, BatchNorm folded into the convolutions, 2 threads).
+* network.forward_ms.<preset>: one forward pass, batch 1, for every preset in PRESETS
+  (paper presets at 700 x 700 x 45 take seconds: 2 repetitions).
+* training.samples_per_s / rays_per_s: training steps of the cpu-1s preset.
+
+--candidates additionally times the grid/width variants the preset was chosen from.
+The machine is shared: the 1-minute load average before and after is reported.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+from occ_forecast_ros.config import (PRESETS, Config, GridConfig, ModelConfig,  # noqa: E402
+                                     TrainConfig)
+from occ_forecast_ros.model import OccupancyNet, fuse_for_inference  # noqa: E402
+
+N_SCAN_RAYS = 30_000
+THREADS = 2
+
+
+def _load() -> float:
+    return os.getloadavg()[0]
+
+
+def _median_p95(values: list[float]) -> tuple[float, float]:
+    arr = np.asarray(values)
+    return float(np.median(arr)), float(np.percentile(arr, 95))
+
+
+def scene_frames(seconds: float = 2.2, seed: int = 3):
+    """Frames of a short simulated drive (the data owner's simulator, vlp32c at 10 Hz)."""
+    from occ_forecast_ros.bagio import BagReader
+    from occ_forecast_ros.sim.simulate import simulate
+
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = Path(tmp) / "bench.mcap"
+        simulate(bag, seed=seed, duration_s=seconds, progress=False)
+        return list(BagReader(bag).frames())
+
+
+def first_sample(frames, config: Config):
+    from occ_forecast_ros.samples import SampleBuilder
+
+    return next(iter(SampleBuilder(config).build(frames)))
+
+
+def scan_pattern(n_rays: int = N_SCAN_RAYS) -> np.ndarray:
+    """Unit ray directions of a vlp32c scan thinned evenly to n_rays (sensor frame)."""
+    from occ_forecast_ros.sensors import get_sensor
+
+    dirs = np.asarray(get_sensor("vlp32c").directions(), dtype=np.float64)
+    keep = np.linspace(0, len(dirs) - 1, n_rays).round().astype(np.int64)
+    return dirs[keep]
+
+
+def inference_model(config: Config, fuse: bool = True, channels_last: bool = False,
+                    checkpoint: Path | None = None) -> tuple[torch.nn.Module, str]:
+    """The network as the online step runs it; trained weights when a checkpoint fits."""
+    source = "random weights"
+    model = OccupancyNet(config)
+    if checkpoint is not None and checkpoint.is_file():
+        from occ_forecast_ros.checkpoint import load_checkpoint
+
+        loaded = load_checkpoint(checkpoint)
+        if not loaded.config.differences(config, ("grid", "horizon", "model")):
+            model, source = loaded.model, f"trained weights ({checkpoint.name})"
+    model.eval()
+    if fuse:
+        model = fuse_for_inference(model)
+    if channels_last:
+        model = model.to(memory_format=torch.channels_last)
+    return model, source
+
+
+def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: np.ndarray,
+                   reps: int = 15, warmup: int = 3, density: str = "model") -> dict:
+    """Median / p95 of voxelize + network + render (5 x 30k rays), and the split.
+
+    density "model": render through the network's output (what the node does);
+    "occupied": through the voxelized past returns at OCCUPIED_SIGMA, a stand-in for a
+    trained network when only random weights exist (random weights leave half of all
+    voxels opaque and make rays stop unrealistically early).
+    """
+    from occ_forecast_ros.render import OCCUPIED_SIGMA, render
+    from occ_forecast_ros.voxelize import voxelize
+
+    h, grid = config.horizon, config.grid
+    poses = np.asarray(sample.T_ref_output)
+    dirs = np.einsum("tij,qj->tqi", poses[:, :3, :3], directions)
+    origins = np.broadcast_to(poses[:, None, :3, 3], dirs.shape)
+    ends = origins + dirs * 200.0
+    o_t = torch.from_numpy(origins.reshape(1, -1, 3).astype(np.float32))
+    e_t = torch.from_numpy(ends.reshape(1, -1, 3).astype(np.float32))
+    t_idx = torch.arange(h.n_output).repeat_interleave(len(directions)).reshape(1, -1)
+    valid = torch.ones_like(t_idx, dtype=torch.bool)
+    parts: dict[str, list[float]] = {"voxelize": [], "network": [], "render": [], "total": []}
+    for i in range(warmup + reps):
+        t0 = time.perf_counter()
+        occ = voxelize([sample.input_points], h.n_input, grid)
+        t1 = time.perf_counter()
+        with torch.inference_mode():
+            sigma = model(occ)
+            if density == "occupied":
+                sigma = (occ.amax(dim=1, keepdim=True) * OCCUPIED_SIGMA).expand_as(sigma)
+            t2 = time.perf_counter()
+            render(sigma.contiguous(), o_t, e_t, t_idx, valid, grid, early_stop_eps=1e-4)
+        t3 = time.perf_counter()
+        if i >= warmup:
+            for key, dt in (("voxelize", t1 - t0), ("network", t2 - t1), ("render", t3 - t2),
+                            ("total", t3 - t0)):
+                parts[key].append(1000 * dt)
+    out = {}
+    for key, vals in parts.items():
+        med, p95 = _median_p95(vals)
+        out[f"{key}_median"] = round(med, 2)
+        out[f"{key}_p95"] = round(p95, 2)
+    return out
+
+
+def forward_ms(config: Config, reps: int, fuse: bool = False) -> float:
+    """Median eager forward pass, batch 1, random sparse occupancy (2% of voxels)."""
+    model = OccupancyNet(config).eval()
+    if fuse:
+        model = fuse_for_inference(model)
+    occ = (torch.rand(1, config.horizon.n_input, *config.grid.shape_zyx) < 0.02).float()
+    times = []
+    with torch.inference_mode():
+        model(occ)  # warm-up (allocator, kernels)
+        for _ in range(reps):
+            t = time.perf_counter()
+            model(occ)
+            times.append(1000 * (time.perf_counter() - t))
+    return round(statistics.median(times), 1)
+
+
+def training_throughput(config: Config, samples, steps: int = 6) -> dict:
+    """Samples/s and rays/s of full training steps (collate, forward, render, backward)."""
+    from occ_forecast_ros.dataset import collate_samples
+    from occ_forecast_ros.train import forward_loss
+
+    model = OccupancyNet(config)
+    opt = torch.optim.Adam(model.parameters(), lr=config.train.learning_rate)
+    bs = config.train.batch_size
+    rng = np.random.default_rng(0)
+    n_samples = n_rays = 0
+    elapsed = 0.0
+    for i in range(steps + 1):
+        batch_samples = [samples[(i * bs + j) % len(samples)] for j in range(bs)]
+        t = time.perf_counter()
+        batch = collate_samples(batch_samples, config, "cpu", config.train.rays_per_sample, rng)
+        opt.zero_grad()
+        loss, result = forward_loss(model, batch, config, config.train.loss, torch.device("cpu"))
+        loss.backward()
+        opt.step()
+        if i > 0:  # the first step compiles kernels
+            elapsed += time.perf_counter() - t
+            n_samples += bs
+            n_rays += int(result.valid.sum())
+    return {"samples_per_s": round(n_samples / elapsed, 2), "rays_per_s": round(n_rays / elapsed),
+            "step_s": round(elapsed / steps, 3), "batch_size": bs,
+            "rays_per_sample": config.train.rays_per_sample, "steps": steps}
+
+
+def candidates() -> dict[str, Config]:
+    """Grid / width variants the cpu-1s preset was chosen from (all +/-40 m, 0.4 m voxels)."""
+    base = PRESETS["cpu-1s"]
+    half = ModelConfig(encoder_widths=(16, 32, 64, 128, 128), decoder_widths=(64, 32))
+    full = ModelConfig()
+    g16 = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-3.2, 3.2), 0.4)
+    g12 = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-2.4, 2.4), 0.4)
+    g12w = GridConfig((-48.0, 48.0), (-48.0, 48.0), (-2.4, 2.4), 0.4)
+    out = {
+        "200x200x16 full widths": base.replace(grid=g16, model=full),
+        "200x200x16 half widths": base.replace(grid=g16, model=half),
+        "200x200x12 half widths": base.replace(grid=g12, model=half),
+        "240x240x12 half widths": base.replace(grid=g12w, model=half),
+        "200x200x12 widths 16-96": base.replace(grid=g12, model=ModelConfig(
+            encoder_widths=(16, 32, 64, 96, 96), decoder_widths=(64, 32))),
+    }
+    return out
+
+
+def run(quick: bool = False, with_candidates: bool = False,
+        checkpoint: Path | None = REPO / "models" / "cpu-1s.pt") -> dict:
+    torch.set_num_threads(THREADS)
+    load_before = _load()
+    cpu = PRESETS["cpu-1s"]
+    frames = scene_frames()
+    sample = first_sample(frames, cpu)
+    directions = scan_pattern()
+    model, source = inference_model(cpu, checkpoint=checkpoint)
+    density = "model" if source.startswith("trained") else "occupied"
+    reps = 5 if quick else 21
+    step = online_step_ms(cpu, model, sample, directions, reps=reps, density=density)
+    # The same step without the inference tricks, for the record.
+    eager_model, _ = inference_model(cpu, fuse=False, checkpoint=checkpoint)
+    eager = online_step_ms(cpu, eager_model, sample, directions, reps=max(5, reps // 2),
+                           density=density)
+    result: dict = {
+        "online_step_ms": {
+            "cpu_preset_median": step["total_median"], "cpu_preset_p95": step["total_p95"],
+            "breakdown": step, "unfused_network_median": eager["network_median"],
+            "weights": source, "density": density, "rays_per_time": len(directions),
+            "output_times": cpu.horizon.n_output, "grid_zyx": list(cpu.grid.shape_zyx),
+        },
+        "network": {"forward_ms": {}},
+    }
+    for name, cfg in PRESETS.items():
+        paper = cfg.grid.shape_zyx[1] >= 500
+        result["network"]["forward_ms"][name] = forward_ms(cfg, reps=(1 if quick else 2) if paper
+                                                           else (3 if quick else 9))
+    result["network"]["forward_ms_fused"] = {"cpu-1s": forward_ms(cpu, 9, fuse=True)}
+    if with_candidates:
+        cands = {}
+        for label, cfg in candidates().items():
+            s = first_sample(frames, cfg)
+            m, _ = inference_model(cfg, checkpoint=None)
+            st = online_step_ms(cfg, m, s, directions, reps=reps, density="occupied")
+            cands[label] = {"grid_zyx": list(cfg.grid.shape_zyx),
+                            "online_step_median": st["total_median"],
+                            "network_median": st["network_median"],
+                            "render_median": st["render_median"],
+                            "forward_eager_ms": forward_ms(cfg, 5)}
+        result["network"]["candidates"] = cands
+    from occ_forecast_ros.samples import SampleBuilder
+
+    train_samples = list(SampleBuilder(cpu).build(frames))
+    result["training"] = {"cpu_preset": training_throughput(cpu, train_samples,
+                                                            steps=3 if quick else 6)}
+    result["machine"] = {"cpu": platform.processor() or platform.machine(),
+                         "cores": os.cpu_count(), "torch_threads": THREADS,
+                         "torch": torch.__version__, "load_1min_before": round(load_before, 2),
+                         "load_1min_after": round(_load(), 2)}
+    return result
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=None, help="write the JSON here too")
+    parser.add_argument("--candidates", action="store_true", help="also time preset variants")
+    parser.add_argument("--quick", action="store_true", help="fewer repetitions")
+    args = parser.parse_args()
+    result = run(quick=args.quick, with_candidates=args.candidates)
+    text = json.dumps(result, indent=1)
+    print(text)
+    if args.out:
+        args.out.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
