@@ -31,9 +31,9 @@ BENCH_DIR = Path(__file__).resolve().parent
 REPO = BENCH_DIR.parent
 
 
-def discover() -> list[str]:
-    """Module names bench_*.py in this folder, sorted."""
-    return sorted(p.stem for p in BENCH_DIR.glob("bench_*.py"))
+def discover(bench_dir: Path = BENCH_DIR) -> list[str]:
+    """Module names bench_*.py in ``bench_dir``, sorted."""
+    return sorted(p.stem for p in Path(bench_dir).glob("bench_*.py"))
 
 
 def deep_merge(into: dict, new: dict) -> dict:
@@ -73,9 +73,9 @@ def _load() -> float:
     return round(os.getloadavg()[0], 2)
 
 
-def run_module_here(name: str) -> dict:
-    """Import bench/<name>.py and call its run(); used inside the child process."""
-    path = BENCH_DIR / f"{name}.py"
+def run_module_here(name: str, bench_dir: Path = BENCH_DIR) -> dict:
+    """Import <bench_dir>/<name>.py and call its run(); used inside the child process."""
+    path = Path(bench_dir) / f"{name}.py"
     spec = importlib.util.spec_from_file_location(f"bench_modules.{name}", path)
     module = importlib.util.module_from_spec(spec)
     sys.path.insert(0, str(REPO))
@@ -88,9 +88,9 @@ def run_module_here(name: str) -> dict:
     return result
 
 
-def _child(name: str, out: Path) -> int:
+def _child(name: str, out: Path, bench_dir: Path) -> int:
     try:
-        payload = {"result": run_module_here(name)}
+        payload = {"result": run_module_here(name, bench_dir)}
         code = 0
     except BaseException:  # report everything, including SystemExit from a module
         payload = {"error": traceback.format_exc()}
@@ -106,11 +106,13 @@ def _json_default(value):
         return str(value)
 
 
-def run_module(name: str, timeout: float | None) -> tuple[dict | None, str | None]:
+def run_module(name: str, timeout: float | None,
+               bench_dir: Path = BENCH_DIR) -> tuple[dict | None, str | None]:
     """Run one module in a fresh interpreter: (result, None) or (None, error text)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "result.json"
-        cmd = [sys.executable, str(Path(__file__).resolve()), "--child", name, "--out", str(out)]
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--child", name, "--out", str(out),
+               "--bench-dir", str(bench_dir)]
         try:
             proc = subprocess.run(cmd, cwd=REPO, timeout=timeout, stdout=sys.stderr,
                                   stderr=subprocess.PIPE, text=True)
@@ -132,17 +134,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", help="run one module: NAME or bench_NAME")
     ap.add_argument("--timeout", type=float, default=None,
                     help="seconds allowed per module (default: no limit)")
+    ap.add_argument("--bench-dir", type=Path, default=BENCH_DIR,
+                    help="folder holding the bench_*.py modules (default: this one)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        return _child(args.child, args.out)
+        return _child(args.child, args.out, args.bench_dir)
 
-    names = discover()
+    names = discover(args.bench_dir)
     results: dict = {}
     if args.only:
         wanted = args.only if args.only.startswith("bench_") else f"bench_{args.only}"
         if wanted not in names:
-            print(f"bench/run.py: no module {wanted}.py in {BENCH_DIR} "
+            print(f"bench/run.py: no module {wanted}.py in {args.bench_dir} "
                   f"(have: {', '.join(names) or 'none'})", file=sys.stderr)
             return 2
         names = [wanted]
@@ -160,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
     failed = []
     for name in names:
         print(f"bench/run.py: {name} ...", file=sys.stderr, flush=True)
-        result, error = run_module(name, args.timeout)
+        result, error = run_module(name, args.timeout, args.bench_dir)
         if error is None:
             deep_merge(results, result)
         else:
