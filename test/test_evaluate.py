@@ -1,0 +1,115 @@
+"""Evaluator on a small simulated bag: table, metrics.json shape, PNGs; helpful loading errors."""
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import torch
+
+from occ_forecast_ros.checkpoint import save_checkpoint
+from occ_forecast_ros.cli import main as cli_main
+from occ_forecast_ros.config import Config, GridConfig, HorizonConfig, ModelConfig
+from occ_forecast_ros.model import OccupancyNet
+from occ_forecast_ros.plots import image_is_blank
+
+METRICS = {"l1", "absrel", "chamfer_near_field", "chamfer"}
+
+
+def small_config() -> Config:
+    """5 in / 5 out at 0.2 s (the bag is 10 Hz) on a 40 x 40 x 12 grid, narrow network."""
+    return Config(name="small", grid=GridConfig((-8.0, 8.0), (-8.0, 8.0), (-2.4, 2.4), 0.4),
+                  horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
+                  model=ModelConfig(encoder_widths=(4, 8, 8, 8, 8), decoder_widths=(8, 4)))
+
+
+@pytest.fixture(scope="module")
+def small_bag(tmp_path_factory):
+    from occ_forecast_ros.sim.simulate import simulate
+
+    path = tmp_path_factory.mktemp("bags") / "small.mcap"
+    simulate(path, seed=4, duration_s=2.2, progress=False, azimuth_count=360)
+    return path
+
+
+@pytest.fixture(scope="module")
+def small_checkpoint(tmp_path_factory):
+    torch.manual_seed(0)
+    config = small_config()
+    path = tmp_path_factory.mktemp("ck") / "model.pt"
+    save_checkpoint(path, OccupancyNet(config).eval(), config, epoch=0, step=0)
+    return path
+
+
+def test_evaluate_writes_table_json_and_pngs(small_bag, small_checkpoint, tmp_path, capsys):
+    out = tmp_path / "eval"
+    rc = cli_main(["evaluate", "--checkpoint", str(small_checkpoint), "--out", str(out),
+                   "--max-samples", "2", "--plots", "1", "--no-progress", str(small_bag)])
+    printed = capsys.readouterr().out
+    assert rc == 0, printed
+    assert "| horizon (s) |" in printed and "ray tracing" in printed
+    report = json.loads((out / "metrics.json").read_text())
+    for method in ("model", "ray_tracing"):
+        for horizon in ("0.2", "0.4", "0.6", "0.8", "1.0"):
+            row = report[method][horizon]
+            assert METRICS <= set(row), row
+            assert row["l1"] is not None and math.isfinite(row["l1"]) and row["l1"] >= 0
+    assert report["samples"] == 2
+    # the simulated bag carries ground truth: occupancy IoU / AP for both methods
+    assert {"model", "ray_tracing"} <= set(report["occupancy"])
+    assert (out / "metrics.md").read_text().startswith("2 samples")
+    for png in ("bev_0.png", "cloud_0.png"):
+        assert (out / png).stat().st_size > 0
+        assert not image_is_blank(out / png), png
+
+
+def test_constant_velocity_poses_and_baseline_only(small_bag, tmp_path):
+    out = tmp_path / "base"
+    rc = cli_main(["evaluate", "--baseline-only", "--config", str(_yaml(tmp_path)),
+                   "--poses", "constant-velocity", "--out", str(out), "--max-samples", "1",
+                   "--plots", "0", "--no-progress", str(small_bag)])
+    assert rc == 0
+    report = json.loads((out / "metrics.json").read_text())
+    assert "model" not in report and report["poses"] == "constant-velocity"
+    assert report["ray_tracing"]["1.0"]["l1"] is not None
+
+
+def _yaml(tmp_path):
+    path = tmp_path / "small.yaml"
+    small_config().save_yaml(path)
+    return path
+
+
+def test_checkpoint_not_matching_the_preset_names_the_field(small_bag, small_checkpoint,
+                                                             tmp_path, capsys):
+    rc = cli_main(["evaluate", "--checkpoint", str(small_checkpoint), "--preset", "cpu-1s",
+                   "--out", str(tmp_path), str(small_bag)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "grid.x_range: [-8.0, 8.0] != [-40.0, 40.0]" in err
+    assert str(small_checkpoint) in err
+
+
+def test_bag_too_short_says_frames_it_has_and_needs(tmp_path, small_checkpoint, capsys):
+    from occ_forecast_ros.sim.simulate import simulate
+
+    short = tmp_path / "short.mcap"
+    simulate(short, seed=4, duration_s=0.5, progress=False, azimuth_count=90)
+    rc = cli_main(["evaluate", "--checkpoint", str(small_checkpoint), "--out", str(tmp_path / "o"),
+                   "--no-progress", str(short)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert f"{short}: 5 frames spanning 0.40 s give no sample" in err
+    assert "needs 10 frames" in err and "spanning 1.80 s" in err
+
+
+def test_missing_and_corrupt_checkpoints_name_the_file(small_bag, tmp_path, capsys):
+    missing = tmp_path / "nope.pt"
+    assert cli_main(["evaluate", "--checkpoint", str(missing), "--out", str(tmp_path),
+                     str(small_bag)]) == 2
+    assert f"{missing}: no such checkpoint file" in capsys.readouterr().err
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(b"PK\x03\x04 definitely not a checkpoint")
+    assert cli_main(["evaluate", "--checkpoint", str(corrupt), "--out", str(tmp_path),
+                     str(small_bag)]) == 2
+    assert f"{corrupt}: not a readable checkpoint" in capsys.readouterr().err
