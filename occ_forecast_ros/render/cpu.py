@@ -321,9 +321,21 @@ def _reduce_dirty_blocks(grad_out, grad_extra, dirty):
                     grad_out[i] += row[i]
 
 
+# The backward pass keeps one extra gradient buffer per thread beyond the first. Past
+# this many bytes of extra buffers it uses fewer threads rather than more memory (pages
+# are only materialised where rays pass, but the reservation must stay sane on
+# many-core machines with large batched grids).
+MAX_EXTRA_GRADIENT_BYTES = 2 << 30
+
+
 def default_tasks() -> int:
     """Ray sets per call: one per numba thread."""
     return max(1, numba.get_num_threads())
+
+
+def backward_tasks(grid_bytes: int) -> int:
+    """Ray sets of the backward pass: one per thread within MAX_EXTRA_GRADIENT_BYTES."""
+    return max(1, min(default_tasks(), 1 + MAX_EXTRA_GRADIENT_BYTES // max(grid_bytes, 1)))
 
 
 def forward(sigma_flat: np.ndarray, n_t_sigma: int, shape_zyx, origins: np.ndarray,
@@ -349,9 +361,9 @@ def backward(sigma_flat: np.ndarray, n_t_sigma: int, shape_zyx, origins: np.ndar
              params: np.ndarray, early_stop: bool, depth: np.ndarray,
              grad_depth: np.ndarray) -> np.ndarray:
     """dL/dsigma (flattened like sigma) for dL/dD = grad_depth (voxel units)."""
-    n_tasks = default_tasks()
     size = sigma_flat.shape[0]
     dt = sigma_flat.dtype
+    n_tasks = backward_tasks(size * dt.itemsize)
     grad_out = np.zeros(size, dt)
     grad_extra = np.zeros((n_tasks - 1, size), dt)
     dirty = np.zeros((n_tasks, (size >> BLOCK_SHIFT) + 1), np.uint8)
