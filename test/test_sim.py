@@ -62,7 +62,7 @@ def test_refuses_to_overwrite_and_bad_arguments(tmp_path, capsys):
 
 @pytest.fixture(scope="module")
 def world() -> World:
-    return World.generate(0, 60.0, 10.0)
+    return World.generate(1, 60.0, 10.0)  # seed 1: turns and stops within the minute
 
 
 def test_ego_drive_is_realistic_and_turns(world):
@@ -90,6 +90,20 @@ def test_traffic_and_pedestrians_move_near_the_ego(world):
     assert np.mean(moving_near >= 2) > 0.9  # forecasting matters in almost every frame
     turning = [a for a in cars if np.ptp(np.unwrap(a.yaw)) > np.radians(60)]
     assert turning, "some cars turn at intersections"
+
+
+def test_ego_stops_and_pulls_away_smoothly_and_followers_never_reverse(world):
+    speed = np.linalg.norm(np.diff(world.ego_xy, axis=0), axis=1) * 10.0
+    stopped = speed < 0.01
+    assert 10 <= stopped.sum() < 0.5 * len(speed)  # a stop line or red light: standing a few seconds
+    np.testing.assert_allclose(world.ego_speed[1:-1], speed[1:], atol=0.6)  # odometry twist follows the motion
+    followers = world.agents[:2]  # the lead car and the one behind, on the ego's route
+    for a in followers:
+        step = np.diff(a.xy, axis=0)
+        forward = step[:, 0] * np.cos(a.yaw[1:]) + step[:, 1] * np.sin(a.yaw[1:])
+        assert forward.min() > -1e-6
+        gap = np.linalg.norm(a.xy - world.ego_xy, axis=1)
+        assert gap.min() > 7.0 and np.median(gap) < 30.0
 
 
 def test_agents_never_overlap_the_ego(world):

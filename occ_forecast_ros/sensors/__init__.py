@@ -14,6 +14,7 @@ from the public driver calibration files.
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass, field
@@ -101,12 +102,18 @@ class SensorModel:
         cos_el = np.cos(el)
         return np.stack([cos_el * np.cos(az), cos_el * np.sin(az), np.sin(el)], axis=-1)
 
-    def directions(self) -> np.ndarray:
-        """(n_beams * azimuth_count, 3) float32 unit ray directions in the sensor frame."""
+    @functools.cached_property
+    def _directions(self) -> np.ndarray:
+        # Computed once per model: the simulator and the renderer ask for it every sweep.
         d = self._head_directions()
         R = self.head_poses[self.beam_head, :3, :3]  # (n_beams, 3, 3)
-        d = np.einsum("bij,baj->bai", R, d)
-        return d.reshape(-1, 3).astype(np.float32)
+        d = np.einsum("bij,baj->bai", R, d).reshape(-1, 3).astype(np.float32)
+        d.setflags(write=False)
+        return d
+
+    def directions(self) -> np.ndarray:
+        """(n_beams * azimuth_count, 3) float32 unit ray directions in the sensor frame."""
+        return self._directions.copy()
 
     def origins(self) -> np.ndarray:
         """(n_rays, 3) float32 ray origins in the sensor frame (the head positions)."""
@@ -123,7 +130,7 @@ class SensorModel:
         With T_world_sensor (4x4) the rays are returned in the world frame, else in the
         sensor frame.
         """
-        o, d = self.origins().astype(np.float64), self.directions().astype(np.float64)
+        o, d = self.origins().astype(np.float64), self._directions.astype(np.float64)
         if T_world_sensor is not None:
             T = np.asarray(T_world_sensor, dtype=np.float64)
             o = o @ T[:3, :3].T + T[:3, 3]
@@ -132,7 +139,7 @@ class SensorModel:
 
     def elevation_span_rad(self) -> tuple[float, float]:
         """Lowest and highest ray elevation in the sensor frame."""
-        d = self.directions()
+        d = self._directions
         el = np.arcsin(np.clip(d[:, 2], -1.0, 1.0))
         return float(el.min()), float(el.max())
 
@@ -240,7 +247,8 @@ def sensor_from_scan(points: np.ndarray, rings: np.ndarray | None = None, *, nam
     azimuth_count = max(1, int(round(2 * math.pi / float(np.median(steps)))))
     order = np.argsort(beam_elev, kind="stable") if rings is None else np.arange(len(beam_elev))
     return SensorModel(name=name, elevations_rad=beam_elev[order], azimuth_count=azimuth_count,
-                       min_range=float(max(0.0, rng.min() * 0.99)),
+                       # A few returns at the origin (no-return markers in some datasets) are not the range floor.
+                       min_range=float(np.percentile(rng, 0.1)),
                        max_range=float(max_range if max_range is not None else rng.max() * 1.01),
                        description="ray pattern recovered from a scan")
 
@@ -276,6 +284,3 @@ def as_sensor(sensor: "SensorModel | str | None", default: str = "vlp32c") -> Se
         return sensor
     return get_sensor(default if sensor is None else sensor)
 
-
-def names_help(names: Sequence[str] = SENSOR_NAMES) -> str:
-    return ", ".join(names)

@@ -117,22 +117,48 @@ def _route_from_points(points: np.ndarray) -> Route:
 
 
 def speed_profile(route: Route, cruise: float, lat_acc: float = 2.0, accel: float = 1.5,
-                  brake: float = 2.5, start_speed: float | None = None) -> np.ndarray:
-    """Speed (K,) at every route point: min(cruise, sqrt(lat_acc / |kappa|)) with accel limits."""
+                  brake: float = 2.5, start_speed: float | None = None,
+                  stops: np.ndarray | None = None) -> np.ndarray:
+    """Speed (K,) at every route point: min(cruise, sqrt(lat_acc / |kappa|)) with accel limits,
+    coming to a (near) stop at the route indices `stops`."""
     v = np.minimum(cruise, np.sqrt(lat_acc / np.maximum(np.abs(route.curvature), 1e-6)))
     v[0] = cruise if start_speed is None else start_speed
+    if stops is not None:
+        v[np.asarray(stops, dtype=np.int64)] = 0.0
     ds = np.diff(route.s)
     # Forward pass (acceleration limit), then backward pass (braking limit): v^2 = v0^2 + 2 a ds.
     for i in range(1, len(v)):
         v[i] = min(v[i], np.sqrt(v[i - 1] ** 2 + 2 * accel * ds[i - 1]))
     for i in range(len(v) - 2, -1, -1):
         v[i] = min(v[i], np.sqrt(v[i + 1] ** 2 + 2 * brake * ds[i]))
-    return np.maximum(v, 0.5)
+    # Only isolated knots can be 0 (a stop, a standing start): the passes leave their
+    # neighbours moving, so every segment's mean speed is positive.
+    return v
 
 
-def arc_length_at_times(route: Route, speed: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Arc length reached at each time (s) when driving the route with the given speed profile."""
+def arc_length_at_times(route: Route, speed: np.ndarray, times: np.ndarray,
+                        dwell: dict[int, float] | None = None) -> np.ndarray:
+    """Arc length reached at each time (s) when driving the route with the given speed profile,
+    standing still for dwell[i] seconds at route index i.
+
+    Between knots the speed changes linearly in time (constant acceleration), so braking to
+    a stop and pulling away stay smooth even when a frame lasts longer than a segment.
+    """
     ds = np.diff(route.s)
-    dt = ds / (0.5 * (speed[1:] + speed[:-1]))
+    dt = 2.0 * ds / (speed[1:] + speed[:-1])
     t = np.concatenate([[0.0], np.cumsum(dt)])
-    return np.interp(times, t, route.s, right=route.length)
+    s, v = route.s, np.asarray(speed, dtype=np.float64)
+    for i in sorted(dwell or {}, reverse=True):
+        # Duplicate the stop knot: arrive at t[i], leave dwell seconds later.
+        t = np.concatenate([t[:i + 1], t[i:] + dwell[i]])
+        s = np.concatenate([s[:i + 1], s[i:]])
+        v = np.concatenate([v[:i + 1], [0.0], v[i + 1:]])
+        v[i] = 0.0
+    times = np.asarray(times, dtype=np.float64)
+    j = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 2)
+    tau = times - t[j]
+    seg = t[j + 1] - t[j]
+    acc = (v[j + 1] - v[j]) / seg
+    out = s[j] + v[j] * tau + 0.5 * acc * tau ** 2
+    out = np.minimum(out, s[j + 1])
+    return np.where(times >= t[-1], route.length, out)

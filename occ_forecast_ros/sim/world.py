@@ -122,10 +122,12 @@ class World:
         nodes, dirs = random_walk(rng, (0, 0), 0, n_nodes, p_turn=0.6)
         start = np.array([-BLOCK / 2, -LANE_OFFSET])
         ego_route = lane_route(start, 0, nodes, dirs, BLOCK, LANE_OFFSET, RADIUS_RIGHT, RADIUS_LEFT)
-        ego_v = speed_profile(ego_route, ego_cruise, start_speed=ego_cruise)
-        ego_s = arc_length_at_times(ego_route, ego_v, times)
+        # Stops (stop line or red light) before some intersections that the ego goes straight over.
+        stops, dwell = _stop_lines(rng, ego_route, nodes, dirs)
+        ego_v = speed_profile(ego_route, ego_cruise, start_speed=ego_cruise, stops=stops)
+        ego_s = arc_length_at_times(ego_route, ego_v, times, dwell)
         ego_xy, ego_yaw = ego_route.at(ego_s)
-        ego_speed = np.interp(ego_s, ego_route.s, ego_v)
+        ego_speed = np.gradient(ego_s, times) if len(times) > 1 else np.full(len(times), ego_cruise)
 
         # Blocks the ego sees: every block within two of a visited intersection.
         visited = {(int(np.floor(x / BLOCK)), int(np.floor(y / BLOCK))) for x, y in ego_xy[::5]}
@@ -133,14 +135,13 @@ class World:
         static = _static_scene(int(seed), blocks)
 
         # Traffic and pedestrians near the ego's path.
-        area_nodes = sorted({(i, j) for i, j in blocks})
         n_cars = int(n_cars if n_cars is not None else max(40, 12 * len(visited)))
         # A car ahead of the ego in its lane and one behind, following its route with a gap
         # that breathes (so the relative motion is not zero), then independent traffic.
         agents = [_follower(rng, ego_route, ego_s, times, ahead=True), _follower(rng, ego_route, ego_s, times, ahead=False)]
         obj = 100000
         for _ in range(n_cars):
-            agents.append(_random_car(rng, area_nodes, times, ego_xy))
+            agents.append(_random_car(rng, times, ego_xy))
         n_peds = int(n_pedestrians if n_pedestrians is not None else max(40, 10 * len(visited)))
         for _ in range(n_peds):
             agents.append(_random_pedestrian(rng, ego_xy, times))
@@ -217,14 +218,31 @@ def _static_scene(seed: int, blocks: list[tuple[int, int]]) -> Primitives:
                       cyls_a, np.array(ccls, np.int64), 50000 + np.arange(len(cyls_a)))
 
 
+def _stop_lines(rng: np.random.Generator, route: Route, nodes: list[tuple[int, int]], dirs: list[int],
+                p_stop: float = 0.35) -> tuple[list[int], dict[int, float]]:
+    """Route indices of stops 8 m before straight-through intersections, and their dwell times."""
+    stops, dwell = [], {}
+    for k in range(1, len(nodes)):
+        if dirs[k] != dirs[k - 1] or rng.random() >= p_stop:
+            continue
+        centre = np.array(nodes[k], dtype=np.float64) * BLOCK
+        i = int(np.argmin(np.linalg.norm(route.points - centre, axis=1)))
+        i = int(np.searchsorted(route.s, route.s[i] - (CURB + 8.0)))
+        if 0 < i < len(route.s) - 1:
+            stops.append(i)
+            dwell[i] = float(rng.uniform(1.5, 5.0))
+    return stops, dwell
+
+
 def _follower(rng: np.random.Generator, route: Route, ego_s: np.ndarray, times: np.ndarray, ahead: bool) -> Agent:
     """A car on the ego's own route, a varying 14-26 m ahead of (or behind) the ego.
 
-    The gap changes by at most 6 * 2 pi / 12 ~ 3 m/s relative to the ego's speed.
+    The gap is a function of the ego's travelled distance, so it freezes when the ego stops
+    and the follower never reverses: its speed is the ego's times 1 +/- 6 * 2 pi / wavelength.
     """
-    period = float(rng.uniform(12.0, 20.0))
+    wavelength = float(rng.uniform(90.0, 160.0))
     phase = float(rng.uniform(0, 2 * np.pi))
-    gap = 20.0 + 6.0 * np.sin(2 * np.pi * times / period + phase)
+    gap = 20.0 + 6.0 * np.sin(2 * np.pi * ego_s / wavelength + phase)
     s = ego_s + (gap if ahead else -gap)
     xy, yaw = route.at(s)
     # Behind the start of the route the car is placed on the lane's backward extension.
@@ -235,8 +253,7 @@ def _follower(rng: np.random.Generator, route: Route, ego_s: np.ndarray, times: 
     return Agent(size=size, cls=CAR, xy=xy, yaw=yaw)
 
 
-def _random_car(rng: np.random.Generator, nodes: list[tuple[int, int]], times: np.ndarray,
-                ego_xy: np.ndarray) -> Agent:
+def _random_car(rng: np.random.Generator, times: np.ndarray, ego_xy: np.ndarray) -> Agent:
     """A car driving its own walk over the grid from a start near the ego's path.
 
     Half the cars are already driving at t = 0. The other half wait at their start (as at
