@@ -322,15 +322,16 @@ PRESETS: dict[str, Config] = {
     # CPU preset: fits the online step into the 2-core budget (see BENCHMARKS.md).
     # Measured choice: +/-40 m at 0.4 m, z from 0.55 m below the road to 4.25 m above it
     # for a LiDAR 1.85 m up (12 levels: the skip conv costs (T*Z)^2), every width of the
-    # paper network halved. Training: 16k rays per sample, 6 epochs with the paper's
-    # tenfold decay after the first half, to fit `make train-demo` into ~30 minutes.
+    # paper network halved. Training: 16k rays per sample, the paper's schedule (15
+    # epochs, lr x0.1 every 5) compressed to 4 epochs with the x0.1 decay after 3, to
+    # fit `make train-demo` into ~30 minutes on the shared 2 cores.
     "cpu-1s": Config(
         name="cpu-1s",
         grid=GridConfig((-40.0, 40.0), (-40.0, 40.0), (-2.4, 2.4), 0.4),
         horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
         model=ModelConfig(variant="dynamic", encoder_widths=(16, 32, 64, 128, 128),
                           decoder_widths=(64, 32)),
-        train=TrainConfig(batch_size=2, epochs=6, lr_decay_epochs=3, rays_per_sample=16384),
+        train=TrainConfig(batch_size=2, epochs=4, lr_decay_epochs=3, rays_per_sample=16384),
     ),
 }
 

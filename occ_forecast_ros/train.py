@@ -305,7 +305,9 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
     if opts.resume and ckpt_path.exists():
         payload = read_checkpoint(ckpt_path, map_location=device)
         stored = Config.from_dict(payload["config"])
-        diffs = stored.differences(config, ("grid", "horizon", "model", "train"))
+        # Everything but the epoch count must match: a run may be extended or shortened.
+        diffs = [d for d in stored.differences(config, ("grid", "horizon", "model", "train"))
+                 if not d.startswith("train.epochs:")]
         if diffs:
             raise CheckpointError(f"{ckpt_path}: cannot resume with a different config "
                                   f"(checkpoint != requested): " + "; ".join(diffs))
