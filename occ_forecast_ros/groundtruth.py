@@ -16,7 +16,6 @@ lying exactly on a voxel boundary occupies the voxel that a return on it falls i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Iterable
 
 import numpy as np

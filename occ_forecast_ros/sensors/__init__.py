@@ -19,7 +19,6 @@ import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources
-from typing import Sequence
 
 import numpy as np
 

@@ -21,6 +21,7 @@ CURB = 6.5  # road half width
 SIDEWALK = 3.5  # sidewalk width (building fronts at CURB + SIDEWALK + setback)
 RADIUS_RIGHT = 6.0
 RADIUS_LEFT = 9.5
+LEAD_GAP_MIN, LEAD_GAP_MAX = 14.0, 26.0  # distance of the lead (and following) car along the ego's route
 
 # Primitive classes (Marker ids are offset by class; intensities by reflectivity).
 GROUND, BUILDING, POLE, PARKED_CAR, CAR, PEDESTRIAN = range(6)
@@ -129,15 +130,17 @@ class World:
         ego_xy, ego_yaw = ego_route.at(ego_s)
         ego_speed = np.gradient(ego_s, times) if len(times) > 1 else np.full(len(times), ego_cruise)
 
-        # Blocks the ego sees: every block within two of a visited intersection.
+        # Blocks the ego may see (a VLP-class range reaches about 1.5 blocks down a street):
+        # every block within two blocks of one the ego drives through.
         visited = {(int(np.floor(x / BLOCK)), int(np.floor(y / BLOCK))) for x, y in ego_xy[::5]}
-        blocks = sorted({(i + di, j + dj) for i, j in visited for di in range(-2, 2) for dj in range(-2, 2)})
+        blocks = sorted({(i + di, j + dj) for i, j in visited for di in range(-2, 3) for dj in range(-2, 3)})
         static = _static_scene(int(seed), blocks)
 
         # Traffic and pedestrians near the ego's path.
         n_cars = int(n_cars if n_cars is not None else max(40, 12 * len(visited)))
         # A car ahead of the ego in its lane and one behind, following its route with a gap
         # that breathes (so the relative motion is not zero), then independent traffic.
+        # The lead car mirrors the ego's stops: the two queue at the same light.
         agents = [_follower(rng, ego_route, ego_s, times, ahead=True), _follower(rng, ego_route, ego_s, times, ahead=False)]
         obj = 100000
         for _ in range(n_cars):
@@ -220,14 +223,18 @@ def _static_scene(seed: int, blocks: list[tuple[int, int]]) -> Primitives:
 
 def _stop_lines(rng: np.random.Generator, route: Route, nodes: list[tuple[int, int]], dirs: list[int],
                 p_stop: float = 0.35) -> tuple[list[int], dict[int, float]]:
-    """Route indices of stops 8 m before straight-through intersections, and their dwell times."""
+    """Route indices of stops before straight-through intersections, and their dwell times.
+
+    The ego queues behind its lead car (14-26 m ahead, see _follower): it stops far enough
+    back that the lead car, mirroring the stop, waits 3-15 m before the crossing street.
+    """
     stops, dwell = [], {}
     for k in range(1, len(nodes)):
         if dirs[k] != dirs[k - 1] or rng.random() >= p_stop:
             continue
         centre = np.array(nodes[k], dtype=np.float64) * BLOCK
         i = int(np.argmin(np.linalg.norm(route.points - centre, axis=1)))
-        i = int(np.searchsorted(route.s, route.s[i] - (CURB + 8.0)))
+        i = int(np.searchsorted(route.s, route.s[i] - (CURB + 3.0 + LEAD_GAP_MAX)))
         if 0 < i < len(route.s) - 1:
             stops.append(i)
             dwell[i] = float(rng.uniform(1.5, 5.0))
@@ -242,7 +249,8 @@ def _follower(rng: np.random.Generator, route: Route, ego_s: np.ndarray, times: 
     """
     wavelength = float(rng.uniform(90.0, 160.0))
     phase = float(rng.uniform(0, 2 * np.pi))
-    gap = 20.0 + 6.0 * np.sin(2 * np.pi * ego_s / wavelength + phase)
+    mean = 0.5 * (LEAD_GAP_MIN + LEAD_GAP_MAX)
+    gap = mean + (LEAD_GAP_MAX - mean) * np.sin(2 * np.pi * ego_s / wavelength + phase)
     s = ego_s + (gap if ahead else -gap)
     xy, yaw = route.at(s)
     # Behind the start of the route the car is placed on the lane's backward extension.
