@@ -108,6 +108,10 @@ class GroundTruth:
         """bool [Z, Y, X]: voxels of `grid` (in the reference frame T_world_ref) overlapping a solid."""
         return occupancy_grid(self.solids_at(stamp_ns), T_world_ref, grid)
 
+    def future_occupancy(self, sample, grid: GridConfig) -> np.ndarray:
+        """bool [T_out, Z, Y, X]: the ground truth at a Sample's future stamps, in its reference frame."""
+        return np.stack([self.occupancy(int(s), sample.T_world_ref, grid) for s in sample.output_stamps_ns])
+
 
 def occupancy_grid(solids: Iterable[Solid], T_world_ref: np.ndarray, grid: GridConfig) -> np.ndarray:
     """Rasterise solids (world frame) into the grid of the reference frame T_world_ref."""

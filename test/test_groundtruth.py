@@ -73,6 +73,19 @@ def test_bundled_bags_have_ground_truth_that_explains_their_scans():
         assert occ[idx[:, 2], idx[:, 1], idx[:, 0]].all()
 
 
+def test_future_occupancy_of_a_sample_explains_its_future_returns(sim_bag):
+    from occ_forecast_ros.samples import SampleBuilder
+
+    config = preset("cpu-1s")
+    gt = GroundTruth.from_bag(sim_bag)
+    sample = next(iter(SampleBuilder(config).build(BagReader(sim_bag).frames())))
+    occ = gt.future_occupancy(sample, config.grid)
+    assert occ.shape == (config.horizon.n_output,) + config.grid.shape_zyx and occ.dtype == bool
+    idx, inside = voxel_of(sample.output_points[:, :3].astype(np.float64), config.grid)
+    t = sample.output_points[inside, 3].astype(np.int64)
+    assert occ[t, idx[:, 2], idx[:, 1], idx[:, 0]].all()
+
+
 def brute_force(solid: Solid, T_world_ref: np.ndarray, grid: GridConfig, n: int = 9) -> np.ndarray:
     """Occupancy by dense sampling inside every voxel (a subset of the exact overlap)."""
     nz, ny, nx = grid.shape_zyx
