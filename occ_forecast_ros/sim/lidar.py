@@ -1,9 +1,10 @@
 """One simulated LiDAR sweep: the sensor model's rays cast against the world at a frame.
 
 The sweep is instantaneous at the frame stamp (no rolling-shutter motion). Returns get
-Gaussian range noise clipped to +/- NOISE_CLIP (so that the ground truth, grown by that
-margin, contains every return), random dropouts, and an intensity from the surface
-reflectivity and the incidence angle; rays with no surface within max_range give no return.
+Gaussian range noise clipped to +/- NOISE_CLIP, coordinates rounded to COORDINATE_QUANTUM
+(the ground truth is grown by both, GROUND_TRUTH_MARGIN, so it contains every return),
+random dropouts, and an intensity from the surface reflectivity and the incidence angle;
+rays with no surface within max_range give no return.
 """
 from __future__ import annotations
 

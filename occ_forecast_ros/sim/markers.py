@@ -5,7 +5,8 @@ every static primitive and the ground slab; GROUND_TRUTH_TOPIC holds, at every f
 stamp, the moving objects at that instant. Markers are CUBE (oriented box: pose = centre,
 scale = size) and CYLINDER (vertical: pose = centre, scale = diameter, diameter, height),
 in the `odom` frame, ns = class name, id = object id (stable over time). Each primitive is
-grown by `margin` on every side (the LiDAR range-noise bound) so that every simulated
+grown by `margin` on every side (the range-noise bound plus the coordinate rounding,
+sim.lidar.GROUND_TRUTH_MARGIN) so that every simulated
 return lies inside the ground truth; the ground is the slab -GROUND_THICKNESS .. +margin.
 """
 from __future__ import annotations
