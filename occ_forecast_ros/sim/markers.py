@@ -13,11 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..groundtruth import CUBE, CYLINDER, GROUND_TRUTH_STATIC_TOPIC, GROUND_TRUTH_TOPIC
 from ..pointcloud2 import jazzy_typestore, rosbags_header
 from .world import CLASS_NAMES, GROUND, Primitives
 
-GROUND_TRUTH_TOPIC = "/ground_truth/objects"
-GROUND_TRUTH_STATIC_TOPIC = "/ground_truth/static"
 MARKER_ARRAY_TYPE = "visualization_msgs/msg/MarkerArray"
 GROUND_THICKNESS = 0.5
 GROUND_ID = 0
@@ -50,7 +49,7 @@ def primitives_to_markers(prims: Primitives, stamp_ns: int, margin: float,
     """A rosbags MarkerArray of the primitives grown by margin (and the ground slab if an
     (x_min, y_min, x_max, y_max) extent is given)."""
     types = jazzy_typestore().types
-    cube, cylinder = 1, 3
+    cube, cylinder = CUBE, CYLINDER
     markers = []
     if ground_extent is not None:
         x0, y0, x1, y1 = ground_extent
