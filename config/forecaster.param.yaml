@@ -7,7 +7,7 @@
     # model
     checkpoint: ""              # empty = the shipped models/cpu-1s.pt
     device: auto                # auto | cpu | cuda
-    num_threads: 0              # torch CPU threads, 0 = torch default
+    num_threads: 1              # torch CPU threads, 0 = torch default (one per core)
     # frames and extrinsic T_base_lidar
     forecast_frame: odom
     lidar_frame: lidar          # clouds in another frame are skipped (no extrinsic for them)
@@ -23,7 +23,7 @@
     forecast_period_s: 0.0      # 0 = forecast every cloud
     motion_model: constant_velocity   # constant_velocity | stationary
     sensor: ""                  # empty = the observed ray pattern of the last scan
-    max_rays: 0                 # 0 = every ray of the sensor model
+    max_rays: 20000             # per future step; 0 = every ray of the sensor model
     # outputs
     occupancy_threshold: 0.5
     max_occupancy_points: 200000

@@ -39,6 +39,8 @@ MOTION_MODELS = ("constant_velocity", "stationary")
 # A rendered depth this close to where the ray leaves the grid (in voxels) means the ray
 # (mostly) escaped: there is no surface to put a point on.
 _ESCAPE_MARGIN_VOXELS = 0.5
+# Rays of the t0 scan traced for the BEV "observed" mask (see _observed_columns).
+VISIBILITY_MAX_RAYS = 30000
 
 
 class ForecastUnavailable(RuntimeError):
@@ -380,16 +382,28 @@ class Forecaster:
         return [points[k][ok[k]].astype(np.float32) for k in range(n_out)]
 
     def _observed_columns(self, sample) -> np.ndarray:
-        """Columns a t0 ray crossed or ended in (the t0 scan from the sensor origin)."""
+        """Columns a ray of the t0 scan crossed or ended in (rays from the t0 origin).
+
+        Every return marks its own column; the free space in between is traced for at
+        most VISIBILITY_MAX_RAYS evenly chosen returns (neighbouring rays cross nearly the
+        same columns, so thinning them loses little and bounds the cost)."""
         grid = self.config.grid
         _, ny, nx = grid.shape_zyx
         pts = sample.input_points
         last = pts[pts[:, 3] == self.config.horizon.n_input - 1, :3]
+        observed = np.zeros((ny, nx), dtype=bool)
         if len(last) == 0:
-            return np.zeros((ny, nx), dtype=bool)
+            return observed
+        ix = np.floor((last[:, 0] - grid.x_range[0]) / grid.voxel_size).astype(np.int64)
+        iy = np.floor((last[:, 1] - grid.y_range[0]) / grid.voxel_size).astype(np.int64)
+        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        observed[iy[inside], ix[inside]] = True
+        if len(last) > VISIBILITY_MAX_RAYS:
+            last = last[np.linspace(0, len(last) - 1, VISIBILITY_MAX_RAYS).astype(np.int64)]
         origins = np.broadcast_to(np.asarray(sample.input_origins[-1], np.float32), last.shape)
-        free, hit = render_mod.ray_visibility(np.ascontiguousarray(origins), np.ascontiguousarray(last), grid)
-        return np.asarray((free | hit).any(axis=0))
+        free, hit = render_mod.ray_visibility(np.ascontiguousarray(origins),
+                                              np.ascontiguousarray(last), grid)
+        return observed | np.asarray(free | hit).any(axis=0)
 
 
 def _ms_since(t: float) -> float:

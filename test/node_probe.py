@@ -22,7 +22,11 @@ from occ_forecast_ros.ros.recorder import ForecastRecorder
 def cloud_summary(r) -> dict:
     cols = r.columns
     out = {"stamp_ns": r.stamp_ns, "arrival_ns": r.arrival_ns, "frame_id": r.frame_id,
-           "fields": [list(f) for f in r.fields], "n": int(len(cols["xyz"]))}
+           "fields": [list(f) for f in r.fields]}
+    if "xyz" not in cols:  # --light: sizes only
+        out["n"] = int(cols["n"][0])
+        return out
+    out["n"] = int(len(cols["xyz"]))
     out["finite"] = bool(np.all(np.isfinite(cols["xyz"])))
     for name in ("t", "probability"):
         if name in cols:
@@ -35,6 +39,9 @@ def cloud_summary(r) -> dict:
 
 def grid_summary(g) -> dict:
     d = g.data
+    if d.ndim == 1:  # --light: (min, max, size)
+        return {"stamp_ns": g.stamp_ns, "frame_id": g.frame_id, "width": g.width,
+                "height": g.height, "min": int(d[0]), "max": int(d[1]), "n": int(d[2])}
     return {"stamp_ns": g.stamp_ns, "frame_id": g.frame_id, "width": g.width, "height": g.height,
             "resolution": g.resolution, "n": int(d.size), "min": int(d.min()), "max": int(d.max()),
             "unknown": int((d == -1).sum()), "origin_xyz": list(g.origin_xyz),
@@ -51,12 +58,13 @@ def main() -> int:
     ap.add_argument("--min-forecasts", type=int, default=1)
     ap.add_argument("--stop-file")
     ap.add_argument("--input-topic", default="/points")
+    ap.add_argument("--light", action="store_true", help="keep sizes only, not the points")
     args = ap.parse_args()
 
     rclpy.init()
     node = rclpy.create_node("node_probe")
-    recorder = ForecastRecorder(node, args.node, args.n_output, keep_points=True,
-                                input_topic=args.input_topic)
+    recorder = ForecastRecorder(node, args.node, args.n_output, keep_points=not args.light,
+                                input_topic=args.input_topic or None)
     Path(args.out + ".ready").write_text("ready")
     end = time.monotonic() + args.timeout
     while time.monotonic() < end and rclpy.ok():
@@ -74,6 +82,7 @@ def main() -> int:
         "bev": {str(k): [grid_summary(g) for g in v] for k, v in rec.bev.items()},
         "processing_ms": rec.processing_ms, "latency_ms": rec.latency_ms,
         "diagnostics": rec.diagnostics[-3:], "n_diagnostics": len(rec.diagnostics),
+        "diagnostics_all": [d.get("forecaster: input", {}) for d in rec.diagnostics],
         "input_stamps_ns": rec.input_stamps_ns,
     }
     Path(args.out).write_text(json.dumps(summary))

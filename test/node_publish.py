@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import struct
 import sys
 import time
 from pathlib import Path
@@ -164,8 +165,21 @@ def big_cloud_template(n_points: int, seed: int) -> PointCloud2:
                                      "intensity": rng.random(len(pts)).astype(np.float32)})
 
 
+def with_stamp(serialized: bytes, stamp_ns: int) -> bytes:
+    """A serialized message with its header stamp replaced. CDR: a 4-byte encapsulation
+    header, then std_msgs/Header starting with stamp.sec (int32), stamp.nanosec (uint32),
+    little endian (the encapsulation id says so)."""
+    assert serialized[1] == 1, "expected little-endian CDR"
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    return serialized[:4] + struct.pack("<iI", sec, nanosec) + serialized[12:]
+
+
 def run_load(feed: Feed, args) -> dict:
-    templates = [big_cloud_template(args.points, s) for s in range(3)]
+    from rclpy.serialization import serialize_message
+
+    # Serialize once and publish raw bytes with a fresh stamp: serializing a 2 MB cloud
+    # in Python takes tens of ms, which would make the publisher the bottleneck.
+    templates = [serialize_message(big_cloud_template(args.points, s)) for s in range(3)]
     period = 1.0 / args.rate
     stamps = []
     end = time.monotonic() + args.duration
@@ -174,14 +188,12 @@ def run_load(feed: Feed, args) -> dict:
     while time.monotonic() < end:
         stamp = time.time_ns()
         feed.send_odometry(stamp)
-        msg = templates[k % len(templates)]
-        msg.header.stamp = ns_to_stamp(stamp)
-        feed.clouds.publish(msg)
+        feed.clouds.publish(with_stamp(templates[k % len(templates)], stamp))
         stamps.append(stamp)
         k += 1
         next_t += period
         time.sleep(max(0.0, next_t - time.monotonic()))
-    return {"clouds": stamps, "points": templates[0].width}
+    return {"clouds": stamps, "points": args.points}
 
 
 def main() -> int:

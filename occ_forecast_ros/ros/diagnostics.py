@@ -51,6 +51,8 @@ class PipelineStats:
         # 1 = the cloud was skipped by inference (a newer one replaced it), 0 = forecast.
         self._drop_events: deque[int] = deque(maxlen=window)
         self._forecast_times: deque[float] = deque(maxlen=window)
+        self._callback_ms: deque[float] = deque(maxlen=window)
+        self.last_timings_ms: dict[str, float] = {}
 
     def cloud_received(self) -> None:
         with self._lock:
@@ -80,8 +82,15 @@ class PipelineStats:
         with self._lock:
             self.waiting_reason = reason
 
-    def forecast_published(self, latency_ms: float, processing_ms: float) -> None:
+    def cloud_callback_took(self, ms: float) -> None:
         with self._lock:
+            self._callback_ms.append(ms)
+
+    def forecast_published(self, latency_ms: float, processing_ms: float,
+                           timings_ms: dict[str, float] | None = None) -> None:
+        with self._lock:
+            if timings_ms is not None:
+                self.last_timings_ms = dict(timings_ms)
             self.forecasts += 1
             self._latency_ms.append(latency_ms)
             self._processing_ms.append(processing_ms)
@@ -95,6 +104,8 @@ class PipelineStats:
             lat = np.array(self._latency_ms, dtype=np.float64)
             proc = np.array(self._processing_ms, dtype=np.float64)
             drops = list(self._drop_events)
+            cb = np.array(self._callback_ms, dtype=np.float64)
+            stages = dict(self.last_timings_ms)
             times = list(self._forecast_times)
             snap = {
                 "clouds": self.clouds, "frames_buffered": self.frames_buffered,
@@ -110,6 +121,8 @@ class PipelineStats:
         snap["latency_ms_last"] = float(lat[-1]) if lat.size else None
         snap["processing_ms_p50"] = float(np.percentile(proc, 50)) if proc.size else None
         snap["processing_ms_p95"] = float(np.percentile(proc, 95)) if proc.size else None
+        snap["cloud_callback_ms_p95"] = float(np.percentile(cb, 95)) if cb.size else None
+        snap["stage_ms"] = stages
         snap["drop_ratio"] = float(np.mean(drops)) if drops else 0.0
         snap["forecasts_per_s"] = (float((len(times) - 1) / (times[-1] - times[0]))
                                    if len(times) >= 2 and times[-1] > times[0] else 0.0)
@@ -166,6 +179,8 @@ def diagnostic_array(snap: dict, th: Thresholds, stamp, hardware_id: str):
                       processing_ms_p50=snap["processing_ms_p50"],
                       processing_ms_p95=snap["processing_ms_p95"],
                       forecasts_per_s=snap["forecasts_per_s"],
+                      cloud_callback_ms_p95=snap["cloud_callback_ms_p95"],
+                      **{f"stage_{k}_ms": v for k, v in snap["stage_ms"].items()},
                       warn_ms=th.latency_warn_ms, error_ms=th.latency_error_ms),
         "input": kv(clouds=snap["clouds"], forecasts=snap["forecasts"],
                     dropped_frames=snap["dropped"], drop_ratio=snap["drop_ratio"],

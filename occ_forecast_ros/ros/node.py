@@ -40,8 +40,9 @@ OUTPUT_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
 RELIABLE_INPUT_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
                                 history=HistoryPolicy.KEEP_LAST)
-# Clouds newer than the newest odometry wait at most this many at once.
-MAX_PENDING_CLOUDS = 4
+# Clouds newer than the newest odometry wait (odom_wait_s) at most this many at once;
+# beyond it the oldest is skipped, so memory stays bounded whatever the odometry does.
+MAX_PENDING_CLOUDS = 16
 THROTTLE_S = 5.0
 
 
@@ -193,11 +194,17 @@ class ForecasterNode(Node):
         self._retry_pending()
 
     def on_cloud(self, msg) -> None:
+        received = time.monotonic()
+        self.stats.cloud_received()
+        try:
+            self._on_cloud(msg, received)
+        finally:
+            self.stats.cloud_callback_took((time.monotonic() - received) * 1e3)
+
+    def _on_cloud(self, msg, received: float) -> None:
         from .. import pointcloud2
         from .conversions import stamp_to_ns
 
-        received = time.monotonic()
-        self.stats.cloud_received()
         stamp = stamp_to_ns(msg.header.stamp)
         if self.p.lidar_frame and msg.header.frame_id != self.p.lidar_frame:
             self.stats.bad_input("unknown_frame")
@@ -341,7 +348,7 @@ class ForecasterNode(Node):
         latency_ms = (self.get_clock().now().nanoseconds - fc.stamp_ns) * 1e-6
         self.pub_processing.publish(Float64(data=processing_ms))
         self.pub_latency.publish(Float64(data=latency_ms))
-        self.stats.forecast_published(latency_ms, processing_ms)
+        self.stats.forecast_published(latency_ms, processing_ms, fc.timings_ms)
 
     def publish_diagnostics(self) -> None:
         snap = self.stats.snapshot()

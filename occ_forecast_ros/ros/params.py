@@ -30,7 +30,9 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "(package share directory, else the source tree)"),
     ParamSpec("device", "auto", "torch device for the network and the renderer",
               choices=("auto", "cpu", "cuda")),
-    ParamSpec("num_threads", 0, "torch intra-op CPU threads; 0 = torch's default", range=(0, 256)),
+    ParamSpec("num_threads", 1, "torch intra-op CPU threads; 0 = torch's default (one per core). "
+              "1 is far faster on a CPU shared with other processes (no spinning OpenMP "
+              "threads fighting for the cores)", range=(0, 256)),
     ParamSpec("forecast_frame", "odom", "frame of every output (the odometry frame the poses are in)"),
     ParamSpec("lidar_frame", "lidar", "frame_id the input clouds must carry (the extrinsic below "
               "is for it); empty = accept any frame_id"),
@@ -49,8 +51,8 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "(from the last two poses) or stationary", choices=("constant_velocity", "stationary")),
     ParamSpec("sensor", "", "ray pattern of ~/output/future_points: empty = the last observed "
               "scan's pattern, or a LiDAR model name (hdl32e, hdl64e, vlp16, vlp32c, os1-64, ...)"),
-    ParamSpec("max_rays", 0, "cap on rendered rays per future step (azimuths thinned); 0 = all",
-              range=(0, 10_000_000)),
+    ParamSpec("max_rays", 20000, "cap on rendered rays per future step (the pattern is thinned "
+              "evenly); 0 = every ray of the sensor model", range=(0, 10_000_000)),
     ParamSpec("max_history_frames", 32, "hard cap on the history buffer length", range=(1, 1000)),
     ParamSpec("odom_max_extrapolation_s", 0.1, "how far past the newest odometry a cloud stamp "
               "may be extrapolated", range=(0.0, 5.0)),
