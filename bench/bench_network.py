@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_network.py [--out FILE] [--candidates] [--quick]
 
-run() -> {"online_step_ms": {...}, "network": {...}, "training": {...}, "machine": {...}}:
+run() -> {"online_step_ms": {...}, "network": {..., "machine": {...}}, "training": {...}}:
 
 * online_step_ms.cpu_preset_median / _p95: the whole online step of the cpu-1s preset on
   a simulated street (5 past sweeps -> voxelize -> network -> render one 30k-ray future
@@ -251,7 +251,7 @@ def run(quick: bool = False, with_candidates: bool = False,
     train_samples = list(SampleBuilder(cpu).build(frames))
     result["training"] = {"cpu_preset": training_throughput(cpu, train_samples,
                                                             steps=3 if quick else 6)}
-    result["machine"] = {"cpu": platform.processor() or platform.machine(),
+    result["network"]["machine"] = {"cpu": platform.processor() or platform.machine(),
                          "cores": os.cpu_count(), "torch_threads": THREADS,
                          "torch": torch.__version__, "load_1min_before": round(load_before, 2),
                          "load_1min_after": round(_load(), 2)}

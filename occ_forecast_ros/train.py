@@ -159,6 +159,8 @@ def forward_loss(model: torch.nn.Module, batch: Batch, config: Config, loss_kind
 
     with _autocast(device, amp):
         sigma = model(batch.occupancy)
+    if unwrap(model).variant == "static":
+        sigma = sigma[:, :1]  # one grid for every time: the renderer shares a T = 1 grid
     result = render(sigma.float(), batch.origins, batch.ends, batch.t_index, batch.valid,
                     config.grid)
     return depth_loss(result, loss_kind), result

@@ -64,3 +64,17 @@ def test_folding_batchnorm_keeps_the_output():
     occ = (torch.rand(1, 3, *model.shape_zyx) < 0.1).float()
     with torch.no_grad():
         torch.testing.assert_close(fused(occ), model(occ), rtol=1e-4, atol=1e-5)
+
+
+def test_static_variant_trains_through_a_shared_grid():
+    from test_train import synthetic_samples, tiny_config
+    from occ_forecast_ros.dataset import collate_samples
+    from occ_forecast_ros.train import forward_loss
+
+    config = tiny_config(variant="static")
+    batch = collate_samples(synthetic_samples(1, config), config, "cpu")
+    model = OccupancyNet(config)
+    loss, result = forward_loss(model, batch, config, "absrel", torch.device("cpu"))
+    loss.backward()
+    assert result.valid.any() and float(loss.detach()) > 0
+    assert model.skip.weight.grad.abs().sum() > 0
