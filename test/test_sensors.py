@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 import yaml
 
-from occ_forecast_ros.sensors import SENSOR_NAMES, SensorError, SensorModel, get_sensor, sensor_from_scan
+from occ_forecast_ros.sensors import (SENSOR_NAMES, SensorError, SensorModel, av2_rig_from_calibration,
+                                      get_sensor, sensor_from_scan)
 from occ_forecast_ros.sim.raycast import cast_rays
 from occ_forecast_ros.sim.world import Primitives
 
@@ -88,7 +89,7 @@ def test_cast_scan_has_the_sensor_beams_and_span(name):
     assert observed.n_beams == sensor.n_beams
     lo, hi = np.degrees(sensor.elevation_span_rad())
     olo, ohi = np.degrees([observed.elevations_rad.min(), observed.elevations_rad.max()])
-    # The AV2 down_lidar sits 11 cm below the up_lidar origin: a little parallax at 40 m.
+    # The AV2 down_lidar sits 10 cm below the up_lidar origin: a little parallax at 40 m.
     tol = 0.3 if name == "av2-2xvlp32c" else 0.02
     assert olo == pytest.approx(lo, abs=tol) and ohi == pytest.approx(hi, abs=tol)
     assert observed.azimuth_count == pytest.approx(sensor.azimuth_count, rel=0.02)
@@ -101,7 +102,19 @@ def test_av2_rig_two_heads_in_the_up_lidar_frame(shared_data):
     # The down_lidar is mounted upside down: its beams point down by what the table says up.
     lo, hi = np.degrees(sensor.elevation_span_rad())
     assert lo == pytest.approx(-25.0, abs=0.2) and hi == pytest.approx(25.0, abs=0.2)
+    assert sensor.head_poses[1][2, 2] < -0.99 and sensor.head_poses[1][2, 3] == pytest.approx(-0.10)
+
+
+def test_av2_rig_exact_mounts_from_a_log_calibration(shared_data):
+    calibration = shared_data / "argoverse2_sensor_log" / "calibration" / "egovehicle_SE3_sensor.feather"
+    sensor = av2_rig_from_calibration(calibration)
+    nominal = get_sensor("av2-2xvlp32c")
+    np.testing.assert_array_equal(sensor.elevations_rad, nominal.elevations_rad)
+    np.testing.assert_allclose(sensor.head_poses[0], np.eye(4))
+    # The log's down_lidar hangs upside down about 11.5 cm below the up_lidar.
     assert sensor.head_poses[1][2, 2] < -0.99 and sensor.head_poses[1][2, 3] == pytest.approx(-0.115, abs=0.01)
+    with pytest.raises(SensorError, match="no such Argoverse 2 calibration file"):
+        av2_rig_from_calibration(shared_data / "missing.feather")
 
 
 def test_nuscenes_ring_pattern_is_hdl32e(shared_data):

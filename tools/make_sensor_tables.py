@@ -3,9 +3,8 @@
 
 Development-time tool: it reads the public driver calibration files (ros-drivers/velodyne
 and tier4/nebula YAMLs and CSVs, BSD / Apache-2.0; ouster-sdk JSONs, BSD) that lie in
-``../shared/data/lidar_calibrations`` and, for the Argoverse 2 rig, the two lidar mounting
-poses in ``../shared/data/argoverse2_sensor_log/calibration/egovehicle_SE3_sensor.feather``.
-Only the per-beam angles (and the two AV2 mounting poses) go into the package; no scan.
+``../shared/data/lidar_calibrations``. Only per-beam angles go into the package: no scan and
+nothing from the (non-commercial) datasets; the Argoverse 2 rig uses a nominal stacking.
 
 Values that are not in any calibration file (azimuth steps per revolution, nominal range
 limits, rotation rate) come from the manufacturers' datasheets and are listed in SPECS.
@@ -17,7 +16,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 from pathlib import Path
 
 import numpy as np
@@ -104,15 +102,6 @@ def read_table(path: Path):
     raise ValueError(f"{path}: unknown calibration format")
 
 
-def quat_wxyz_to_matrix(w: float, x: float, y: float, z: float) -> np.ndarray:
-    n = math.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / n, x / n, y / n, z / n
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
 def head(ids, elev, az, T=np.eye(4), frame="lidar") -> dict:
     order = np.argsort(elev, kind="stable")  # beams stored bottom to top: ring 0 = lowest
     return {"frame": frame,
@@ -122,38 +111,31 @@ def head(ids, elev, az, T=np.eye(4), frame="lidar") -> dict:
             "azimuth_offsets_deg": [round(float(az[i]), 9) for i in order]}
 
 
+# Nominal stacking of the Argoverse 2 rig: the down_lidar hangs upside down (180 deg about x)
+# directly below the up_lidar, one VLP-32C housing (72.7 mm, datasheet) plus a bracket lower.
+# The exact mounts of a log are in its calibration file (CC BY-NC-SA data, never shipped):
+# sensors.av2_rig_from_calibration() reads them at run time.
+AV2_NOMINAL_DOWN_OFFSET_M = 0.10
+
+
 def av2_rig(data: Path) -> dict:
     """Argoverse 2: two VLP-32C, 'up_lidar' upright and 'down_lidar' mounted upside down.
 
     The model is expressed in the up_lidar frame (the frame the AV2 converter publishes), so
-    the up head is the identity and the down head is inv(T_ego_up) @ T_ego_down. In the AV2
-    sweeps laser_number 0-31 are the up_lidar's lasers and 32-63 the down_lidar's (checked:
-    their elevations in each sensor's own frame reproduce the VLP-32C table).
+    the up head is the identity and the down head is the nominal stacking above. In the AV2
+    sweeps laser_number 0-31 are the up_lidar's lasers and 32-63 the down_lidar's.
     """
-    import pyarrow.feather as feather
-
-    path = data / "argoverse2_sensor_log" / "calibration" / "egovehicle_SE3_sensor.feather"
-    rows = {r["sensor_name"]: r for r in feather.read_table(path).to_pylist()}
-    poses = {}
-    for name in ("up_lidar", "down_lidar"):
-        if name not in rows:
-            raise SystemExit(f"{path}: no sensor_name {name!r}")
-        r = rows[name]
-        T = np.eye(4)
-        T[:3, :3] = quat_wxyz_to_matrix(r["qw"], r["qx"], r["qy"], r["qz"])
-        T[:3, 3] = [r["tx_m"], r["ty_m"], r["tz_m"]]
-        poses[name] = T
-    T_up_down = np.linalg.inv(poses["up_lidar"]) @ poses["down_lidar"]
+    T_up_down = np.diag([1.0, -1.0, -1.0, 1.0])
+    T_up_down[2, 3] = -AV2_NOMINAL_DOWN_OFFSET_M
     ids, elev, az = read_velodyne_yaml(data / "lidar_calibrations" / "velodyne" / "VeloView-VLP-32C.yaml")
     return {
         "name": "av2-2xvlp32c",
         "description": "Argoverse 2 rig: two stacked Velodyne VLP-32C (up_lidar upright, down_lidar "
-                       "inverted), expressed in the up_lidar frame",
+                       "inverted, nominal 0.10 m below), expressed in the up_lidar frame",
         "sources": ["lidar_calibrations/velodyne/VeloView-VLP-32C.yaml: BSD-3-Clause (ros-drivers/velodyne)",
-                    "mounting poses: Argoverse 2 calibration/egovehicle_SE3_sensor.feather "
-                    "(Wilson et al. 2021, CC BY-NC-SA 4.0)"],
+                    "stacking: nominal (Wilson et al. 2021 describe the rig; exact mounts per log via "
+                    "sensors.av2_rig_from_calibration)"],
         "azimuth_count": 1800, "rate_hz": 10.0, "min_range": 1.0, "max_range": 200.0,
-        "T_base_sensor": np.round(poses["up_lidar"], 12).tolist(),
         "heads": [head(ids, elev, az, np.eye(4), "up_lidar"),
                   head([i + 32 for i in ids], elev, az, T_up_down, "down_lidar")],
     }

@@ -22,7 +22,8 @@ from importlib import resources
 
 import numpy as np
 
-__all__ = ["SensorModel", "SensorError", "get_sensor", "SENSOR_NAMES", "sensor_from_scan"]
+__all__ = ["SensorModel", "SensorError", "get_sensor", "SENSOR_NAMES", "sensor_from_scan",
+           "av2_rig_from_calibration"]
 
 
 class SensorError(ValueError):
@@ -275,6 +276,39 @@ def _elevation_peaks(elev: np.ndarray, weight: np.ndarray, min_separation_deg: f
             kept.append(i)
     centres = (edges[:-1] + edges[1:]) / 2
     return np.radians(np.sort(centres[kept]))
+
+
+def av2_rig_from_calibration(calibration_file) -> SensorModel:
+    """The Argoverse 2 rig with the exact mounts of one log, read at run time.
+
+    calibration_file: the log's ``calibration/egovehicle_SE3_sensor.feather``. The named model
+    "av2-2xvlp32c" carries a nominal stacking (the dataset's files are non-commercial data and
+    are not shipped); this replaces the down head's pose by inv(T_ego_up) @ T_ego_down.
+    """
+    import dataclasses
+    from pathlib import Path
+
+    import pyarrow.feather as feather
+
+    from ..transforms import invert, quat_to_matrix
+
+    path = Path(calibration_file)
+    if not path.is_file():
+        raise SensorError(f"{path}: no such Argoverse 2 calibration file")
+    rows = {r["sensor_name"]: r for r in feather.read_table(path).to_pylist()}
+    poses = []
+    for name in ("up_lidar", "down_lidar"):
+        if name not in rows:
+            raise SensorError(f"{path}: no sensor_name {name!r}")
+        r = rows[name]
+        T = np.eye(4)
+        T[:3, :3] = quat_to_matrix([r["qx"], r["qy"], r["qz"], r["qw"]])
+        T[:3, 3] = [r["tx_m"], r["ty_m"], r["tz_m"]]
+        poses.append(T)
+    nominal = get_sensor("av2-2xvlp32c")
+    head_poses = np.stack([np.eye(4), invert(poses[0]) @ poses[1]])
+    return dataclasses.replace(nominal, head_poses=head_poses,
+                               description=nominal.description.replace("nominal 0.10 m below", f"mounts of {path}"))
 
 
 def as_sensor(sensor: "SensorModel | str | None", default: str = "vlp32c") -> SensorModel:
