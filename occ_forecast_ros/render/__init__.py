@@ -73,12 +73,13 @@ class _CpuBackend:
 
     @staticmethod
     def backward(sigma, origins, ends, t_index, valid, rays_per_batch, grid, eps,
-                 depth_vox, grad_vox):
+                 depth, grad_depth):
         params = _params(grid, eps, sigma.dtype)
+        # numpy makes the (often broadcast) upstream gradient contiguous single-threaded.
+        grad = np.ascontiguousarray(grad_depth.numpy(), dtype=params.dtype)
         g = _cpu.backward(sigma.reshape(-1).numpy(), sigma.shape[1], grid.shape_zyx,
                           origins.numpy(), ends.numpy(), t_index.numpy(), valid.numpy(),
-                          rays_per_batch, params, eps > 0, depth_vox.numpy(),
-                          grad_vox.numpy())
+                          rays_per_batch, params, eps > 0, depth.numpy(), grad)
         return torch.from_numpy(g).view(sigma.shape)
 
 
@@ -96,11 +97,11 @@ class _CudaBackend:
                              ends, t_index, valid, rays_per_batch, params, eps > 0)
 
     def backward(self, sigma, origins, ends, t_index, valid, rays_per_batch, grid, eps,
-                 depth_vox, grad_vox):
+                 depth, grad_depth):
         params = torch.from_numpy(_params(grid, eps, sigma.dtype)).to(sigma.device)
         g = _cuda.backward(sigma.reshape(-1), sigma.shape[1], grid.shape_zyx, origins,
                            ends, t_index, valid, rays_per_batch, params, eps > 0,
-                           depth_vox, grad_vox)
+                           depth, grad_depth.to(sigma.dtype).contiguous())
         return g.view(sigma.shape)
 
 
@@ -133,7 +134,12 @@ def _params(grid: GridConfig, eps: float, dtype: torch.dtype) -> np.ndarray:
 
 
 class _RenderFunction(torch.autograd.Function):
-    """Forward and closed-form backward; only sigma receives a gradient."""
+    """Forward and closed-form backward; only sigma receives a gradient.
+
+    On the CPU no torch operation runs over the rays here: torch's OpenMP threads keep
+    spinning for a while after a parallel op and would compete with the kernel threads
+    (numba uses a different OpenMP runtime).
+    """
 
     @staticmethod
     def forward(ctx, sigma, origins, ends, t_index, valid, rays_per_batch, grid, eps,
@@ -141,30 +147,26 @@ class _RenderFunction(torch.autograd.Function):
         home = sigma.device
         dev = backend.device
         args = [x.detach().to(dev).contiguous() for x in (sigma, origins, ends, t_index, valid)]
-        depth, target, d_exit, valid_out, steps = backend.forward(*args, rays_per_batch,
-                                                                  grid, eps)
+        outs = backend.forward(*args, rays_per_batch, grid, eps)
+        depth, valid_out = outs[0], outs[3]
         ctx.save_for_backward(*args[:4], valid_out, depth)
         ctx.rays_per_batch = rays_per_batch
         ctx.grid = grid
         ctx.eps = eps
         ctx.backend = backend
         ctx.home = home
-        vs = grid.voxel_size
-        outs = (depth * vs, target * vs, d_exit * vs, valid_out, steps)
         outs = tuple(o.to(home) for o in outs)
         ctx.mark_non_differentiable(*outs[1:])
         return outs
 
     @staticmethod
     def backward(ctx, grad_depth, *_unused):
-        sigma, origins, ends, t_index, valid_out, depth_vox = ctx.saved_tensors
+        sigma, origins, ends, t_index, valid_out, depth = ctx.saved_tensors
         if grad_depth is None:
             return (None,) * 9
-        # depth_m = voxel_size * D, so dL/dD = voxel_size * dL/ddepth_m.
-        grad_vox = (grad_depth.to(sigma.device, sigma.dtype) * ctx.grid.voxel_size).contiguous()
         grad_sigma = ctx.backend.backward(sigma, origins, ends, t_index, valid_out,
                                           ctx.rays_per_batch, ctx.grid, ctx.eps,
-                                          depth_vox, grad_vox)
+                                          depth, grad_depth.to(sigma.device))
         return (grad_sigma.to(ctx.home),) + (None,) * 8
 
 
@@ -202,12 +204,8 @@ def render(sigma: torch.Tensor, origins: torch.Tensor, ends: torch.Tensor,
         raise ValueError(f"render: t_index must be an integer tensor, got {t_index.dtype}")
     valid = valid.to(torch.bool)
     t_index = t_index.to(torch.int64)
-    if n_t > 1 and bool(valid.any()):
-        t_valid = t_index[valid]
-        lo, hi = int(t_valid.min()), int(t_valid.max())
-        if lo < 0 or hi >= n_t:
-            raise ValueError(f"render: t_index of valid rays spans [{lo}, {hi}] but sigma "
-                             f"has T = {n_t} time slices")
+    if n_t > 1:
+        _check_time_index(t_index, valid, n_t)
     work = sigma if sigma.dtype in (torch.float32, torch.float64) else sigma.float()
     origins = origins.to(work.dtype)
     ends = ends.to(work.dtype)
@@ -218,6 +216,22 @@ def render(sigma: torch.Tensor, origins: torch.Tensor, ends: torch.Tensor,
     shape = (b, n_r)
     return RenderResult(depth.view(shape).to(sigma.dtype), target.view(shape),
                         d_exit.view(shape), valid_out.view(shape), steps.view(shape))
+
+
+def _check_time_index(t_index: torch.Tensor, valid: torch.Tensor, n_t: int) -> None:
+    """Raise unless every valid ray's time index is in [0, n_t)."""
+    if t_index.device.type == "cpu":  # numpy: single-threaded, see _RenderFunction
+        t, v = t_index.numpy(), valid.numpy()
+        if not v.any():
+            return
+        lo, hi = int(t[v].min()), int(t[v].max())
+    else:
+        if not bool(valid.any()):
+            return
+        lo, hi = int(t_index[valid].min()), int(t_index[valid].max())
+    if lo < 0 or hi >= n_t:
+        raise ValueError(f"render: t_index of valid rays spans [{lo}, {hi}] but sigma "
+                         f"has T = {n_t} time slices")
 
 
 def depth_loss(result: RenderResult, kind: str = "l1") -> torch.Tensor:

@@ -1,7 +1,9 @@
 """Compiled multi-threaded CPU kernels of the renderer (numba, no build step).
 
-Everything here works in voxel units: a point p in metres is at (p - lower) / voxel_size,
-and a distance along a ray counts voxel lengths. The kernels take plain numpy arrays;
+Everything inside works in voxel units: a point p in metres is at (p - lower) /
+voxel_size, and a distance along a ray counts voxel lengths; per-ray inputs and outputs
+(depths, their gradients) are in metres, converted inside the kernels so that no extra
+torch pass over the rays runs next to them. The kernels take plain numpy arrays;
 ``occ_forecast_ros.render`` wraps them for torch and autograd.
 
 Per ray (Amanatides & Woo traversal from the origin towards the end point, continued to
@@ -15,8 +17,12 @@ and the gradient (derivation in ``_backward_kernel``)
     dD/dsigma_k = delta_k (T_k d_k - R_k),   R_k = D - sum_{i<=k} p_i d_i.
 
 Design choices that matter for speed (see BENCHMARKS.md "Renderer"):
-- the inner loop is an incremental DDA: one comparison chain, one add to the next
-  boundary distance and one integer add to a linear voxel index per step, no division;
+- the inner loop is an incremental DDA: one comparison chain picks the axis, then one
+  add to its next boundary distance and one integer add to the linear voxel index; no
+  division, no allocation. Per-axis counters of the voxels left say which voxel is the
+  last inside the grid, so there is no per-step exit test and no bounds check;
+- rays are dealt to threads in a strided pattern (ray r to set r mod n_tasks), which
+  balances the work without dynamic scheduling and keeps results deterministic;
 - empty voxels (sigma == 0) cost no exp in the forward pass, which is most of a binary
   grid rendered from a scan;
 - float32 inputs are processed in float32 (constants come from ``params`` in the
@@ -43,8 +49,8 @@ _FASTMATH = {"nsz", "arcp", "contract", "afn"}
 
 # Entries of the ``params`` vector (in the dtype of sigma).
 P_LOWER_X, P_LOWER_Y, P_LOWER_Z, P_INV_VOXEL, P_EPS, P_ZERO, P_ONE, P_BIG = range(8)
-P_NX, P_NY, P_NZ = 8, 9, 10
-N_PARAMS = 11
+P_NX, P_NY, P_NZ, P_VOXEL = 8, 9, 10, 11
+N_PARAMS = 12
 BIG = 1e30  # "never": boundary distance of an axis the ray is parallel to
 
 # Gradient dirty map granularity: 2**12 voxels (16 KiB of float32) per block.
@@ -58,6 +64,7 @@ def make_params(lower_xyz, voxel_size: float, shape_zyx, early_stop_eps: float,
     p = np.zeros(N_PARAMS, dtype=dtype)
     p[P_LOWER_X], p[P_LOWER_Y], p[P_LOWER_Z] = lower_xyz
     p[P_INV_VOXEL] = 1.0 / voxel_size
+    p[P_VOXEL] = voxel_size
     p[P_EPS] = early_stop_eps
     p[P_ONE] = 1.0
     p[P_BIG] = BIG
@@ -135,7 +142,7 @@ def _setup_ray(origins, ends, r, params):
 def forward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid_in,
                    rays_per_batch, params, early_stop, n_tasks,
                    depth, target, d_exit, valid_out, steps):
-    """Expected depth of every ray, voxel units. sigma is the flattened [B,Ts,Z,Y,X]
+    """Expected depth of every ray (metres). sigma is the flattened [B,Ts,Z,Y,X]
     grid; ray r belongs to batch r // rays_per_batch. ``steps`` counts voxel steps per
     ray (for the benchmarks). With early_stop, a ray stops once its transmittance is
     below params[P_EPS] and the remaining mass is placed where it stopped."""
@@ -211,9 +218,9 @@ def forward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid_i
                     break
                 lin += step
             n_steps = (rx0 - rx) + (ry0 - ry) + (rz0 - rz)
-            depth[r] = acc + trans * t_end
-            target[r] = lam if lam < t1 else t1
-            d_exit[r] = t1
+            depth[r] = (acc + trans * t_end) * params[P_VOXEL]
+            target[r] = (lam if lam < t1 else t1) * params[P_VOXEL]
+            d_exit[r] = t1 * params[P_VOXEL]
             valid_out[r] = True
             steps[r] = n_steps
 
@@ -246,7 +253,7 @@ def _backward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid
     for task in prange(n_tasks):
         buf = grad_out if task == 0 else grad_extra[task - 1]
         for r in range(task, n_rays, n_tasks):
-            g = grad_depth[r]
+            g = grad_depth[r] * params[P_VOXEL]  # dL/dD with D in voxel units
             if not valid[r] or g == zero:
                 continue
             (hit, ox, oy, oz, dx, dy, dz, inx, iny, inz,
@@ -260,7 +267,7 @@ def _backward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid
             lin = ((r // rays_per_batch) * n_t_sigma + tt) * nzyx + (iz * ny + iy) * nx + ix
             sy = sy * nx
             sz = sz * (nx * ny)
-            d_total = depth[r]
+            d_total = depth[r] * params[P_INV_VOXEL]
             tprev = t0
             s_acc = zero
             trans = one
@@ -341,7 +348,7 @@ def backward_tasks(grid_bytes: int) -> int:
 def forward(sigma_flat: np.ndarray, n_t_sigma: int, shape_zyx, origins: np.ndarray,
             ends: np.ndarray, t_index: np.ndarray, valid: np.ndarray, rays_per_batch: int,
             params: np.ndarray, early_stop: bool):
-    """Run the forward kernel; returns (depth, target, d_exit, valid, steps), voxel units."""
+    """Run the forward kernel; returns (depth, target, d_exit, valid, steps), metres."""
     n = origins.shape[0]
     dt = sigma_flat.dtype
     depth = np.empty(n, dt)
@@ -360,7 +367,7 @@ def backward(sigma_flat: np.ndarray, n_t_sigma: int, shape_zyx, origins: np.ndar
              ends: np.ndarray, t_index: np.ndarray, valid: np.ndarray, rays_per_batch: int,
              params: np.ndarray, early_stop: bool, depth: np.ndarray,
              grad_depth: np.ndarray) -> np.ndarray:
-    """dL/dsigma (flattened like sigma) for dL/dD = grad_depth (voxel units)."""
+    """dL/dsigma (flattened like sigma) for dL/ddepth = grad_depth (per metre)."""
     size = sigma_flat.shape[0]
     dt = sigma_flat.dtype
     n_tasks = backward_tasks(size * dt.itemsize)

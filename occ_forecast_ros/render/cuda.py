@@ -28,7 +28,7 @@ except Exception as exc:  # pragma: no cover - depends on the numba build
     _IMPORT_ERROR = exc
 
 from .cpu import (BIG, P_BIG, P_EPS, P_INV_VOXEL, P_LOWER_X, P_LOWER_Y, P_LOWER_Z, P_NX,
-                  P_NY, P_NZ, P_ONE, P_ZERO)
+                  P_NY, P_NZ, P_ONE, P_VOXEL, P_ZERO)
 
 THREADS_PER_BLOCK = 128
 _KERNELS: dict = {}
@@ -191,9 +191,9 @@ def _build(ftype):
                 break
             lin += step
         n_steps = (rx0 - rx) + (ry0 - ry) + (rz0 - rz)
-        depth[r] = acc + trans * t_end
-        target[r] = lam if lam < t1 else t1
-        d_exit[r] = t1
+        depth[r] = (acc + trans * t_end) * params[P_VOXEL]
+        target[r] = (lam if lam < t1 else t1) * params[P_VOXEL]
+        d_exit[r] = t1 * params[P_VOXEL]
         valid_out[r] = True
         steps[r] = n_steps
 
@@ -206,7 +206,7 @@ def _build(ftype):
         zero = ftype(0.0)
         one = ftype(1.0)
         eps = params[P_EPS]
-        g = grad_depth[r]
+        g = grad_depth[r] * params[P_VOXEL]  # dL/dD with D in voxel units
         if not valid[r] or g == zero:
             return
         (hit, ox, oy, oz, dx, dy, dz, inx, iny, inz,
@@ -220,7 +220,7 @@ def _build(ftype):
         lin = ((r // rays_per_batch) * n_t_sigma + tt) * (nz * ny * nx) + (iz * ny + iy) * nx + ix
         sy = sy * nx
         sz = sz * (nx * ny)
-        d_total = depth[r]
+        d_total = depth[r] * params[P_INV_VOXEL]
         tprev = t0
         s_acc = zero
         trans = one
@@ -277,7 +277,7 @@ def _stream(device):
 
 def forward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
             rays_per_batch, params, early_stop):
-    """Torch CUDA tensors in, (depth, target, d_exit, valid, steps) out (voxel units)."""
+    """Torch CUDA tensors in, (depth, target, d_exit, valid, steps) out (metres)."""
     import torch
     n = origins.shape[0]
     dev = sigma_flat.device
@@ -297,7 +297,7 @@ def forward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
 
 def backward(sigma_flat, n_t_sigma, shape_zyx, origins, ends, t_index, valid,
              rays_per_batch, params, early_stop, depth, grad_depth):
-    """dL/dsigma (flattened) on the GPU for dL/dD = grad_depth (voxel units)."""
+    """dL/dsigma (flattened) on the GPU for dL/ddepth = grad_depth (per metre)."""
     import torch
     n = origins.shape[0]
     dev = sigma_flat.device
