@@ -18,6 +18,7 @@ Outputs are depth-1 reliable, in forecast_frame, stamped with the input cloud's 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import threading
 import time
@@ -391,6 +392,11 @@ def with_default_params_file(argv: list[str]) -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
+    # The renderer's numba kernels and torch both run OpenMP teams on the worker thread;
+    # idle OpenMP threads spin by default and steal the cores from the next stage.
+    # Measured on the 2-core CPU: passive waiting halves the forecast time. Must be set
+    # before torch / numba load their OpenMP runtime (both are imported lazily).
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     from rclpy.utilities import remove_ros_args
 
     _usage_parser().parse_args(remove_ros_args(argv)[1:])  # --help exits 0 here

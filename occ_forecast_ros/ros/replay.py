@@ -136,23 +136,24 @@ class BagReplayer:
     def run(self, stop: threading.Event | None = None, max_messages: int | None = None) -> int:
         """Play (and loop) until the end, `stop` is set, the ROS context shuts down or
         max_messages were sent. Returns the number of messages published."""
-        import rclpy
-
         stop = stop or threading.Event()
+        context_ok = self.node.context.ok
         sent = 0
         duration_ns = 0  # of one loop, known after the first
-        wall_start = time.monotonic()
+        wall_start: float | None = None  # set at the first message (opening a bag takes time)
         for loop_index in itertools.count():
             self.loops = loop_index
             loop_first = loop_last = None
             count = 0
             for bag_ns, topic, msg in self._merged():
-                if (stop.is_set() or not rclpy.ok()
+                if (stop.is_set() or not context_ok()
                         or (max_messages is not None and sent >= max_messages)):
                     return sent
                 if loop_first is None:
                     loop_first = bag_ns
-                    if self.restamp and loop_index == 0:
+                if wall_start is None:
+                    wall_start = time.monotonic()
+                    if self.restamp:
                         self.stamp_offset_ns = time.time_ns() - bag_ns
                 # Bag time since the very start, loops laid end to end.
                 elapsed_bag = (bag_ns - loop_first) + loop_index * duration_ns
@@ -163,7 +164,7 @@ class BagReplayer:
                     self._publish_clock(live_ns)
                     self.publishers[topic].publish(out)
                 except Exception:
-                    if not rclpy.ok():  # interrupted: the context went away mid-publish
+                    if not context_ok():  # interrupted: the context went away mid-publish
                         return sent
                     raise
                 self.published[topic] += 1

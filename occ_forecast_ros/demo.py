@@ -1,0 +1,334 @@
+"""`make demo`: the bundled held-out bag through the forecaster node over real DDS, scored.
+
+    python -m occ_forecast_ros.demo --out demo_out [--bag bags/sim_heldout.mcap]
+        [--checkpoint models/cpu-1s.pt] [--rate 1.0]
+
+1. Starts the `forecaster` node (its own process, the shipped checkpoint) in an isolated
+   DDS domain, replays the bag into it at real rate (headers restamped to the wall clock
+   so that latency is measured against it) and records every output (ros/session.py).
+2. Scores the published rendered future scans (~/output/future_points) against the bag's
+   real future scans, per horizon, next to the aggregation ray-tracing baseline: for
+   each real future ray, the depth of the surface through the published points seen
+   from the real future sensor origin (surface_fit.depths_from_points, the paper's way
+   of scoring point-cloud forecasts), then near-field L1 / AbsRel and Chamfer
+   (metrics.MetricAccumulator). The node renders from its own constant-velocity pose
+   extrapolation; the real rays start at the true future poses.
+3. Writes <out>/report.md (metrics, latency p50/p95 input stamp -> delivery, forecasts/s,
+   dropped frames, memory), metrics.json, and PNGs: per horizon the published BEV grid
+   beside the real future scan, and rendered vs real future clouds.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import os
+import platform
+import shlex
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .ros.params import default_checkpoint, source_root
+
+DEFAULT_BAG = "bags/sim_heldout.mcap"
+
+
+def _resolve_bag(path: str | None) -> Path:
+    if path:
+        return Path(path)
+    for root in (Path.cwd(), source_root()):
+        if (root / DEFAULT_BAG).exists():
+            return root / DEFAULT_BAG
+    return source_root() / DEFAULT_BAG
+
+
+def score(result, bag: Path, config, log=print):
+    """MetricAccumulator summaries {"node": ..., "ray tracing": ...} over the recorded
+    forecasts that have a full real future in the bag, plus the scored samples (for plots)."""
+    from .bagio import BagReader
+    from .baseline import ray_tracing_points
+    from .metrics import MetricAccumulator, points_along_rays
+    from .samples import SampleBuilder
+    from .surface_fit import depths_from_points
+    from .transforms import invert, transform_points
+
+    rec = result.recording
+    times = config.horizon.output_times_s
+    grid = config.grid
+    by_stamp = {r.stamp_ns - result.stamp_offset_ns: r for r in rec.future_points}
+    acc_node, acc_base = MetricAccumulator(times), MetricAccumulator(times)
+    kept = []
+    n_scored = 0
+    t_start = time.monotonic()
+    for sample in SampleBuilder(config).build(BagReader(bag).frames()):
+        r = by_stamp.get(sample.stamp_ns)
+        if r is None:
+            continue
+        pts_ref = transform_points(invert(sample.T_world_ref), r.columns["xyz"].astype(np.float64))
+        t_col = np.asarray(r.columns["t"], dtype=np.float64)
+        origins, gt_ends, t_index = sample.output_rays()
+        pred_ends = np.full_like(gt_ends, np.nan, dtype=np.float64)
+        rendered = []
+        for k, t_k in enumerate(times):
+            mine = np.abs(t_col - t_k) < 1e-3
+            rendered.append(pts_ref[mine])
+            rays = t_index == k
+            if not rays.any():
+                continue
+            depth = depths_from_points(pts_ref[mine], sample.output_origins[k],
+                                       gt_ends[rays] - origins[rays])
+            pred_ends[rays] = points_along_rays(origins[rays], gt_ends[rays], depth)
+        acc_node.add_sample(t_index, origins, gt_ends, pred_ends, grid)
+        acc_base.add_sample(t_index, origins, gt_ends, ray_tracing_points(sample, grid), grid)
+        n_scored += 1
+        kept.append((sample.stamp_ns, rendered, [gt_ends[t_index == k] for k in range(len(times))],
+                     sample))
+        if len(kept) > 3:  # keep only a few samples around for the figures
+            kept.pop(len(kept) // 2)
+    log(f"scored {n_scored} of {len(by_stamp)} forecasts (the others lack a full real future "
+        f"in the bag) in {time.monotonic() - t_start:.1f} s")
+    return {"node (rendered points)": acc_node.summary(), "ray tracing": acc_base.summary()}, kept
+
+
+def latency_summary(result) -> dict:
+    from .ros.recorder import latency_figures
+
+    rec = result.recording
+    fig = latency_figures(rec)
+    diag_in = result.diagnostics.get("forecaster: input", {})
+    diag_lat = result.diagnostics.get("forecaster: latency", {})
+
+    def pct(values, q):
+        return float(np.percentile(values, q)) if len(values) else float("nan")
+
+    return {
+        "latency_ms_p50": fig["latency_ms_p50"], "latency_ms_p95": fig["latency_ms_p95"],
+        "forecasts": fig["forecasts"], "forecasts_per_s": fig["forecasts_per_s"],
+        "node_pipeline_latency_ms_p50": pct(rec.latency_ms, 50),
+        "node_pipeline_latency_ms_p95": pct(rec.latency_ms, 95),
+        "node_processing_ms_p50": pct(rec.processing_ms, 50),
+        "node_processing_ms_p95": pct(rec.processing_ms, 95),
+        "clouds_published": int(sum(v for k, v in result.published.items() if "odom" not in k)),
+        "clouds_received": int(diag_in.get("clouds", 0) or 0),
+        "dropped_frames": int(diag_in.get("dropped_frames", 0) or 0),
+        "stage_ms": {k[len("stage_"):-len("_ms")]: float(v) for k, v in diag_lat.items()
+                     if k.startswith("stage_") and v},
+        "rss_mb_max": max(result.rss_mb) if result.rss_mb else float("nan"),
+        "replay_s": result.replay_wall_s,
+    }
+
+
+def _grid_frame_points(sample, points_ref: np.ndarray) -> np.ndarray:
+    """Reference-frame points in the BEV grid's frame (the reference frame's yaw only)."""
+    from .forecaster import yaw_only
+    from .transforms import invert, transform_points
+
+    T = invert(yaw_only(sample.T_world_ref)) @ sample.T_world_ref
+    return transform_points(T, points_ref)
+
+
+def plot_bev_per_horizon(out: Path, result, kept, config) -> list[Path]:
+    """bev_t<k>.png: the published OccupancyGrid of step k beside the real future scan."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+
+    if not kept:
+        return []
+    stamp, rendered, real, sample = kept[len(kept) // 2]
+    grid, times = config.grid, config.horizon.output_times_s
+    live = stamp + result.stamp_offset_ns
+    cmap = ListedColormap(plt.get_cmap("magma")(np.linspace(0, 1, 101)))
+    cmap.set_bad("0.75")
+    paths = []
+    extent = [grid.x_range[0], grid.x_range[1], grid.y_range[0], grid.y_range[1]]
+    for k, t_k in enumerate(times):
+        grids = [g for g in result.recording.bev.get(k + 1, []) if g.stamp_ns == live]
+        if not grids:
+            continue
+        data = np.ma.masked_less(grids[0].data.astype(np.float64), 0)
+        pts = _grid_frame_points(sample, real[k])
+        fig, axes = plt.subplots(1, 2, figsize=(10, 5))
+        im = axes[0].imshow(data / 100.0, origin="lower", extent=extent, cmap=cmap, vmin=0, vmax=1,
+                            interpolation="nearest")
+        axes[0].scatter(pts[:, 0], pts[:, 1], s=0.3, c="c", linewidths=0)
+        axes[0].set_title(f"~/output/bev/t_{k + 1}: +{t_k:g} s (grey: unobserved; cyan: real scan)")
+        fig.colorbar(im, ax=axes[0], fraction=0.046, label="occupancy probability")
+        axes[1].scatter(pts[:, 0], pts[:, 1], s=0.5, c=real[k][:, 2], cmap="viridis", linewidths=0)
+        axes[1].set_title(f"real scan at +{t_k:g} s ({len(pts)} returns)")
+        for ax in axes:
+            ax.set_xlim(*grid.x_range)
+            ax.set_ylim(*grid.y_range)
+            ax.set_aspect("equal")
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel("y (m)")
+        fig.tight_layout()
+        path = out / f"bev_t{k + 1}.png"
+        fig.savefig(path, dpi=80)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def plot_rendered(out: Path, kept, config) -> Path | None:
+    from .plots import plot_rendered_vs_real
+
+    if not kept:
+        return None
+    stamp, rendered, real, _ = kept[len(kept) // 2]
+    return plot_rendered_vs_real(rendered, real, config.grid, config.horizon.output_times_s,
+                                 out / "rendered_vs_real.png",
+                                 title=f"forecast at t0 = {stamp * 1e-9:.1f} s (reference frame)")
+
+
+def plot_latency(out: Path, result) -> Path | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    occ = result.recording.occupancy
+    if not occ:
+        return None
+    t0 = occ[0].stamp_ns
+    x = [(r.stamp_ns - t0) * 1e-9 for r in occ]
+    y = [(r.arrival_ns - r.stamp_ns) * 1e-6 for r in occ]
+    fig, ax = plt.subplots(figsize=(8, 3))
+    ax.plot(x, y, ".-", lw=0.8)
+    ax.set_xlabel("input stamp (s since the first forecast)")
+    ax.set_ylabel("stamp -> delivery (ms)")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = out / "latency.png"
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end"
+
+
+def write_report(out: Path, *, bag: Path, ckpt: Path, config, scores, lat, figures,
+                 command: str) -> Path:
+    from .metrics import format_table
+
+    keys = [*(k for k in scores["ray tracing"] if k != "mean"), "mean"]
+    fmt = lambda v, d=0: "n/a" if v is None or (isinstance(v, float) and np.isnan(v)) else f"{v:.{d}f}"  # noqa: E731
+    node_summary = scores["node (rendered points)"]["mean"]
+    stages = ", ".join(f"{k} {v:.0f}" for k, v in lat["stage_ms"].items())
+    lines = [
+        "# occ_forecast_ros demo",
+        "",
+        f"- bag: `{bag}` (held out); checkpoint: `{ckpt}` (preset `{config.name}`: grid "
+        f"{config.grid.shape_zyx[2]} x {config.grid.shape_zyx[1]} x {config.grid.shape_zyx[0]} at "
+        f"{config.grid.voxel_size} m, {config.horizon.n_input} in / {config.horizon.n_output} out "
+        f"every {config.horizon.output_period_s} s)",
+        f"- machine: {machine()}",
+        f"- command: `{command}`; {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
+        "",
+        "## Latency and throughput (node over Fast DDS, bag replayed at real rate)",
+        "",
+        "| figure | value |",
+        "|---|---:|",
+        f"| input stamp -> forecast delivered, p50 (ms) | {fmt(lat['latency_ms_p50'])} |",
+        f"| input stamp -> forecast delivered, p95 (ms) | {fmt(lat['latency_ms_p95'])} |",
+        f"| node pipeline latency (~/debug/pipeline_latency_ms) p50 / p95 (ms) | "
+        f"{fmt(lat['node_pipeline_latency_ms_p50'])} / {fmt(lat['node_pipeline_latency_ms_p95'])} |",
+        f"| node processing time (receipt -> published) p50 / p95 (ms) | "
+        f"{fmt(lat['node_processing_ms_p50'])} / {fmt(lat['node_processing_ms_p95'])} |",
+        f"| forecasts / s | {fmt(lat['forecasts_per_s'], 2)} |",
+        f"| forecasts / clouds received / clouds replayed | {lat['forecasts']} / "
+        f"{lat['clouds_received']} / {lat['clouds_published']} |",
+        f"| dropped frames (inference busy, newest cloud won) | {lat['dropped_frames']} |",
+        f"| node RSS, max (MB) | {fmt(lat['rss_mb_max'])} |",
+        "",
+        f"Last forecast's stages (ms): {stages or 'n/a'}.",
+        "",
+        "## Forecast quality: rendered future scans vs the real future scans",
+        "",
+        "Each real future return defines a query ray from the true future sensor origin. The",
+        "node's published rendered scan (`~/output/future_points`, rendered from its own",
+        "constant-velocity pose forecast) is turned into a depth along every query ray by a",
+        "surface fitted through it (range-image mesh, `surface_fit.depths_from_points`; the",
+        "paper's protocol for point-cloud forecasts); rays without support count as \"no",
+        "prediction\" and are left out. The baseline renders the same rays through all past",
+        "returns aggregated into one grid (`baseline.ray_tracing_points`). Near-field metrics",
+        "clamp rays to the model's grid.",
+        "",
+        format_table(scores, keys=keys),
+        "",
+        f"Rays scored (node): {node_summary['rays']} of {node_summary['rays_total']} "
+        f"({node_summary['rays_no_prediction']} without a prediction, "
+        f"{node_summary['rays_outside']} outside the volume); "
+        f"ray tracing: {scores['ray tracing']['mean']['rays']}.",
+        "",
+        "## Figures",
+        "",
+        *[f"![{p.stem}]({p.name})" for p in figures],
+        "",
+        "Files: `metrics.json` (all figures), `node.log` (the node's output).",
+        "",
+    ]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m occ_forecast_ros.demo", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="demo_out", help="output folder (default demo_out)")
+    ap.add_argument("--bag", help=f"bag to replay (default {DEFAULT_BAG})")
+    ap.add_argument("--checkpoint", help="checkpoint (default the shipped models/cpu-1s.pt)")
+    ap.add_argument("--rate", type=float, default=1.0, help="replay speed factor (default 1)")
+    args = ap.parse_args(argv)
+
+    from .checkpoint import read_checkpoint
+    from .config import Config
+    from .ros.session import run_session
+
+    bag = _resolve_bag(args.bag)
+    ckpt = Path(args.checkpoint) if args.checkpoint else default_checkpoint()
+    for what, path in (("bag", bag), ("checkpoint", ckpt)):
+        if not path.exists():
+            print(f"demo: error: the {what} {path} does not exist", file=sys.stderr)
+            return 1
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    config = Config.from_dict(read_checkpoint(ckpt)["config"])
+    t0 = time.monotonic()
+    result = run_session(bag, ckpt, out, rate=args.rate, log=lambda m: print(f"demo: {m}", flush=True))
+    if not result.recording.occupancy:
+        print(f"demo: error: the node published no forecast; see {result.node_log}", file=sys.stderr)
+        return 1
+    print(f"demo: {len(result.recording.occupancy)} forecasts recorded; scoring against the "
+          "real future scans", flush=True)
+    scores, kept = score(result, bag, config, log=lambda m: print(f"demo: {m}", flush=True))
+    lat = latency_summary(result)
+    figures = [*plot_bev_per_horizon(out, result, kept, config)]
+    for extra in (plot_rendered(out, kept, config), plot_latency(out, result)):
+        if extra is not None:
+            figures.append(extra)
+    command = " ".join(shlex.quote(a) for a in ["python", "-m", "occ_forecast_ros.demo", *(argv or sys.argv[1:])])
+    (out / "metrics.json").write_text(json.dumps({"latency": lat, "metrics": scores}, indent=2))
+    report = write_report(out, bag=bag, ckpt=ckpt, config=config, scores=scores, lat=lat,
+                          figures=figures, command=command)
+    print(f"demo: done in {time.monotonic() - t0:.0f} s; report: {report.resolve()}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,184 @@
+"""One measured run of the forecaster node on a bag, over real DDS (demo and bench).
+
+The node runs as its own process (`python -m occ_forecast_ros.ros.node`, the same code
+as the `forecaster` executable); this process replays the bag with restamped headers
+(`occ-forecast replay --restamp`: stamps read as the wall clock, so arrival - stamp is
+the true input-stamp-to-delivery latency) and records every output. Discovery is kept
+on the loopback interface in a random domain, so runs never see other ROS graphs.
+"""
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+
+def isolated_ros_env(base: dict[str, str] | None = None) -> dict[str, str]:
+    """Environment for ROS processes: loopback-only discovery and a random domain id
+    (the same recipe as test/conftest.py, which package code cannot import)."""
+    env = dict(os.environ if base is None else base)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 101))
+    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def _fmt_list(values) -> str:
+    return "[" + ", ".join(repr(float(v)) for v in values) + "]"
+
+
+def extrinsic_params(T_base_lidar: np.ndarray) -> list[str]:
+    """-p arguments lidar_xyz / lidar_rotation (quaternion) for a 4x4 T_base_lidar."""
+    from ..transforms import matrix_to_quat
+
+    T = np.asarray(T_base_lidar, dtype=np.float64)
+    return ["-p", f"lidar_xyz:={_fmt_list(T[:3, 3])}",
+            "-p", f"lidar_rotation:={_fmt_list(matrix_to_quat(T[:3, :3]))}"]
+
+
+@dataclass
+class SessionResult:
+    recording: object  # recorder.Recording
+    stamp_offset_ns: int  # output stamp - this = bag header stamp
+    diagnostics: dict  # the node's last /diagnostics, parsed
+    rss_mb: list[float] = field(default_factory=list)  # node RSS, sampled every 0.5 s
+    published: dict[str, int] = field(default_factory=dict)
+    replay_wall_s: float = 0.0
+    node_exit_code: int | None = None
+    node_log: Path | None = None
+
+
+class _RssSampler(threading.Thread):
+    def __init__(self, pid: int, period_s: float = 0.5):
+        super().__init__(daemon=True)
+        self.pid, self.period_s = pid, period_s
+        self.samples: list[float] = []
+        self.stop = threading.Event()
+
+    def run(self) -> None:
+        status = Path(f"/proc/{self.pid}/status")
+        while not self.stop.is_set():
+            try:
+                for line in status.read_text().splitlines():
+                    if line.startswith("VmRSS:"):
+                        self.samples.append(int(line.split()[1]) / 1024.0)
+            except OSError:
+                return  # the process is gone
+            self.stop.wait(self.period_s)
+
+
+def _stop_process(proc: subprocess.Popen, timeout: float = 15.0) -> int | None:
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+            return proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            return proc.wait(5)
+        except ProcessLookupError:
+            pass
+    return proc.poll()
+
+
+def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *, rate: float = 1.0,
+                extra_params: dict[str, str] | None = None, keep_points: bool = True,
+                ready_timeout_s: float = 240.0, idle_s: float = 3.0,
+                log=print) -> SessionResult:
+    """Start the node, replay `bag` into it at `rate`, record every output, stop the node.
+
+    extra_params: more node parameters (name -> value as written after ':=').
+    Raises RuntimeError (with the node's log tail) when the node does not come up.
+    """
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from ..bagio import BagReader
+    from ..checkpoint import read_checkpoint
+    from ..config import Config
+    from .recorder import ForecastRecorder
+    from .replay import BagReplayer
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    config = Config.from_dict(read_checkpoint(checkpoint)["config"])
+    reader = BagReader(bag)
+    T_base_lidar = reader.T_base_lidar  # resolves reader.lidar_frame too
+    env = isolated_ros_env()
+    os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID",
+                                           "RMW_IMPLEMENTATION")})
+    params = {"checkpoint": str(Path(checkpoint).resolve()), "lidar_frame": reader.lidar_frame,
+              **(extra_params or {})}
+    cmd = [sys.executable, "-m", "occ_forecast_ros.ros.node", "--ros-args",
+           *[a for k, v in params.items() for a in ("-p", f"{k}:={v}")],
+           *extrinsic_params(T_base_lidar),
+           "-r", f"~/input/pointcloud:={reader.cloud_topic}",
+           "-r", f"~/input/odometry:={reader.odom_topic}"]
+    node_log = out_dir / "node.log"
+    log(f"starting the forecaster node (log: {node_log})")
+    with open(node_log, "w") as fh:
+        proc = subprocess.Popen(cmd, env=env, stdout=fh, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+    sampler = _RssSampler(proc.pid)
+    sampler.start()
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("occ_forecast_session", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        recorder = ForecastRecorder(node, "/forecaster", config.horizon.n_output,
+                                    keep_points=keep_points)
+        replayer = BagReplayer(node, bag, rate=rate, restamp=True)
+        end = time.monotonic() + ready_timeout_s
+        while "forecaster ready" not in node_log.read_text(errors="replace"):
+            if proc.poll() is not None or time.monotonic() > end:
+                raise RuntimeError("the forecaster node did not start:\n"
+                                   + node_log.read_text(errors="replace")[-3000:])
+            executor.spin_once(timeout_sec=0.2)
+        if not replayer.wait_for_subscribers(30.0):
+            raise RuntimeError("the forecaster node did not subscribe to "
+                               f"{reader.cloud_topic} within 30 s")
+        log(f"replaying {bag} at {rate:g}x into the node")
+        done = threading.Event()
+        t_replay = time.monotonic()
+
+        def play() -> None:
+            try:
+                replayer.run()
+            finally:
+                done.set()
+
+        player = threading.Thread(target=play, daemon=True)
+        player.start()
+        while not done.is_set():
+            executor.spin_once(timeout_sec=0.05)
+        replay_wall_s = time.monotonic() - t_replay
+        # Let the last forecasts and one more /diagnostics arrive.
+        n_diag = len(recorder.rec.diagnostics)
+        end = time.monotonic() + 30.0
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+            last = recorder.last_output_monotonic or 0.0
+            if time.monotonic() - last > idle_s and len(recorder.rec.diagnostics) > n_diag:
+                break
+        rec = recorder.snapshot()
+    finally:
+        code = _stop_process(proc)
+        sampler.stop.set()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    diagnostics = rec.diagnostics[-1] if rec.diagnostics else {}
+    return SessionResult(recording=rec, stamp_offset_ns=replayer.stamp_offset_ns,
+                         diagnostics=diagnostics, rss_mb=sampler.samples,
+                         published=dict(replayer.published), replay_wall_s=replay_wall_s,
+                         node_exit_code=code, node_log=node_log)
