@@ -26,8 +26,17 @@ import time
 import tracemalloc
 from pathlib import Path
 
-import numpy as np
-import torch
+# torch's OpenMP threads spin for milliseconds after every parallel op (libgomp's default
+# wait policy) and take the cores from the renderer's numba threads that start next; on
+# a loaded 2-core machine that costs up to half the forward+backward throughput. The
+# recommended setting (README, BENCHMARKS.md) is OMP_WAIT_POLICY=PASSIVE, which only
+# takes effect when set before torch loads. An explicit OMP_WAIT_POLICY or
+# GOMP_SPINCOUNT in the environment wins (GOMP_SPINCOUNT=300000 is the libgomp default).
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
@@ -133,7 +142,7 @@ def measure_reference(sigma: torch.Tensor, rays, n_rays: int, repeats: int) -> d
             "reference_max_abs_depth_diff_m": float(diff)}
 
 
-def run(repeats: int = 7, quick: bool = False) -> dict:
+def run(repeats: int = 15, quick: bool = False) -> dict:
     if quick:
         repeats = 2
     load_before = round(os.getloadavg()[0], 2)
@@ -183,6 +192,8 @@ def run(repeats: int = 7, quick: bool = False) -> dict:
         "early_stop_eps": EARLY_STOP_EPS,
         "occupied_sigma": OCCUPIED_SIGMA,
         "threads": numba.get_num_threads(),
+        "omp_env": {k: os.environ[k] for k in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")
+                    if k in os.environ},
         "repeats": repeats,
         "first_call_s": first_call_s,
         "voxelize_scan_s": voxelize_s,
@@ -197,7 +208,7 @@ def run(repeats: int = 7, quick: bool = False) -> dict:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--quick", action="store_true", help="2 repeats, small reference subset")
     args = ap.parse_args()
     print(json.dumps(run(args.repeats, args.quick), indent=2))

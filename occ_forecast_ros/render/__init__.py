@@ -136,9 +136,9 @@ def _params(grid: GridConfig, eps: float, dtype: torch.dtype) -> np.ndarray:
 class _RenderFunction(torch.autograd.Function):
     """Forward and closed-form backward; only sigma receives a gradient.
 
-    On the CPU no torch operation runs over the rays here: torch's OpenMP threads keep
-    spinning for a while after a parallel op and would compete with the kernel threads
-    (numba uses a different OpenMP runtime).
+    On the CPU no torch operation runs over the rays here: after a parallel op torch's
+    OpenMP threads keep spinning for milliseconds (libgomp's default wait policy) and
+    would take the cores from the kernel threads that start right after it.
     """
 
     @staticmethod
