@@ -1,0 +1,99 @@
+"""Forecaster node benchmark (section "node"): the CPU preset over real DDS at real rate.
+
+    .venv/bin/python bench/bench_node.py [--checkpoint models/cpu-1s.pt] [--bag bags/sim_heldout.mcap]
+        [--rate 1.0] [--out FILE]
+
+run() -> {"node": {...}}: the node (its own process, shipped checkpoint, default
+parameters from config/forecaster.param.yaml) is fed the held-out bag by
+`occ-forecast replay --restamp` at real rate (10 Hz clouds); a subscriber records the
+outputs (ros/session.py).
+
+* latency_ms_p50 / _p95: input cloud stamp -> ~/output/occupancy delivered to the
+  subscriber (wall clock; the replay stamps clouds with the wall time they are sent).
+* forecasts_per_s: forecasts delivered per second of replay.
+* dropped_frames: clouds whose inference was skipped because a newer one arrived first
+  (the node's /diagnostics).
+* rss_mb: the node's peak resident memory during the run (/proc/<pid>/status).
+The machine is shared: the 1-minute load average before and after is reported.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+DEFAULT_BAG = REPO / "bags" / "sim_heldout.mcap"
+
+
+def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0) -> dict:
+    from occ_forecast_ros.ros.recorder import latency_figures
+    from occ_forecast_ros.ros.session import run_session
+
+    if not checkpoint.exists():
+        raise FileNotFoundError(f"checkpoint {checkpoint} does not exist (train it: make train-demo)")
+    load_before = round(os.getloadavg()[0], 2)
+    with tempfile.TemporaryDirectory() as tmp:
+        result = run_session(bag, checkpoint, tmp, rate=rate, keep_points=False,
+                             log=lambda m: print(f"bench_node: {m}", file=sys.stderr, flush=True))
+    rec = result.recording
+    fig = latency_figures(rec)
+    diag_in = result.diagnostics.get("forecaster: input", {})
+    diag_lat = result.diagnostics.get("forecaster: latency", {})
+    forecasts_per_s = fig["forecasts"] / result.replay_wall_s if result.replay_wall_s > 0 else 0.0
+    return {
+        "latency_ms_p50": round(fig["latency_ms_p50"], 1),
+        "latency_ms_p95": round(fig["latency_ms_p95"], 1),
+        "forecasts_per_s": round(forecasts_per_s, 2),
+        "dropped_frames": int(diag_in.get("dropped_frames", 0) or 0),
+        "rss_mb": round(max(result.rss_mb), 1) if result.rss_mb else None,
+        "forecasts": fig["forecasts"],
+        "clouds_received": int(diag_in.get("clouds", 0) or 0),
+        "clouds_replayed": int(result.published.get("/points", 0)),
+        "replay_s": round(result.replay_wall_s, 2),
+        "node_processing_ms_p50": float(diag_lat.get("processing_ms_p50") or "nan"),
+        "node_processing_ms_p95": float(diag_lat.get("processing_ms_p95") or "nan"),
+        "last_stage_ms": {k[len("stage_"):-len("_ms")]: float(v) for k, v in diag_lat.items()
+                          if k.startswith("stage_") and v},
+        "checkpoint": str(checkpoint.relative_to(REPO) if checkpoint.is_relative_to(REPO) else checkpoint),
+        "bag": str(bag.relative_to(REPO) if bag.is_relative_to(REPO) else bag),
+        "rate": rate,
+        "load_1min_before": load_before,
+        "load_1min_after": round(os.getloadavg()[0], 2),
+    }
+
+
+def run() -> dict:
+    from occ_forecast_ros.ros.params import default_checkpoint
+
+    return {"node": measure(default_checkpoint())}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--checkpoint", type=Path, help="default: the shipped models/cpu-1s.pt")
+    ap.add_argument("--bag", type=Path, default=DEFAULT_BAG)
+    ap.add_argument("--rate", type=float, default=1.0)
+    ap.add_argument("--out", type=Path, help="write the JSON here too")
+    args = ap.parse_args()
+    from occ_forecast_ros.ros.params import default_checkpoint
+
+    t0 = time.monotonic()
+    result = {"node": measure(args.checkpoint or default_checkpoint(), args.bag, args.rate)}
+    text = json.dumps(result, indent=2)
+    print(text)
+    if args.out:
+        args.out.write_text(text + "\n")
+    print(f"bench_node: {time.monotonic() - t0:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
