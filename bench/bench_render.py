@@ -83,12 +83,23 @@ def smooth_density(seed: int = 0) -> torch.Tensor:
     return sigma.clamp_min(0)[None, None].contiguous()
 
 
-def best_time(fn, repeats: int) -> tuple[float, object]:
-    best, out = float("inf"), None
+# CPU seconds (all threads) of the fastest run of each measurement, by name: on a shared
+# machine wall time includes waiting for the cores, CPU time is the work itself.
+CPU_SECONDS: dict[str, float] = {}
+
+
+def best_time(fn, repeats: int, name: str | None = None) -> tuple[float, object]:
+    """Best wall time of ``repeats`` calls (and that call's CPU time under ``name``)."""
+    best, out, cpu = float("inf"), None, float("inf")
     for _ in range(repeats):
+        c0 = time.process_time()
         t0 = time.perf_counter()
         out = fn()
-        best = min(best, time.perf_counter() - t0)
+        wall = time.perf_counter() - t0
+        if wall < best:
+            best, cpu = wall, time.process_time() - c0
+    if name is not None:
+        CPU_SECONDS[name] = cpu
     return best, out
 
 
@@ -98,8 +109,8 @@ def measure_case(sigma: torch.Tensor, rays, repeats: int) -> dict:
     args = (origins, ends, t_index, valid, PAPER_GRID)
     out: dict = {}
     t_early, early = best_time(lambda: render(sigma, *args, early_stop_eps=EARLY_STOP_EPS),
-                               repeats)
-    t_full, full = best_time(lambda: render(sigma, *args), repeats)
+                               repeats, "forward")
+    t_full, full = best_time(lambda: render(sigma, *args), repeats, "forward_full")
     steps_early = int(early.steps.sum())
     steps_full = int(full.steps.sum())
     err = (early.depth - full.depth).abs()[full.valid]
@@ -121,13 +132,17 @@ def measure_case(sigma: torch.Tensor, rays, repeats: int) -> dict:
             return res
         return step
 
-    t_fb, _ = best_time(fwd_bwd(EARLY_STOP_EPS), repeats)
-    t_fb_full, _ = best_time(fwd_bwd(0.0), max(2, repeats // 2))
+    t_fb, _ = best_time(fwd_bwd(EARLY_STOP_EPS), repeats, "forward_backward")
+    t_fb_full, _ = best_time(fwd_bwd(0.0), max(2, repeats // 2), "forward_backward_full")
     out["forward_backward_rays_per_s"] = n / t_fb
     out["forward_backward_full_rays_per_s"] = n / t_fb_full
     out["forward_backward_ms"] = t_fb * 1e3
     out["forward_ms"] = t_early * 1e3
     out["forward_full_ms"] = t_full * 1e3
+    # Throughput per CPU-second of the fastest runs: times the core count, what an idle
+    # machine would give if the threads scaled perfectly.
+    out["rays_per_cpu_s"] = {k: n / v for k, v in CPU_SECONDS.items() if v > 0}
+    CPU_SECONDS.clear()
     return out
 
 
