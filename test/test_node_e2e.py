@@ -97,3 +97,55 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     assert int(diag["forecaster: input"]["clouds"]) == 30
     assert int(diag["forecaster: input"]["forecasts"]) == len(occ)
     assert int(diag["forecaster: input"]["bad_malformed_cloud"]) == 0
+
+
+def test_replay_remap_rate_loop_and_clock(tmp_path: Path, monkeypatch):
+    import time
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import PointCloud2
+
+    from occ_forecast_ros.ros.conversions import stamp_to_ns
+    from occ_forecast_ros.ros.replay import parse_remaps
+
+    with pytest.raises(ValueError, match="FROM:=TO"):
+        parse_remaps(["/points=/x"])
+    bag = tmp_path / "short"
+    stamps = write_street_bag(bag, n_frames=5)  # 0.5 s of bag time
+    env = isolated_ros_env()
+    for key in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION"):
+        monkeypatch.setenv(key, env[key])
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("replay_check", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    clouds, clocks = [], []
+    qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(PointCloud2, "/lidar/points",
+                             lambda m: clouds.append((time.monotonic(), stamp_to_ns(m.header.stamp))), qos)
+    node.create_subscription(Clock, "/clock", lambda m: clocks.append(stamp_to_ns(m.clock)), qos)
+    replay = start([PYTHON, "-m", "occ_forecast_ros.cli", "replay", str(bag), "--rate", "2",
+                    "--loop", "--clock", "--remap", "/points:=/lidar/points",
+                    "--wait-subscribers", "30"], env, tmp_path / "replay.log")
+    try:
+        end = time.monotonic() + 60
+        while len(clouds) < 16 and time.monotonic() < end and replay.poll() is None:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        stop(replay)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    assert len(clouds) >= 16, (tmp_path / "replay.log").read_text()
+    got = [s for _, s in clouds]
+    assert got[:5] == stamps and got[5:10] == stamps  # looped, stamps as in the bag
+    # 2x rate: five clouds 0.1 s apart in the bag take about 0.2 s of wall time.
+    span = clouds[4][0] - clouds[0][0]
+    assert 0.12 < span < 0.6, span
+    # /clock follows bag time (odometry runs 0.05 s past the last cloud).
+    assert len(clocks) > 10 and min(clocks) >= stamps[0] and max(clocks) <= stamps[-1] + 50_000_000
+    assert "deprecated" not in (tmp_path / "replay.log").read_text()

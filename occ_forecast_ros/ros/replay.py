@@ -225,7 +225,9 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"occ-forecast replay: error: {exc}", file=sys.stderr)
         return 2
-    rclpy.init()
+    # Not sys.argv: rcl would read "--remap A:=B" values as (deprecated) remap rules of
+    # this node itself.
+    rclpy.init(args=[sys.argv[0]])
     node = rclpy.create_node("occ_forecast_replay")
     try:
         replayer = BagReplayer(node, args.bag, rate=args.rate, remaps=remaps, loop=args.loop,
