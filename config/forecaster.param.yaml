@@ -11,7 +11,7 @@
     # frames and extrinsic T_base_lidar
     forecast_frame: odom
     lidar_frame: lidar          # clouds in another frame are skipped (no extrinsic for them)
-    lidar_xyz: [0.0, 0.0, 1.73]
+    lidar_xyz: [1.0, 0.0, 1.85]       # the simulated car of bags/*.mcap; set your mount
     lidar_rotation: [0.0, 0.0, 0.0]   # roll, pitch, yaw (rad) or quaternion x, y, z, w
     # input
     input_qos: sensor_data      # sensor_data | reliable
