@@ -272,6 +272,11 @@ def _backward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid
             s_acc = zero
             trans = one
             partial = zero  # sum_{i<=k} p_i d_i
+            # g * (T_k d_k - R_k) = a * d_k + b; a and b only change in voxels with
+            # sigma != 0, so a run of empty voxels costs one multiply-add each.
+            a = g
+            b = -g * d_total
+            stop = False
             while True:
                 if tmx <= tmy and tmx <= tmz:
                     tn = tmx
@@ -292,20 +297,20 @@ def _backward_kernel(sigma, n_t_sigma, nz, ny, nx, origins, ends, t_index, valid
                     step = sz
                     tmz += tdz
                 tn = min(tn, t1)
-                delta = tn - tprev
-                if delta > zero:
-                    s = sigma[lin]
-                    stop = False
-                    if s != zero:
-                        s_acc += s * delta
-                        t_new = math.exp(-s_acc)
-                        partial += (trans - t_new) * tn
-                        trans = t_new
-                        stop = early_stop and trans < eps
-                    buf[lin] += g * delta * (trans * tn - (d_total - partial))
-                    dirty[task, lin >> BLOCK_SHIFT] = 1
-                    if stop:
-                        break
+                delta = max(tn - tprev, zero)
+                s = sigma[lin]
+                if s != zero and delta > zero:  # the forward pass's condition, exactly
+                    s_acc += s * delta
+                    t_new = math.exp(-s_acc)
+                    partial += (trans - t_new) * tn
+                    trans = t_new
+                    a = g * trans
+                    b = g * (partial - d_total)
+                    stop = early_stop and trans < eps
+                buf[lin] += delta * (a * tn + b)
+                dirty[task, lin >> BLOCK_SHIFT] = 1
+                if stop:
+                    break
                 tprev = tn
                 if last:
                     break

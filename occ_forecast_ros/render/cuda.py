@@ -225,6 +225,9 @@ def _build(ftype):
         s_acc = zero
         trans = one
         partial = zero
+        a = g
+        b = -g * d_total
+        stop = False
         while True:
             if tmx <= tmy and tmx <= tmz:
                 tn = tmx
@@ -245,17 +248,18 @@ def _build(ftype):
                 step = sz
                 tmz += tdz
             tn = min(tn, t1)
-            delta = tn - tprev
+            delta = max(tn - tprev, zero)
             if delta > zero:
                 s = sigma[lin]
-                stop = False
                 if s != zero:
                     s_acc += s * delta
                     t_new = math.exp(-s_acc)
                     partial += (trans - t_new) * tn
                     trans = t_new
+                    a = g * trans
+                    b = g * (partial - d_total)
                     stop = early_stop and trans < eps
-                cuda.atomic.add(grad, lin, g * delta * (trans * tn - (d_total - partial)))
+                cuda.atomic.add(grad, lin, delta * (a * tn + b))
                 if stop:
                     break
             tprev = tn
