@@ -98,8 +98,10 @@ def write_street_bag(path: Path, n_frames: int = 30, rate_hz: float = 10.0, spee
     return stamps
 
 
-def node_command(checkpoint: Path, *ros_args: str) -> list[str]:
-    return [*FORECASTER, "--ros-args", "-p", f"checkpoint:={checkpoint}", "-p", "device:=cpu",
+def node_command(checkpoint: Path, *ros_args: str, params_file: str | None = None) -> list[str]:
+    """The node with these test settings; a params_file goes first so -p overrides it."""
+    first = ["--params-file", params_file] if params_file else []
+    return [*FORECASTER, "--ros-args", *first, "-p", f"checkpoint:={checkpoint}", "-p", "device:=cpu",
             "-p", f"lidar_xyz:=[0.0, 0.0, {LIDAR_HEIGHT}]",
             "-r", "~/input/pointcloud:=/points", "-r", "~/input/odometry:=/odom",
             *ros_args]

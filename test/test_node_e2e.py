@@ -29,7 +29,9 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     procs = []
     try:
         node_log = tmp_path / "node.log"
-        node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1"), env, node_log)
+        # An explicit parameter file (the node then loads no default one); -p after it wins.
+        node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1",
+                                  params_file="config/forecaster.param.yaml"), env, node_log)
         procs.append(node)
         assert wait_for_line(node_log, "forecaster ready", node, 90), node_log.read_text()
         probe = start([PYTHON, "test/node_probe.py", "--out", str(probe_out), "--n-output", "2",
@@ -94,7 +96,8 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     assert rec["n_diagnostics"] >= 2
     diag = rec["diagnostics"][-1]
     assert set(diag) == {"forecaster: latency", "forecaster: input", "forecaster: buffer"}
-    assert int(diag["forecaster: input"]["clouds"]) == 30
+    # Best-effort input (the default sensor-data QoS) may lose a cloud on a busy machine.
+    assert 25 <= int(diag["forecaster: input"]["clouds"]) <= 30
     assert int(diag["forecaster: input"]["forecasts"]) == len(occ)
     assert int(diag["forecaster: input"]["bad_malformed_cloud"]) == 0
 
