@@ -147,14 +147,19 @@ def measure_case(sigma: torch.Tensor, rays, repeats: int) -> dict:
 
 
 def measure_reference(sigma: torch.Tensor, rays, n_rays: int, repeats: int) -> dict:
+    """Reference speed in sigma's dtype on an evenly spread subset of the rays, and the
+    largest depth difference to the compiled path with both in float64 (in float32 an
+    opaque voxel grazed over 1e-4 of its width turns rounding into millimetres)."""
     _, origins, ends, t_index, valid = rays
     idx = torch.linspace(0, origins.shape[1] - 1, n_rays).long()
     sub = [x[:, idx] for x in (origins, ends, t_index, valid)]
-    t_ref, ref = best_time(lambda: render_reference(sigma, *sub, PAPER_GRID), repeats)
-    fast = render(sigma, *sub, PAPER_GRID)
-    diff = (fast.depth.double() - ref["depth"].double()).abs().max()
+    t_ref, _ = best_time(lambda: render_reference(sigma, *sub, PAPER_GRID), repeats)
+    sub64 = [x.double() if x.is_floating_point() else x for x in sub]
+    ref = render_reference(sigma.double(), *sub64, PAPER_GRID)
+    fast = render(sigma.double(), *sub64, PAPER_GRID)
+    diff = (fast.depth - ref["depth"]).abs().max()
     return {"reference_forward_rays_per_s": n_rays / t_ref, "reference_rays": n_rays,
-            "reference_max_abs_depth_diff_m": float(diff)}
+            "reference_max_abs_depth_diff_m_float64": float(diff)}
 
 
 def run(repeats: int = 15, quick: bool = False) -> dict:
