@@ -97,7 +97,7 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     diag = rec["diagnostics"][-1]
     assert set(diag) == {"forecaster: latency", "forecaster: input", "forecaster: buffer"}
     # Best-effort input (the default sensor-data QoS) may lose a cloud on a busy machine.
-    assert 25 <= int(diag["forecaster: input"]["clouds"]) <= 30
+    assert 27 <= int(diag["forecaster: input"]["clouds"]) <= 30
     assert int(diag["forecaster: input"]["forecasts"]) == len(occ)
     assert int(diag["forecaster: input"]["bad_malformed_cloud"]) == 0
 

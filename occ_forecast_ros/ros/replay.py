@@ -108,15 +108,19 @@ class BagReplayer:
         # be nicer, but bag order among equal stamps is all a bag promises).
         return heapq.merge(*streams, key=lambda item: item[0])
 
-    def wait_for_subscribers(self, timeout_s: float) -> bool:
-        """Wait until the cloud topic has a subscriber (DDS discovery), up to timeout_s."""
-        pub = self.publishers[self.reader.cloud_topic]
+    def wait_for_subscribers(self, timeout_s: float, settle_s: float = 1.0) -> bool:
+        """Wait until the cloud topic has a subscriber (DDS discovery), up to timeout_s,
+        then settle_s more: discovery is two-sided, and a best-effort subscriber drops
+        samples from a writer it has not matched yet even though the writer already
+        counts it (measured: the first ~1.3 s of clouds were lost)."""
+        pubs = [self.publishers[self.reader.cloud_topic]]
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
-            if pub.get_subscription_count() > 0:
+            if all(p.get_subscription_count() > 0 for p in pubs):
+                time.sleep(settle_s)
                 return True
             time.sleep(0.05)
-        return pub.get_subscription_count() > 0
+        return all(p.get_subscription_count() > 0 for p in pubs)
 
     def _to_rclpy(self, topic: str, msg):
         from rclpy.serialization import deserialize_message
