@@ -44,7 +44,7 @@ if str(REPO) not in sys.path:
 
 import numba  # noqa: E402
 
-from occ_forecast_ros.config import PAPER_GRID  # noqa: E402
+from occ_forecast_ros.config import PAPER_GRID, PRESETS  # noqa: E402
 from occ_forecast_ros.render import OCCUPIED_SIGMA, render  # noqa: E402
 from occ_forecast_ros.render.reference import render_reference  # noqa: E402
 from occ_forecast_ros.voxelize import voxelize  # noqa: E402
@@ -162,6 +162,32 @@ def measure_reference(sigma: torch.Tensor, rays, n_rays: int, repeats: int) -> d
             "reference_max_abs_depth_diff_m_float64": float(diff)}
 
 
+def measure_training_shape(rays, repeats: int) -> dict:
+    """Forward+backward as the trainer calls it with the cpu-1s preset: batch 2, five
+    future grids of that preset's shape, a ReLU-like density (about half the voxels
+    exactly 0), full traversal, the scan's rays spread over the five time indices."""
+    grid = PRESETS["cpu-1s"].grid
+    gen = torch.Generator().manual_seed(1)
+    sigma = (torch.rand(2, 5, *grid.shape_zyx, generator=gen) - 0.5).clamp_min(0) * 0.4
+    _, origins, ends, _, valid = rays
+    n = origins.shape[1]
+    t_index = (torch.arange(n) % 5)[None].expand(2, n).contiguous()
+    args = (origins.expand(2, n, 3).contiguous(), ends.expand(2, n, 3).contiguous(), t_index,
+            valid.expand(2, n).contiguous(), grid)
+    param = sigma.clone().requires_grad_()
+
+    def step():
+        param.grad = None
+        res = render(param, *args)
+        res.depth[res.valid].sum().backward()
+        return res
+
+    t_fb, res = best_time(step, repeats)
+    return {"grid_zyx": list(grid.shape_zyx), "batch": 2, "time_slices": 5, "rays": 2 * n,
+            "forward_backward_full_rays_per_s": 2 * n / t_fb,
+            "mean_voxel_steps_per_ray_full": float(res.steps.sum()) / (2 * n)}
+
+
 def run(repeats: int = 15, quick: bool = False) -> dict:
     if quick:
         repeats = 2
@@ -180,6 +206,7 @@ def run(repeats: int = 15, quick: bool = False) -> dict:
     cases = {"scan_occupancy": measure_case(occ, rays, repeats)}
     smooth = smooth_density()
     cases["smooth_density"] = measure_case(smooth, rays, max(2, repeats // 2))
+    cases["cpu_1s_training"] = measure_training_shape(rays, max(2, repeats // 3))
     ref = measure_reference(occ, rays, 300 if quick else REFERENCE_RAYS, 1 if quick else 2)
     cases["scan_occupancy"].update(ref)
 
