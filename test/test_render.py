@@ -385,3 +385,29 @@ def test_input_validation_names_the_problem():
         render(sigma, o, e, bad_t, valid, TINY)
     with pytest.raises(ValueError, match="early_stop_eps"):
         render(sigma, o, e, t, valid, TINY, early_stop_eps=-1.0)
+
+
+def test_rays_on_voxel_boundary_planes_and_through_edges():
+    """Origins on boundary planes, axis-parallel rays inside a plane, and diagonals that
+    cross voxel edges and corners exactly (ties between axes) agree with the reference."""
+    grid = TINY  # boundaries every 0.25 m from (-1, -0.75, -0.5): 0.0 is a plane on every axis
+    sigma = random_sigma(grid, 1, 1, torch.float64, seed=18, scale=2.0).requires_grad_()
+    o = torch.tensor([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [-1.0, -0.75, -0.5],
+                      [0.25, 0.0, 0.25], [0.0, 0.0, 0.0], [1.0, 0.75, 0.5], [-2.0, 0.0, 0.0]],
+                     dtype=torch.float64)[None]
+    e = torch.tensor([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.5, 0.5, 0.0], [1.0, 0.75, 0.5],
+                      [0.5, 0.25, 0.5], [-0.5, -0.5, -0.5], [0.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
+                     dtype=torch.float64)[None]
+    n = o.shape[1]
+    t = torch.zeros(1, n, dtype=torch.int64)
+    valid = torch.ones(1, n, dtype=torch.bool)
+    res = render(sigma, o, e, t, valid, grid)
+    ref = render_reference(sigma, o, e, t, valid, grid)
+    assert bool(res.valid.all()) and bool(ref["valid"].all())
+    torch.testing.assert_close(res.depth, ref["depth"], rtol=1e-12, atol=1e-12)
+    torch.testing.assert_close(res.d_exit, ref["d_exit"], rtol=1e-12, atol=1e-12)
+    w = torch.ones(1, n, dtype=torch.float64)
+    torch.testing.assert_close(grads(res.depth, sigma, w), grads(ref["depth"], sigma, w),
+                               rtol=1e-10, atol=1e-12)
+    # The corner-to-corner diagonal spans the whole grid: d_exit is its full length.
+    assert res.d_exit[0, 3].item() == pytest.approx(math.sqrt(2.0**2 + 1.5**2 + 1.0**2))
