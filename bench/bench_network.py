@@ -27,8 +27,14 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-import torch
+# The online node runs with OMP_WAIT_POLICY=PASSIVE (ros/node.py): torch's spinning
+# OpenMP workers otherwise steal the two cores from the numba renderer right after the
+# network. The step is timed the way the node runs it; it only acts before torch loads.
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
@@ -253,7 +259,9 @@ def run(quick: bool = False, with_candidates: bool = False,
                                                             steps=3 if quick else 6)}
     result["network"]["machine"] = {"cpu": platform.processor() or platform.machine(),
                          "cores": os.cpu_count(), "torch_threads": THREADS,
-                         "torch": torch.__version__, "load_1min_before": round(load_before, 2),
+                         "torch": torch.__version__,
+                         "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY"),
+                         "load_1min_before": round(load_before, 2),
                          "load_1min_after": round(_load(), 2)}
     return result
 

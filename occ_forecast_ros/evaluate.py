@@ -222,8 +222,15 @@ def _plot_sample(sample, prob, pred, pred_label, grid, times, out_dir, i, plot_b
         label = "ray-tracing grid"
     else:
         label = "model"
+    # The road: the height below which 10% of the past returns lie; the BEV shows what
+    # stands above it (one voxel of margin).
+    ground = float(np.percentile(sample.input_points[:, 2], 10)) if len(sample.input_points) else None
+    z_min = None if ground is None else ground + grid.voxel_size
     plot_bev(prob, real, sample.output_origins, grid, times, out_dir / f"bev_{i}.png",
-             title=f"{label} forecast vs real scan, sample at t0 = {sample.stamp_ns * 1e-9:.2f} s")
+             title=f"{label} forecast (max over z above {z_min:.1f} m) vs real scan, t0 = "
+                   f"{sample.stamp_ns * 1e-9:.2f} s" if z_min is not None else
+             f"{label} forecast vs real scan, t0 = {sample.stamp_ns * 1e-9:.2f} s",
+             z_min_m=z_min)
     finite = np.isfinite(pred).all(axis=1)
     rendered = [pred[(t_index == k) & finite] for k in range(len(times))]
     plot_clouds(rendered, real, grid, times, out_dir / f"cloud_{i}.png",

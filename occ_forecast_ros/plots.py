@@ -76,17 +76,24 @@ def _limits(ax, grid) -> None:
 
 def plot_bev_forecast(probability: np.ndarray, future_points: Sequence[np.ndarray],
                       origins: np.ndarray, grid, times_s: Sequence[float], path: str | Path,
-                      title: str = "") -> Path:
+                      title: str = "", z_min_m: float | None = None) -> Path:
     """Forecast occupancy (BEV, max over z) per horizon, above the real future scan.
 
     probability: [T, Z, Y, X] occupancy probability; future_points: per time (N_t, 3)
-    real returns in the reference frame; origins: (T, 3) sensor origins.
+    real returns in the reference frame; origins: (T, 3) sensor origins. z_min_m: only
+    voxels whose centre is above this height enter the max (the road would otherwise
+    make every cell occupied); real points below it are left out too.
     """
     path = Path(path)
     n_t = len(times_s)
+    n_z = np.asarray(probability).shape[1]
+    centres_z = grid.z_range[0] + (np.arange(n_z) + 0.5) * grid.voxel_size
+    levels = centres_z > z_min_m if z_min_m is not None else np.ones(n_z, bool)
+    if not levels.any():
+        levels[:] = True
     fig, axes = plt.subplots(2, n_t, figsize=(3.2 * n_t, 6.4), squeeze=False)
     for t in range(n_t):
-        bev = np.asarray(probability[t]).max(axis=0)
+        bev = np.asarray(probability[t])[levels].max(axis=0)
         ax = axes[0, t]
         ax.imshow(bev, origin="lower", extent=_extent(grid), cmap="magma", vmin=0, vmax=1,
                   interpolation="nearest")
@@ -95,6 +102,8 @@ def plot_bev_forecast(probability: np.ndarray, future_points: Sequence[np.ndarra
         _limits(ax, grid)
         ax = axes[1, t]
         pts = np.asarray(future_points[t])
+        if z_min_m is not None:
+            pts = pts[pts[:, 2] > z_min_m]
         ax.scatter(pts[:, 0], pts[:, 1], s=0.2, c=pts[:, 2], cmap="viridis", linewidths=0)
         ax.plot(*origins[t, :2], "r^", ms=5)
         ax.set_title(f"real scan +{times_s[t]:g} s ({len(pts)} pts)")
