@@ -26,6 +26,7 @@
     max_rays: 20000             # per future step; 0 = every ray of the sensor model
     # outputs
     occupancy_threshold: 0.5
+    bev_height_range: [0.3, 3.0]      # BEV columns: voxels this high above base_link (m)
     max_occupancy_points: 200000
     publish_occupancy: true
     publish_bev: true

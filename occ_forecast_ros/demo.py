@@ -60,6 +60,11 @@ def score(result, bag: Path, config, log=print):
     grid = config.grid
     by_stamp = {r.stamp_ns - result.stamp_offset_ns: r for r in rec.future_points}
     acc_node, acc_base = MetricAccumulator(times), MetricAccumulator(times)
+    acc_same = MetricAccumulator(times)  # the baseline on the rays the node predicts
+    # Figures need a forecast whose every BEV grid was recorded (depth-1 outputs may
+    # replace one another before a busy subscriber takes them).
+    bev_stamps = [{g.stamp_ns for g in rec.bev.get(k + 1, [])} for k in range(len(times))]
+    complete = set.intersection(*bev_stamps) if bev_stamps else set()
     kept = []
     n_scored = 0
     t_start = time.monotonic()
@@ -82,15 +87,22 @@ def score(result, bag: Path, config, log=print):
                                        gt_ends[rays] - origins[rays])
             pred_ends[rays] = points_along_rays(origins[rays], gt_ends[rays], depth)
         acc_node.add_sample(t_index, origins, gt_ends, pred_ends, grid)
-        acc_base.add_sample(t_index, origins, gt_ends, ray_tracing_points(sample, grid), grid)
+        base_ends = ray_tracing_points(sample, grid)
+        acc_base.add_sample(t_index, origins, gt_ends, base_ends, grid)
+        base_same = base_ends.copy()
+        base_same[~np.isfinite(pred_ends).all(axis=1)] = np.nan
+        acc_same.add_sample(t_index, origins, gt_ends, base_same, grid)
         n_scored += 1
+        if r.stamp_ns not in complete:
+            continue
         kept.append((sample.stamp_ns, rendered, [gt_ends[t_index == k] for k in range(len(times))],
                      sample))
         if len(kept) > 3:  # keep only a few samples around for the figures
             kept.pop(len(kept) // 2)
     log(f"scored {n_scored} of {len(by_stamp)} forecasts (the others lack a full real future "
         f"in the bag) in {time.monotonic() - t_start:.1f} s")
-    return {"node (rendered points)": acc_node.summary(), "ray tracing": acc_base.summary()}, kept
+    return {"node (rendered points)": acc_node.summary(), "ray tracing": acc_base.summary(),
+            "ray tracing, node's rays": acc_same.summary()}, kept
 
 
 def latency_summary(result) -> dict:
@@ -266,10 +278,14 @@ def write_report(out: Path, *, bag: Path, ckpt: Path, config, scores, lat, figur
         "surface fitted through it (range-image mesh, `surface_fit.depths_from_points`; the",
         "paper's protocol for point-cloud forecasts); rays without support count as \"no",
         "prediction\" and are left out. The baseline renders the same rays through all past",
-        "returns aggregated into one grid (`baseline.ray_tracing_points`). Near-field metrics",
-        "clamp rays to the model's grid.",
+        "returns aggregated into one grid (`baseline.ray_tracing_points`), over all rays and",
+        "over the rays the node predicts (\"node's rays\": the like-for-like comparison of",
+        "L1 and AbsRel). Near-field metrics clamp rays to the model's grid.",
         "",
-        format_table(scores, keys=keys),
+        format_table(scores, keys=keys, metrics=("l1", "absrel")),
+        "",
+        format_table({k: v for k, v in scores.items() if k != "ray tracing, node's rays"},
+                     keys=keys, metrics=("chamfer_near_field", "chamfer")),
         "",
         f"Rays scored (node): {node_summary['rays']} of {node_summary['rays_total']} "
         f"({node_summary['rays_no_prediction']} without a prediction, "

@@ -81,9 +81,13 @@ class Forecast:
     input_stamps_ns: np.ndarray
     timings_ms: dict[str, float] = field(default_factory=dict)
 
-    def bev_probability(self) -> np.ndarray:
-        """(T, Y, X) max occupancy probability over z of each column."""
-        return self.probability.max(axis=1)
+    def bev_probability(self, z_mask: np.ndarray | None = None) -> np.ndarray:
+        """(T, Y, X) max occupancy probability over z of each column; z_mask (Z,) bool
+        limits the column to some layers (e.g. the obstacle band above the ground)."""
+        prob = self.probability if z_mask is None else self.probability[:, np.asarray(z_mask, bool)]
+        if prob.shape[1] == 0:
+            return np.zeros((prob.shape[0], *prob.shape[2:]), dtype=prob.dtype)
+        return prob.max(axis=1)
 
     def future_points_world(self) -> list[np.ndarray]:
         """The rendered future scans in the world frame."""

@@ -112,3 +112,16 @@ def test_default_params_file_goes_first_so_arguments_override_it():
     assert argv[-3:] == ["--ros-args", "-p", "device:=cpu"]
     given = ["forecaster", "--ros-args", "--params-file", "mine.yaml"]
     assert with_default_params_file(given) == given
+
+
+def test_bev_columns_use_the_obstacle_band():
+    import numpy as np
+
+    from node_helpers import tiny_config
+    from occ_forecast_ros.ros.outputs import bev_layers
+
+    grid = tiny_config().grid  # z from -2 to 2 m in 0.5 m layers, lidar 1.7 m above base
+    mask = bev_layers(grid, 1.7, (0.3, 3.0))
+    assert mask.tolist() == [False, True, True, True, True, True, True, False]
+    assert bev_layers(grid, 1.7, (-100.0, 100.0)).all()
+    assert not bev_layers(grid, 1.7, (10.0, 20.0)).any()

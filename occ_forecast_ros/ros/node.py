@@ -89,7 +89,16 @@ class ForecasterNode(Node):
         self._load_model()
         from .. import transforms
 
+        from .outputs import bev_layers
+
         self.T_base_lidar = params_mod.lidar_extrinsic(self.p)
+        self.bev_z_mask = bev_layers(self.config.grid, float(self.T_base_lidar[2, 3]),
+                                     tuple(self.p.bev_height_range))
+        if not self.bev_z_mask.any():
+            raise StartupError(
+                f"parameter bev_height_range = {list(self.p.bev_height_range)} selects no layer "
+                f"of the grid (z {list(self.config.grid.z_range)} m in the lidar frame, lidar "
+                f"{self.T_base_lidar[2, 3]:g} m above the base frame)")
         self.poses = transforms.PoseBuffer(max_extrapolation_s=self.p.odom_max_extrapolation_s,
                                            max_age_s=self.p.odom_max_age_s)
         self._poses_lock = threading.Lock()
@@ -341,7 +350,7 @@ class ForecasterNode(Node):
                 self.stats.occupancy_was_truncated()
             self.pub_occupancy.publish(msg)
         if self.p.publish_bev:
-            for pub, msg in zip(self.pub_bev, outputs.bev_msgs(fc, grid, frame)):
+            for pub, msg in zip(self.pub_bev, outputs.bev_msgs(fc, grid, frame, self.bev_z_mask)):
                 pub.publish(msg)
         if self.p.publish_future_points:
             self.pub_points.publish(outputs.future_points_msg(fc, frame))

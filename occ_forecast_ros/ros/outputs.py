@@ -7,7 +7,9 @@ stamped with the input cloud's stamp (Forecast.stamp_ns).
   after the stamp), probability; voxels with probability above the threshold, all
   future times in one cloud.
 - BEV: one nav_msgs/OccupancyGrid per future time: cell = round(100 * max over z of the
-  column's probability), -1 where no ray of the t0 scan crossed or ended in the column.
+  column's probability), the column limited to the voxels whose centre lies in the
+  height band `bev_height_range` above the base frame (so that the ground is not an
+  obstacle), -1 where no ray of the t0 scan crossed or ended in the column.
   The grid is the model grid's x-y plane; its origin pose is the grid's lower corner
   under the reference frame's position and yaw (roll and pitch dropped, so a 2D planner
   reads it directly); row-major, row = y index, column = x index.
@@ -72,14 +74,22 @@ def future_points_msg(fc: Forecast, frame_id: str):
     return conversions.to_ros_cloud(fc.stamp_ns, frame_id, future_point_columns(fc))
 
 
-def bev_msgs(fc: Forecast, grid: GridConfig, frame_id: str) -> list:
-    """One nav_msgs/OccupancyGrid per future time."""
+def bev_layers(grid: GridConfig, lidar_height: float, height_range: tuple[float, float]) -> np.ndarray:
+    """(Z,) bool: grid layers whose centre is within height_range above the base frame,
+    for a level lidar mounted lidar_height above it."""
+    z_centres = grid.z_range[0] + (np.arange(grid.shape_zyx[0]) + 0.5) * grid.voxel_size
+    height = z_centres + lidar_height
+    return (height >= height_range[0]) & (height <= height_range[1])
+
+
+def bev_msgs(fc: Forecast, grid: GridConfig, frame_id: str, z_mask: np.ndarray | None = None) -> list:
+    """One nav_msgs/OccupancyGrid per future time (columns limited to z_mask layers)."""
     from nav_msgs.msg import OccupancyGrid
 
     _, ny, nx = grid.shape_zyx
     stamp = conversions.ns_to_stamp(fc.stamp_ns)
     origin = conversions.matrix_to_pose(bev_origin(fc, grid))
-    bev = fc.bev_probability()
+    bev = fc.bev_probability(z_mask)
     out = []
     for k in range(len(fc.times_s)):
         msg = OccupancyGrid()

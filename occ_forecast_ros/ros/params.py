@@ -43,6 +43,9 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "depth 5) or reliable (depth 5)", choices=("sensor_data", "reliable")),
     ParamSpec("occupancy_threshold", 0.5, "~/output/occupancy keeps voxels with probability above this",
               range=(0.0, 1.0)),
+    ParamSpec("bev_height_range", [0.3, 3.0], "~/output/bev/t_<k> cell = max probability of the "
+              "column's voxels whose centre is this high above the base frame (m; min, max; a "
+              "level lidar lidar_xyz[2] above it); [-100.0, 100.0] = the whole grid column"),
     ParamSpec("max_occupancy_points", 200000, "cap on ~/output/occupancy points (the most probable "
               "are kept)", range=(1, 50_000_000)),
     ParamSpec("forecast_period_s", 0.0, "cadence: at most one forecast per this much input time; "
@@ -89,6 +92,7 @@ class NodeParams:
     lidar_rotation: tuple[float, ...]
     input_qos: str
     occupancy_threshold: float
+    bev_height_range: tuple[float, ...]
     max_occupancy_points: int
     forecast_period_s: float
     motion_model: str
@@ -118,6 +122,9 @@ def check_values(values: dict[str, Any]) -> NodeParams:
         if spec.range is not None and not spec.range[0] <= v <= spec.range[1]:
             raise ValueError(f"parameter {spec.name} = {v!r} is out of range "
                              f"[{spec.range[0]:g}, {spec.range[1]:g}]")
+    band = values["bev_height_range"]
+    if len(band) != 2 or not band[0] < band[1]:
+        raise ValueError(f"parameter bev_height_range = {list(band)} must be [min, max] with min < max")
     if len(values["lidar_xyz"]) != 3:
         raise ValueError(f"parameter lidar_xyz = {list(values['lidar_xyz'])} must have 3 elements")
     rot = values["lidar_rotation"]
