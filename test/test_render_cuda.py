@@ -107,3 +107,16 @@ def test_cuda_kernels_match_cpu_under_the_simulator():
         assert r["steps_equal"], (key, r)
         assert r["depth_err"] <= tol and r["target_err"] <= tol, (key, r)
         assert r["grad_err"] <= tol * max(1.0, r["grad_scale"]), (key, r)
+
+
+def test_fallback_when_the_kernel_toolchain_fails(monkeypatch):
+    """A driver is present but the kernels cannot compile: CPU, one warning."""
+    monkeypatch.setattr(render_mod, "_fallback_warned", False)
+    monkeypatch.setattr(render_cuda, "available", lambda: (True, ""))
+    monkeypatch.setattr(render_cuda, "self_test",
+                        lambda: (False, "CUDA kernels failed to compile or run (no NVVM)"))
+    with pytest.warns(RuntimeWarning, match="no NVVM"):
+        backend = render_mod._backend_for(torch.device("cuda"))
+    assert backend.name == "cpu"
+    monkeypatch.setattr(render_cuda, "self_test", lambda: (True, ""))
+    assert render_mod._backend_for(torch.device("cuda")).name == "cuda"

@@ -117,6 +117,8 @@ def _backend_for(device: torch.device):
     if device.type == "cuda":
         ok, why = _cuda.available()
         if ok:
+            ok, why = _cuda.self_test()
+        if ok:
             return _CudaBackend(device)
     else:
         why = f"no renderer kernels for device type {device.type!r}"

@@ -27,8 +27,8 @@ except Exception as exc:  # pragma: no cover - depends on the numba build
     _numba = None
     _IMPORT_ERROR = exc
 
-from .cpu import (BIG, P_BIG, P_EPS, P_INV_VOXEL, P_LOWER_X, P_LOWER_Y, P_LOWER_Z, P_NX,
-                  P_NY, P_NZ, P_ONE, P_VOXEL, P_ZERO)
+from .cpu import (BIG, P_EPS, P_INV_VOXEL, P_LOWER_X, P_LOWER_Y, P_LOWER_Z, P_NX, P_NY,
+                  P_NZ, P_VOXEL, make_params)
 
 THREADS_PER_BLOCK = 128
 _KERNELS: dict = {}
@@ -47,6 +47,43 @@ def available() -> tuple[bool, str]:
     except Exception as exc:  # a broken driver raises here rather than returning False
         return False, f"CUDA initialisation failed ({exc})"
     return True, ""
+
+
+_SELF_TEST: tuple[bool, str] | None = None
+
+
+def self_test() -> tuple[bool, str]:
+    """Compile and run the float32 kernels once on a one-voxel grid (cached).
+
+    A driver without a working kernel toolchain (NVVM, libdevice) only fails here, at the
+    first compile; the dispatcher then falls back to the CPU instead of failing later.
+    """
+    global _SELF_TEST
+    if _SELF_TEST is None:
+        try:
+            import torch
+            dev = torch.device("cuda")
+            params = make_params((0.0, 0.0, 0.0), 1.0, (1, 1, 1), 0.0, np.float32)
+            sigma = torch.ones(1, device=dev)
+            o = torch.tensor([[0.5, 0.5, -1.0]], device=dev)
+            e = torch.tensor([[0.5, 0.5, 2.0]], device=dev)
+            t = torch.zeros(1, dtype=torch.int64, device=dev)
+            v = torch.ones(1, dtype=torch.bool, device=dev)
+            p = torch.from_numpy(params).to(dev)
+            depth, _, _, ok, _ = forward(sigma, 1, (1, 1, 1), o, e, t, v, 1, p, False)
+            grad = backward(sigma, 1, (1, 1, 1), o, e, t, ok, 1, p, False, depth,
+                            torch.ones(1, device=dev))
+            torch.cuda.synchronize(dev)
+            expected = 2.0  # enters the unit voxel at 1 and leaves it (and the grid) at 2
+            if not (bool(ok[0]) and abs(float(depth[0]) - expected) < 1e-5
+                    and math.isfinite(float(grad[0]))):
+                _SELF_TEST = (False, f"CUDA kernel self-test gave depth {float(depth[0])}, "
+                                     f"expected {expected}")
+            else:
+                _SELF_TEST = (True, "")
+        except Exception as exc:
+            _SELF_TEST = (False, f"CUDA kernels failed to compile or run ({exc})")
+    return _SELF_TEST
 
 
 def kernels(dtype):
