@@ -164,7 +164,7 @@ class Forecaster:
         self.forecast_period_s = float(forecast_period_s)
         self.motion_model = motion_model
         self.max_rays = int(max_rays)
-        self._fixed_sensor = sensors.get_sensor(sensor) if isinstance(sensor, str) else sensor
+        self.fixed_sensor = sensors.get_sensor(sensor) if isinstance(sensor, str) else sensor
         self._observed_sensor = None
         self._observed_sensor_frame_id: str | None = None
         h = config.horizon
@@ -257,8 +257,8 @@ class Forecaster:
     # ---------------------------------------------------------------- forecasting
     def sensor_for(self, frame: Frame) -> "sensors.SensorModel | None":
         """The ray pattern of the rendered scans (see the class docstring)."""
-        if self._fixed_sensor is not None:
-            return self._fixed_sensor
+        if self.fixed_sensor is not None:
+            return self.fixed_sensor
         refresh = (self._observed_sensor is None or self._observed_sensor_frame_id != frame.frame_id)
         if refresh and len(frame.points) >= 100:
             try:
@@ -379,7 +379,7 @@ class Forecaster:
         ok &= depth < d_exit - _ESCAPE_MARGIN_VOXELS * grid.voxel_size
         # An observed pattern's min_range is only the nearest return of one scan, not a
         # property of the sensor: apply it for named sensor models only.
-        if self._fixed_sensor is not None:
+        if self.fixed_sensor is not None:
             ok &= depth >= float(sensor.min_range)
         ok &= depth <= float(sensor.max_range)
         points = origins + dirs * depth[..., None]

@@ -115,8 +115,6 @@ def test_default_params_file_goes_first_so_arguments_override_it():
 
 
 def test_bev_columns_use_the_obstacle_band():
-    import numpy as np
-
     from node_helpers import tiny_config
     from occ_forecast_ros.ros.outputs import bev_layers
 

@@ -8,14 +8,13 @@ then queue behind cloud fragments on the same socket and arrive late, hence the 
 odom_wait_s."""
 from __future__ import annotations
 
-import subprocess
 import time
 from pathlib import Path
 
 import numpy as np
 
 from conftest import isolated_ros_env
-from node_helpers import (PYTHON, REPO, make_checkpoint, node_command, read_json, rss_mb, start,
+from node_helpers import (PYTHON, make_checkpoint, node_command, read_json, rss_mb, start,
                           stop, wait_for_line)
 
 from occ_forecast_ros.config import preset

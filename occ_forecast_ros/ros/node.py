@@ -88,7 +88,6 @@ class ForecasterNode(Node):
         self.p = declare_parameters(self)
         self._load_model()
         from .. import transforms
-
         from .outputs import bev_layers
 
         self.T_base_lidar = params_mod.lidar_extrinsic(self.p)
@@ -325,7 +324,7 @@ class ForecasterNode(Node):
 
             h = self.config.horizon
             probe = Forecaster(self.forecaster.model, self.config, self.forecaster.device,
-                               self.forecaster._fixed_sensor or "vlp16", max_rays=512)
+                               self.forecaster.fixed_sensor or "vlp16", max_rays=512)
             rng = np.random.default_rng(0)
             pts = (rng.normal(size=(2000, 3)) * [10, 10, 1]).astype(np.float32)
             for k in range(h.n_input):
