@@ -7,8 +7,9 @@ run() -> {"online_step_ms": {...}, "network": {..., "machine": {...}}, "training
 * online_step_ms.cpu_preset_median / _p95: the whole online step of the cpu-1s preset on
   a simulated street (5 past sweeps -> voxelize -> network -> render one 30k-ray future
   scan per output time, 5 times), with the inference settings the preset ships with
-  (torch.inference_mode, BatchNorm folded into the convolutions, 2 threads).
-* network.forward_ms.<preset>: one forward pass, batch 1, for every preset in PRESETS
+  (torch.inference_mode, BatchNorm folded into the convolutions, channels_last weights,
+  2 threads, OMP_WAIT_POLICY=PASSIVE).
+* network.forward_ms.<preset>: one plain forward pass (inference_mode), batch 1, for every preset in PRESETS
   (paper presets at 700 x 700 x 45 take seconds: 2 repetitions).
 * training.samples_per_s / rays_per_s: training steps of the cpu-1s preset.
 
@@ -46,10 +47,33 @@ from occ_forecast_ros.model import OccupancyNet, fuse_for_inference  # noqa: E40
 
 N_SCAN_RAYS = 30_000
 THREADS = 2
+IDLE_GATE = 0.15  # start a timed online step only when the cores were <= 15 % busy
 
 
 def _load() -> float:
     return os.getloadavg()[0]
+
+
+def _busy_fraction(interval_s: float = 0.25) -> float:
+    """Share of all cores busy over `interval_s` (from /proc/stat), while we sleep."""
+    def read() -> tuple[int, int]:
+        with open("/proc/stat") as fh:
+            vals = [int(v) for v in fh.readline().split()[1:]]
+        idle = vals[3] + vals[4]  # idle + iowait
+        return sum(vals), idle
+    t0, i0 = read()
+    time.sleep(interval_s)
+    t1, i1 = read()
+    return 1.0 - (i1 - i0) / max(1, t1 - t0)
+
+
+def wait_until_idle(max_busy: float, max_wait_s: float) -> bool:
+    """Block until the other users leave the cores mostly idle (True) or time runs out."""
+    deadline = time.monotonic() + max_wait_s
+    while time.monotonic() < deadline:
+        if _busy_fraction() <= max_busy:
+            return True
+    return False
 
 
 def _median_p95(values: list[float]) -> tuple[float, float]:
@@ -83,7 +107,7 @@ def scan_pattern(n_rays: int = N_SCAN_RAYS) -> np.ndarray:
     return dirs[keep]
 
 
-def inference_model(config: Config, fuse: bool = True, channels_last: bool = False,
+def inference_model(config: Config, fuse: bool = True, channels_last: bool = True,
                     checkpoint: Path | None = None) -> tuple[torch.nn.Module, str]:
     """The network as the online step runs it; trained weights when a checkpoint fits."""
     source = "random weights"
@@ -103,7 +127,8 @@ def inference_model(config: Config, fuse: bool = True, channels_last: bool = Fal
 
 
 def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: np.ndarray,
-                   reps: int = 15, warmup: int = 3, density: str = "model") -> dict:
+                   reps: int = 15, warmup: int = 3, density: str = "model",
+                   idle_gate: float | None = None, max_wait_s: float = 20.0) -> dict:
     """Median / p95 of voxelize + network + render (5 x 30k rays), and the split.
 
     density "model": render through the network's output (what the node does);
@@ -124,7 +149,12 @@ def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: n
     t_idx = torch.arange(h.n_output).repeat_interleave(len(directions)).reshape(1, -1)
     valid = torch.ones_like(t_idx, dtype=torch.bool)
     parts: dict[str, list[float]] = {"voxelize": [], "network": [], "render": [], "total": []}
+    gated = 0
     for i in range(warmup + reps):
+        # The machine is shared: with idle_gate, a repetition starts only once the cores
+        # were at most that busy for a quarter second (or after max_wait_s regardless).
+        if idle_gate is not None and i >= warmup:
+            gated += wait_until_idle(idle_gate, max_wait_s)
         t0 = time.perf_counter()
         occ = voxelize([sample.input_points], h.n_input, grid)
         t1 = time.perf_counter()
@@ -139,11 +169,15 @@ def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: n
             for key, dt in (("voxelize", t1 - t0), ("network", t2 - t1), ("render", t3 - t2),
                             ("total", t3 - t0)):
                 parts[key].append(1000 * dt)
-    out = {}
+    out: dict = {}
     for key, vals in parts.items():
         med, p95 = _median_p95(vals)
         out[f"{key}_median"] = round(med, 2)
         out[f"{key}_p95"] = round(p95, 2)
+    out["reps"] = reps
+    if idle_gate is not None:
+        out["reps_started_idle"] = int(gated)
+        out["idle_gate_busy_max"] = idle_gate
     return out
 
 
@@ -161,6 +195,48 @@ def forward_ms(config: Config, reps: int, fuse: bool = False) -> float:
             model(occ)
             times.append(1000 * (time.perf_counter() - t))
     return round(statistics.median(times), 1)
+
+
+def inference_variants(config: Config, reps: int = 15) -> dict[str, float]:
+    """Median forward pass of the cheap inference wins, interleaved and idle-gated."""
+    base = OccupancyNet(config).eval()
+    fused = fuse_for_inference(base)
+    base_cl = OccupancyNet(config).eval()
+    base_cl.load_state_dict(base.state_dict())
+    base_cl = base_cl.to(memory_format=torch.channels_last)
+    fused_cl = fuse_for_inference(base).to(memory_format=torch.channels_last)
+    variants = {
+        "autograd on": (base, torch.enable_grad),
+        "no_grad": (base, torch.no_grad),
+        "inference_mode": (base, torch.inference_mode),
+        "inference_mode + BN folded": (fused, torch.inference_mode),
+        "inference_mode + channels_last": (base_cl, torch.inference_mode),
+        "inference_mode + BN folded + channels_last": (fused_cl, torch.inference_mode),
+    }
+    occ = (torch.rand(1, config.horizon.n_input, *config.grid.shape_zyx) < 0.02).float()
+    times: dict[str, list[float]] = {k: [] for k in variants}
+    for model, ctx in variants.values():
+        with ctx():
+            model(occ)
+    for _ in range(reps):
+        for name, (model, ctx) in variants.items():
+            wait_until_idle(IDLE_GATE, 10.0)
+            with ctx():
+                t = time.perf_counter()
+                model(occ)
+                times[name].append(1000 * (time.perf_counter() - t))
+    out = {k: round(statistics.median(v), 1) for k, v in times.items()}
+    torch.set_num_threads(1)
+    single = []
+    with torch.inference_mode():
+        for _ in range(5):
+            wait_until_idle(IDLE_GATE, 10.0)
+            t = time.perf_counter()
+            fused_cl(occ)
+            single.append(1000 * (time.perf_counter() - t))
+    torch.set_num_threads(THREADS)
+    out["inference_mode + BN folded + channels_last, 1 thread"] = round(statistics.median(single), 1)
+    return out
 
 
 def training_throughput(config: Config, samples, steps: int = 6) -> dict:
@@ -221,15 +297,17 @@ def run(quick: bool = False, with_candidates: bool = False,
     model, source = inference_model(cpu, checkpoint=checkpoint)
     density = "model" if source.startswith("trained") else "occupied"
     reps = 5 if quick else 21
-    step = online_step_ms(cpu, model, sample, directions, reps=reps, density=density)
-    # The same step without the inference tricks, for the record.
-    eager_model, _ = inference_model(cpu, fuse=False, checkpoint=checkpoint)
+    step = online_step_ms(cpu, model, sample, directions, reps=reps, density=density,
+                          idle_gate=IDLE_GATE)
+    # The same step without BN folding and channels_last, for the record.
+    eager_model, _ = inference_model(cpu, fuse=False, channels_last=False, checkpoint=checkpoint)
     eager = online_step_ms(cpu, eager_model, sample, directions, reps=max(5, reps // 2),
-                           density=density)
+                           density=density, idle_gate=IDLE_GATE)
     result: dict = {
         "online_step_ms": {
             "cpu_preset_median": step["total_median"], "cpu_preset_p95": step["total_p95"],
-            "breakdown": step, "unfused_network_median": eager["network_median"],
+            "breakdown": step, "plain_network_median": eager["network_median"],
+            "plain_total_median": eager["total_median"],
             "weights": source, "density": density, "rays_per_time": len(directions),
             "output_times": cpu.horizon.n_output, "grid_zyx": list(cpu.grid.shape_zyx),
         },
@@ -239,13 +317,15 @@ def run(quick: bool = False, with_candidates: bool = False,
         paper = cfg.grid.shape_zyx[1] >= 500
         result["network"]["forward_ms"][name] = forward_ms(cfg, reps=(1 if quick else 2) if paper
                                                            else (3 if quick else 9))
-    result["network"]["forward_ms_fused"] = {"cpu-1s": forward_ms(cpu, 9, fuse=True)}
+    result["network"]["cpu_preset_inference_variants_ms"] = inference_variants(
+        cpu, reps=5 if quick else 15)
     if with_candidates:
         cands = {}
         for label, cfg in candidates().items():
             s = first_sample(frames, cfg)
             m, _ = inference_model(cfg, checkpoint=None)
-            st = online_step_ms(cfg, m, s, directions, reps=reps, density="occupied")
+            st = online_step_ms(cfg, m, s, directions, reps=max(5, reps // 2), density="occupied",
+                                idle_gate=IDLE_GATE)
             cands[label] = {"grid_zyx": list(cfg.grid.shape_zyx),
                             "online_step_median": st["total_median"],
                             "network_median": st["network_median"],

@@ -206,3 +206,13 @@ def fuse_for_inference(model: OccupancyNet) -> OccupancyNet:
     for p in fused.parameters():
         p.requires_grad_(False)
     return fused
+
+
+def prepare_for_inference(model: OccupancyNet) -> OccupancyNet:
+    """The fastest CPU form measured for online use: BN folded, channels_last weights.
+
+    channels_last (NHWC) lets oneDNN run the 3x3 convolutions without layout
+    conversions (about 20 % faster on the 2-core machine, BENCHMARKS.md "Learning");
+    folding BN saves one pass per feature map. Call under torch.inference_mode().
+    """
+    return fuse_for_inference(model).to(memory_format=torch.channels_last)
