@@ -87,14 +87,19 @@ def sample_span_s(config: Config) -> float:
 
 
 def _too_few_frames_error(bag: Path, n_frames: int, first_ns: int | None, last_ns: int | None,
-                          config: Config) -> DatasetError:
+                          config: Config, median_period_s: float | None = None) -> DatasetError:
     h = config.horizon
     have = 0.0 if first_ns is None or last_ns is None else (last_ns - first_ns) * 1e-9
-    return DatasetError(
-        f"{bag}: {n_frames} frames spanning {have:.2f} s give no sample; one sample needs "
-        f"{h.n_input + h.n_output} frames (horizon.n_input={h.n_input} every "
-        f"{h.input_period_s:g} s, horizon.n_output={h.n_output} every {h.output_period_s:g} s) "
-        f"spanning {sample_span_s(config):.2f} s")
+    text = (f"{bag}: {n_frames} frames spanning {have:.2f} s give no sample; one sample needs "
+            f"{h.n_input + h.n_output} frames (horizon.n_input={h.n_input} every "
+            f"{h.input_period_s:g} s, horizon.n_output={h.n_output} every "
+            f"{h.output_period_s:g} s, each within horizon.tolerance_s={h.tolerance_s:g} s) "
+            f"spanning {sample_span_s(config):.2f} s")
+    if median_period_s is not None and have >= sample_span_s(config):
+        # Long enough, so the frame rate must be what does not fit the horizon.
+        text += (f"; this bag's frames come every {median_period_s:.3f} s (median), which "
+                 f"does not fit those periods")
+    return DatasetError(text)
 
 
 def frames_from_bag(bag: str | Path) -> Iterator[Frame]:
@@ -110,10 +115,13 @@ def samples_from_frames(frames: Iterable[Frame], config: Config, stride: int = 1
     from .samples import SampleBuilder
 
     counter = {"n": 0, "first": None, "last": None}
+    periods: list[int] = []  # the first few hundred frame intervals, for the error message
 
     def counted(it: Iterable[Frame]) -> Iterator[Frame]:
         for f in it:
             counter["n"] += 1
+            if counter["last"] is not None and len(periods) < 512:
+                periods.append(int(f.stamp_ns) - int(counter["last"]))
             counter["first"] = f.stamp_ns if counter["first"] is None else counter["first"]
             counter["last"] = f.stamp_ns
             yield f
@@ -125,7 +133,8 @@ def samples_from_frames(frames: Iterable[Frame], config: Config, stride: int = 1
         yield sample
     if n_built == 0:
         raise _too_few_frames_error(Path(source), counter["n"], counter["first"],
-                                    counter["last"], config)
+                                    counter["last"], config,
+                                    float(np.median(periods)) * 1e-9 if periods else None)
 
 
 class CachedSamples(Sequence):

@@ -113,3 +113,15 @@ def test_missing_and_corrupt_checkpoints_name_the_file(small_bag, tmp_path, caps
     assert cli_main(["evaluate", "--checkpoint", str(corrupt), "--out", str(tmp_path),
                      str(small_bag)]) == 2
     assert f"{corrupt}: not a readable checkpoint" in capsys.readouterr().err
+
+
+def test_bag_whose_frame_rate_does_not_fit_the_horizon(small_bag, tmp_path, capsys):
+    """A 10 Hz bag against a horizon wanting frames every 0.25 s within 0.01 s."""
+    config = small_config().replace(horizon=HorizonConfig(2, 2, 0.25, 0.25, 0.01))
+    path = tmp_path / "quarter.yaml"
+    config.save_yaml(path)
+    rc = cli_main(["evaluate", "--baseline-only", "--config", str(path), "--out",
+                   str(tmp_path / "o"), "--no-progress", str(small_bag)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "frames come every 0.100 s (median), which does not fit those periods" in err
