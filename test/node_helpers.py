@@ -139,6 +139,17 @@ def wait_for_line(log: Path, text: str, proc: subprocess.Popen, timeout: float) 
     return False
 
 
+def wait_for_file(path: Path, proc: subprocess.Popen, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if path.exists():
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(0.1)
+    return False
+
+
 def rss_mb(pid: int) -> float:
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmRSS:"):

@@ -65,6 +65,17 @@ def main() -> int:
     node = rclpy.create_node("node_probe")
     recorder = ForecastRecorder(node, args.node, args.n_output, keep_points=not args.light,
                                 input_topic=args.input_topic or None)
+    # Ready once every output topic has its publisher matched (and a moment for the
+    # other side of discovery), so the first forecast is not missed.
+    base = args.node.rstrip("/")
+    topics = [f"{base}/output/occupancy", f"{base}/output/future_points",
+              *[f"{base}/output/bev/t_{k}" for k in range(1, args.n_output + 1)]]
+    wait_end = time.monotonic() + 30
+    while time.monotonic() < wait_end and not all(node.count_publishers(t) for t in topics):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    settle = time.monotonic() + 3.0
+    while time.monotonic() < settle:
+        rclpy.spin_once(node, timeout_sec=0.05)
     Path(args.out + ".ready").write_text("ready")
     end = time.monotonic() + args.timeout
     while time.monotonic() < end and rclpy.ok():

@@ -42,7 +42,7 @@ class Feed:
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             if self.clouds.get_subscription_count() and self.odom.get_subscription_count():
-                time.sleep(1.0)  # let the reverse discovery settle too
+                time.sleep(3.0)  # the other side of discovery (see BagReplayer.wait_for_subscribers)
                 return
             time.sleep(0.05)
         raise SystemExit("node_publish: the node did not subscribe in time")

@@ -8,7 +8,7 @@ import yaml
 
 from conftest import isolated_ros_env
 from node_helpers import (FORECASTER, PYTHON, REPO, make_checkpoint, node_command, read_json,
-                          start, stop, wait_for_line)
+                          start, stop, wait_for_file, wait_for_line)
 
 from occ_forecast_ros.ros import params as params_mod
 from occ_forecast_ros.ros.node import with_default_params_file
@@ -28,6 +28,7 @@ def test_malformed_input_between_good_clouds(tmp_path: Path):
                        "--timeout", "120", "--idle", "4", "--min-forecasts", "5"],
                       env, tmp_path / "probe.log")
         procs.append(probe)
+        assert wait_for_file(Path(str(probe_out) + ".ready"), probe, 60), (tmp_path / "probe.log").read_text()
         pub = subprocess.run([PYTHON, "test/node_publish.py", "bad", "--out", str(sent_out)],
                              env=env, capture_output=True, text=True, timeout=120, cwd=REPO)
         assert pub.returncode == 0, pub.stdout + pub.stderr

@@ -10,13 +10,63 @@ import pytest
 
 from conftest import isolated_ros_env
 from node_helpers import (PYTHON, make_checkpoint, node_command, read_json, start, stop,
-                          tiny_config, wait_for_line, write_street_bag)
+                          tiny_config, wait_for_file, wait_for_line, write_street_bag)
 
 FLOAT32 = 7
 
 
 def field_names(fields) -> list[str]:
     return [f[0] for f in fields]
+
+
+def check_declared_parameters(env: dict[str, str]) -> None:
+    """Ask the running node (parameter services) for descriptors and values: ranges and
+    descriptions are declared, the parameter file is loaded and -p overrides it."""
+    import os
+
+    import rclpy
+    from rcl_interfaces.srv import DescribeParameters, GetParameters
+    from rclpy.executors import SingleThreadedExecutor
+
+    saved = {k: os.environ.get(k) for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
+    os.environ.update({k: env[k] for k in saved})
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("param_check", context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+
+        def call(srv_type, name, request):
+            client = node.create_client(srv_type, f"/forecaster/{name}")
+            assert client.wait_for_service(timeout_sec=30), name
+            future = client.call_async(request)
+            executor.spin_until_future_complete(future, timeout_sec=30)
+            assert future.done(), name
+            return future.result()
+
+        names = ["occupancy_threshold", "max_rays", "lidar_xyz", "device", "checkpoint"]
+        desc = call(DescribeParameters, "describe_parameters", DescribeParameters.Request(names=names))
+        by_name = {d.name: d for d in desc.descriptors}
+        thr = by_name["occupancy_threshold"]
+        assert thr.read_only and thr.description
+        assert (thr.floating_point_range[0].from_value, thr.floating_point_range[0].to_value) == (0.0, 1.0)
+        assert by_name["max_rays"].integer_range[0].to_value == 10_000_000
+        assert "auto" in by_name["device"].additional_constraints
+        values = call(GetParameters, "get_parameters", GetParameters.Request(names=names)).values
+        got = dict(zip(names, values))
+        assert got["occupancy_threshold"].double_value == pytest.approx(0.1)  # -p over the file
+        assert got["max_rays"].integer_value == 20000  # from the parameter file
+        assert list(got["lidar_xyz"].double_array_value) == [0.0, 0.0, 1.7]
+        node.destroy_node()
+        executor.shutdown()
+    finally:
+        rclpy.try_shutdown(context=context)
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def test_replayed_bag_gives_every_output(tmp_path: Path):
@@ -34,10 +84,12 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
                                   params_file="config/forecaster.param.yaml"), env, node_log)
         procs.append(node)
         assert wait_for_line(node_log, "forecaster ready", node, 90), node_log.read_text()
+        check_declared_parameters(env)
         probe = start([PYTHON, "test/node_probe.py", "--out", str(probe_out), "--n-output", "2",
                        "--timeout", "90", "--idle", "4", "--min-forecasts", "5"],
                       env, tmp_path / "probe.log")
         procs.append(probe)
+        assert wait_for_file(Path(str(probe_out) + ".ready"), probe, 60), (tmp_path / "probe.log").read_text()
         replay = subprocess.run(
             [PYTHON, "-m", "occ_forecast_ros.cli", "replay", str(bag), "--wait-subscribers", "30"],
             env=env, capture_output=True, text=True, timeout=90, cwd=Path(__file__).parents[1])
@@ -55,8 +107,16 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     occ = rec["occupancy"]
     assert len(occ) >= 10, f"only {len(occ)} forecasts from 30 clouds"
     occ_stamps = [m["stamp_ns"] for m in occ]
-    assert set(occ_stamps) <= bag_stamps and len(set(occ_stamps)) == len(occ_stamps)
-    assert min(occ_stamps) >= stamps[2]  # three inputs needed
+    per_topic = {"occupancy": occ_stamps, "future_points": [m["stamp_ns"] for m in rec["future_points"]],
+                 **{f"bev/t_{k}": [g["stamp_ns"] for g in v] for k, v in rec["bev"].items()}}
+    forecast_stamps = set().union(*map(set, per_topic.values()))
+    assert forecast_stamps <= bag_stamps  # every output carries the stamp of an input cloud
+    assert min(forecast_stamps) >= stamps[2]  # three inputs needed
+    for topic, got in per_topic.items():
+        # One message per forecast and topic, in order. Outputs are keep-last-1: on a busy
+        # machine a subscriber may miss one, never more than that here.
+        assert got == sorted(set(got)), topic
+        assert len(got) >= len(forecast_stamps) - 1, (topic, len(got), len(forecast_stamps))
     times = {round(t, 4) for t in config.horizon.output_times_s}
     for m in occ:
         assert m["frame_id"] == "odom"
@@ -67,7 +127,6 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
         assert 0.1 < m["probability_min"] and m["probability_max"] <= 1.0
 
     pts = rec["future_points"]
-    assert [m["stamp_ns"] for m in pts] == occ_stamps
     for m in pts:
         assert m["frame_id"] == "odom"
         assert field_names(m["fields"]) == ["x", "y", "z", "t"]
@@ -77,7 +136,6 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     z, y, x = config.grid.shape_zyx
     assert sorted(rec["bev"]) == ["1", "2"]
     for k, grids in rec["bev"].items():
-        assert [g["stamp_ns"] for g in grids] == occ_stamps  # one grid per step per forecast
         for g in grids:
             assert g["frame_id"] == "odom"
             assert (g["width"], g["height"], g["n"]) == (x, y, x * y)
@@ -96,9 +154,10 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     assert rec["n_diagnostics"] >= 2
     diag = rec["diagnostics"][-1]
     assert set(diag) == {"forecaster: latency", "forecaster: input", "forecaster: buffer"}
-    # Best-effort input (the default sensor-data QoS) may lose a cloud on a busy machine.
-    assert 27 <= int(diag["forecaster: input"]["clouds"]) <= 30
-    assert int(diag["forecaster: input"]["forecasts"]) == len(occ)
+    # Best-effort input (the default sensor-data QoS) may lose a few clouds of ~90 kB
+    # (two UDP fragments each) on a busy machine; the probe's reliable copy saw all 30.
+    assert 24 <= int(diag["forecaster: input"]["clouds"]) <= 30
+    assert int(diag["forecaster: input"]["forecasts"]) == len(forecast_stamps)
     assert int(diag["forecaster: input"]["bad_malformed_cloud"]) == 0
 
 

@@ -108,11 +108,13 @@ class BagReplayer:
         # be nicer, but bag order among equal stamps is all a bag promises).
         return heapq.merge(*streams, key=lambda item: item[0])
 
-    def wait_for_subscribers(self, timeout_s: float, settle_s: float = 1.0) -> bool:
+    def wait_for_subscribers(self, timeout_s: float, settle_s: float = 3.0) -> bool:
         """Wait until the cloud topic has a subscriber (DDS discovery), up to timeout_s,
         then settle_s more: discovery is two-sided, and a best-effort subscriber drops
         samples from a writer it has not matched yet even though the writer already
-        counts it (measured: the first ~1.3 s of clouds were lost)."""
+        counts it. The other side learns of this writer at the latest with the next
+        participant announcement (Fast DDS: every 3 s); measured without settling: the
+        first 1.3-1.8 s of clouds were lost."""
         pubs = [self.publishers[self.reader.cloud_topic]]
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
