@@ -62,10 +62,14 @@ def test_120k_points_at_20hz_bounded_memory_and_drops(tmp_path: Path):
     assert sent["points"] >= 120_000 and n_sent >= 0.8 * DURATION_S * 20
     t = np.array([s[0] for s in samples])
     rss = np.array([s[1] for s in samples])
+    (tmp_path / "rss.txt").write_text("\n".join(f"{a:.1f} {b:.1f}" for a, b in samples))
     after = rss[t >= WARM_UP_S]
-    assert len(after) >= 20
-    growth = after.max() - after[0]
-    assert growth < 100.0, f"RSS grew {growth:.0f} MB after warm-up ({after[0]:.0f} -> {after.max():.0f} MB)"
+    assert len(after) >= 30
+    # Growth = the last 10 s against the first 10 s after warm-up (medians: RSS moves by
+    # a few tens of MB from one sample to the next as 2 MB frames come and go).
+    growth = np.median(after[-10:]) - np.median(after[:10])
+    assert growth < 100.0, f"RSS grew {growth:.0f} MB after warm-up: {np.round(after).tolist()}"
+    assert after.max() - after.min() < 200.0, np.round(after).tolist()
 
     inp = rec["diagnostics"][-1]["forecaster: input"]
     clouds, forecasts, dropped = int(inp["clouds"]), int(inp["forecasts"]), int(inp["dropped_frames"])
@@ -78,4 +82,3 @@ def test_120k_points_at_20hz_bounded_memory_and_drops(tmp_path: Path):
     lat = np.array(rec["latency_ms"])
     assert np.median(lat[-10:]) < 3000.0, lat[-10:]
     assert np.median(lat[-10:]) < 3 * np.median(lat[: max(10, len(lat) // 3)]) + 500.0
-    (tmp_path / "rss.txt").write_text("\n".join(f"{a:.1f} {b:.1f}" for a, b in samples))
