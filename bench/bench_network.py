@@ -41,8 +41,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from occ_forecast_ros.config import (PRESETS, Config, GridConfig, ModelConfig,  # noqa: E402
-                                     TrainConfig)
+from occ_forecast_ros.config import PRESETS, Config, GridConfig, ModelConfig  # noqa: E402
 from occ_forecast_ros.model import OccupancyNet, fuse_for_inference  # noqa: E402
 
 N_SCAN_RAYS = 30_000
