@@ -33,7 +33,9 @@ if str(REPO) not in sys.path:
 DEFAULT_BAG = REPO / "bags" / "sim_heldout.mcap"
 
 
-def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0) -> dict:
+def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
+            extra_params: dict[str, str] | None = None) -> dict:
+    """Replay `bag` into the node; extra_params override node parameters (name -> value)."""
     from occ_forecast_ros.ros.recorder import latency_figures
     from occ_forecast_ros.ros.session import run_session
 
@@ -42,6 +44,7 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0) -> dic
     load_before = round(os.getloadavg()[0], 2)
     with tempfile.TemporaryDirectory() as tmp:
         result = run_session(bag, checkpoint, tmp, rate=rate, keep_points=False,
+                             extra_params=extra_params,
                              log=lambda m: print(f"bench_node: {m}", file=sys.stderr, flush=True))
     rec = result.recording
     fig = latency_figures(rec)
@@ -65,6 +68,7 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0) -> dic
         "checkpoint": str(checkpoint.relative_to(REPO) if checkpoint.is_relative_to(REPO) else checkpoint),
         "bag": str(bag.relative_to(REPO) if bag.is_relative_to(REPO) else bag),
         "rate": rate,
+        "params": dict(extra_params or {}),
         "load_1min_before": load_before,
         "load_1min_after": round(os.getloadavg()[0], 2),
     }
@@ -82,11 +86,19 @@ def main() -> int:
     ap.add_argument("--bag", type=Path, default=DEFAULT_BAG)
     ap.add_argument("--rate", type=float, default=1.0)
     ap.add_argument("--out", type=Path, help="write the JSON here too")
+    ap.add_argument("-p", dest="params", action="append", default=[], metavar="NAME:=VALUE",
+                    help="node parameter override, e.g. -p num_threads:=2 (repeatable)")
     args = ap.parse_args()
+    extra = {}
+    for item in args.params:
+        name, sep, value = item.partition(":=")
+        if not sep or not name:
+            ap.error(f"-p {item!r}: expected NAME:=VALUE")
+        extra[name] = value
     from occ_forecast_ros.ros.params import default_checkpoint
 
     t0 = time.monotonic()
-    result = {"node": measure(args.checkpoint or default_checkpoint(), args.bag, args.rate)}
+    result = {"node": measure(args.checkpoint or default_checkpoint(), args.bag, args.rate, extra)}
     text = json.dumps(result, indent=2)
     print(text)
     if args.out:

@@ -27,6 +27,7 @@
     # outputs
     occupancy_threshold: 0.5
     bev_height_range: [0.3, 3.0]      # BEV columns: voxels this high above base_link (m)
+    occupancy_height_range: [0.3, 3.0]  # occupancy cloud: voxels this high above base_link (m)
     max_occupancy_points: 200000
     publish_occupancy: true
     publish_bev: true

@@ -311,7 +311,10 @@ class Forecaster:
         t = time.perf_counter()
         occupancy = voxelize([sample.input_points], h.n_input, grid, device=self.device)
         with torch.inference_mode():
-            sigma = self.model(occupancy)  # [1, T_out, Z, Y, X]
+            # A channels_last network (model.prepare_for_inference) hands back a strided
+            # view: make it dense once, here, or every later pass (probability, renderer,
+            # threshold, BEV max) walks it out of order (measured: BEV 8 ms instead of 1).
+            sigma = self.model(occupancy).contiguous()  # [1, T_out, Z, Y, X]
             probability = render_mod.occupancy_probability(sigma)
         timings["network"] = _ms_since(t)
 
@@ -371,7 +374,7 @@ class Forecaster:
         t_idx = torch.arange(n_out, dtype=torch.int64).repeat_interleave(q).reshape(1, -1).to(dev)
         valid = torch.ones_like(t_idx, dtype=torch.bool)
         with torch.inference_mode():
-            res = render_mod.render(sigma.contiguous(), o_t, e_t, t_idx, valid, grid,
+            res = render_mod.render(sigma, o_t, e_t, t_idx, valid, grid,
                                     early_stop_eps=1e-4)
         depth = res.depth[0].float().cpu().numpy().reshape(n_out, q)
         d_exit = res.d_exit[0].float().cpu().numpy().reshape(n_out, q)

@@ -223,3 +223,69 @@ def test_bad_arguments(config, net):
         Forecaster(net, config, max_history_frames=2)
     with pytest.raises(sensors.SensorError, match="unknown sensor"):
         Forecaster(net, config, sensor="no-such-lidar")
+
+
+def test_prepared_network_gives_the_same_forecast(config):
+    """model.prepare_for_inference (BN folded, channels_last: what the node runs on the
+    CPU) changes neither the forecast nor the rendered scans; the outputs are dense."""
+    from occ_forecast_ros.model import prepare_for_inference
+
+    torch.manual_seed(1)
+    plain = OccupancyNet(config)
+    with torch.no_grad():  # non-trivial BN statistics, so that folding them matters
+        for m in plain.modules():
+            if isinstance(m, torch.nn.BatchNorm2d):
+                m.running_mean.uniform_(-0.5, 0.5)
+                m.running_var.uniform_(0.5, 2.0)
+    plain.eval()
+    with torch.inference_mode():
+        prepared = prepare_for_inference(plain)
+    outs = []
+    for model in (plain, prepared):
+        fc = Forecaster(model, config, sensor="vlp16", max_rays=2000)
+        for k in range(3):
+            fc.add_frame(frame(1.0 + 0.1 * k, x=0.5 * k))
+        outs.append(fc.forecast())
+    a, b = outs
+    assert b.sigma.flags["C_CONTIGUOUS"] and b.probability.flags["C_CONTIGUOUS"]
+    assert float(np.abs(a.sigma).max()) > 0.0
+    np.testing.assert_allclose(b.sigma, a.sigma, rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(b.probability, a.probability, rtol=1e-4, atol=1e-5)
+    for pa, pb in zip(a.future_points, b.future_points):
+        assert abs(len(pa) - len(pb)) <= 2  # a ray exactly at a surface may flip
+    np.testing.assert_array_equal(b.observed_columns, a.observed_columns)
+
+
+def test_occupancy_columns_match_the_voxel_centres():
+    """The vectorised occupancy cloud equals voxel centres mapped by T_world_ref; the
+    height band and the point cap select the right voxels."""
+    from occ_forecast_ros import transforms
+    from occ_forecast_ros.forecaster import Forecast
+    from occ_forecast_ros.ros.outputs import occupancy_columns
+
+    rng = np.random.default_rng(3)
+    z, y, x = GRID.shape_zyx
+    prob = rng.uniform(0, 1, (2, z, y, x)).astype(np.float32)
+    T = np.eye(4)
+    T[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    T[:3, 3] = [120.5, -40.25, 3.0]
+    fc = Forecast(stamp_ns=1, frame_id="lidar", times_s=(0.1, 0.2), sigma=-np.log1p(-prob),
+                  probability=prob, T_world_ref=T, T_world_future=np.stack([T, T]),
+                  T_ref_future=np.stack([np.eye(4)] * 2), future_points=[],
+                  observed_columns=np.ones((y, x), bool), input_stamps_ns=np.zeros(3, np.int64))
+    band = np.zeros(z, bool)
+    band[2:5] = True
+    cols, truncated = occupancy_columns(fc, GRID, 0.7, 10**9, band)
+    it, iz, iy, ix = np.nonzero((prob > 0.7) & band[None, :, None, None])
+    want = transforms.transform_points(T, voxel_centres(GRID, iz, iy, ix))
+    assert not truncated and len(cols["x"]) == len(it) > 0
+    got = np.stack([cols["x"], cols["y"], cols["z"]], axis=1)
+    np.testing.assert_allclose(got, want, atol=1e-4)
+    np.testing.assert_array_equal(cols["probability"], prob[it, iz, iy, ix])
+    np.testing.assert_array_equal(cols["t"], np.float32([0.1, 0.2])[it])
+    assert all(c.dtype == np.float32 for c in cols.values())
+
+    capped, truncated = occupancy_columns(fc, GRID, 0.7, 50)
+    assert truncated and len(capped["probability"]) == 50
+    above = np.sort(prob[prob > 0.7])[::-1]
+    np.testing.assert_array_equal(np.sort(capped["probability"])[::-1], above[:50])

@@ -88,16 +88,11 @@ class ForecasterNode(Node):
         self.p = declare_parameters(self)
         self._load_model()
         from .. import transforms
-        from .outputs import bev_layers
 
         self.T_base_lidar = params_mod.lidar_extrinsic(self.p)
-        self.bev_z_mask = bev_layers(self.config.grid, float(self.T_base_lidar[2, 3]),
-                                     tuple(self.p.bev_height_range))
-        if not self.bev_z_mask.any():
-            raise StartupError(
-                f"parameter bev_height_range = {list(self.p.bev_height_range)} selects no layer "
-                f"of the grid (z {list(self.config.grid.z_range)} m in the lidar frame, lidar "
-                f"{self.T_base_lidar[2, 3]:g} m above the base frame)")
+        lidar_height = float(self.T_base_lidar[2, 3])
+        self.bev_z_mask = self._height_layers("bev_height_range", lidar_height)
+        self.occupancy_z_mask = self._height_layers("occupancy_height_range", lidar_height)
         self.poses = transforms.PoseBuffer(max_extrapolation_s=self.p.odom_max_extrapolation_s,
                                            max_age_s=self.p.odom_max_age_s)
         self._poses_lock = threading.Lock()
@@ -114,12 +109,25 @@ class ForecasterNode(Node):
         self._worker.start()
 
     # ------------------------------------------------------------------ set-up
+    def _height_layers(self, name: str, lidar_height: float) -> np.ndarray:
+        """(Z,) bool grid layers of the height band parameter `name` (StartupError if none)."""
+        from .outputs import bev_layers
+
+        band = tuple(getattr(self.p, name))
+        mask = bev_layers(self.config.grid, lidar_height, band)
+        if not mask.any():
+            raise StartupError(
+                f"parameter {name} = {list(band)} selects no layer of the grid (z "
+                f"{list(self.config.grid.z_range)} m in the lidar frame, lidar {lidar_height:g} m "
+                "above the base frame)")
+        return mask
+
     def _load_model(self) -> None:
         import torch
 
         from ..checkpoint import CheckpointError, load_checkpoint
         from ..forecaster import Forecaster, resolve_device
-        from ..model import fuse_for_inference
+        from ..model import fuse_for_inference, prepare_for_inference
 
         path = Path(self.p.checkpoint) if self.p.checkpoint else params_mod.default_checkpoint()
         try:
@@ -140,8 +148,13 @@ class ForecasterNode(Node):
         self.checkpoint_path = path
         sensor = self.p.sensor or None
         try:
+            with torch.inference_mode():
+                # On the CPU: BN folded and channels_last weights (about 60 ms less per
+                # forecast for cpu-1s, BENCHMARKS.md "Node"); elsewhere only BN folded.
+                net = (prepare_for_inference(loaded.model) if device.type == "cpu"
+                       else fuse_for_inference(loaded.model))
             self.forecaster = Forecaster(
-                fuse_for_inference(loaded.model).to(device), self.config, device, sensor,
+                net.to(device), self.config, device, sensor,
                 forecast_period_s=self.p.forecast_period_s, motion_model=self.p.motion_model,
                 max_history_frames=max(self.p.max_history_frames, self.config.horizon.n_input),
                 max_rays=self.p.max_rays)
@@ -344,7 +357,8 @@ class ForecasterNode(Node):
         frame, grid = self.p.forecast_frame, self.config.grid
         if self.p.publish_occupancy:
             msg, truncated = outputs.occupancy_cloud_msg(fc, grid, frame, self.p.occupancy_threshold,
-                                                         self.p.max_occupancy_points)
+                                                         self.p.max_occupancy_points,
+                                                         self.occupancy_z_mask)
             if truncated:
                 self.stats.occupancy_was_truncated()
             self.pub_occupancy.publish(msg)

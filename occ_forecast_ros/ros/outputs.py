@@ -22,28 +22,40 @@ import array
 
 import numpy as np
 
-from .. import transforms
 from ..config import GridConfig
-from ..forecaster import Forecast, bev_values, voxel_centres, yaw_only
+from ..forecaster import Forecast, bev_values, yaw_only
 from . import conversions
 
 
-def occupancy_columns(fc: Forecast, grid: GridConfig, threshold: float,
-                      max_points: int) -> tuple[dict[str, np.ndarray], bool]:
+def occupancy_columns(fc: Forecast, grid: GridConfig, threshold: float, max_points: int,
+                      z_mask: np.ndarray | None = None) -> tuple[dict[str, np.ndarray], bool]:
     """Columns x, y, z, t, probability of the voxels above threshold (world frame), and
-    whether max_points truncated them (the most probable are kept)."""
-    prob = fc.probability
-    it, iz, iy, ix = np.nonzero(prob > threshold)
-    p = prob[it, iz, iy, ix]
+    whether max_points truncated them (the most probable are kept).
+
+    z_mask (Z,) bool limits the voxels to some layers (e.g. the obstacle band above the
+    ground, as for the BEV grids); None = every layer."""
+    prob = np.ascontiguousarray(fc.probability)
+    above = prob > threshold
+    if z_mask is not None:
+        above[:, ~np.asarray(z_mask, bool)] = False
+    flat = np.flatnonzero(above)  # one pass; np.nonzero would build four index arrays
+    p = prob.reshape(-1)[flat]
     truncated = len(p) > max_points
     if truncated:
         keep = np.argpartition(-p, max_points - 1)[:max_points]
-        it, iz, iy, ix, p = it[keep], iz[keep], iy[keep], ix[keep], p[keep]
-    centres = transforms.transform_points(fc.T_world_ref, voxel_centres(grid, iz, iy, ix))
+        flat, p = flat[keep], p[keep]
+    it, iz, iy, ix = np.unravel_index(flat, prob.shape)
+    # Voxel index -> world point is one affine map: fold the voxel size, the grid corner
+    # and T_world_ref into it and apply it in float32 (the message's type) in one matmul.
+    T = np.asarray(fc.T_world_ref, dtype=np.float64)
+    A = T[:3, :3] * grid.voxel_size
+    b = T[:3, :3] @ (np.asarray(grid.lower, np.float64) + 0.5 * grid.voxel_size) + T[:3, 3]
+    idx = np.empty((len(flat), 3), np.float32)
+    idx[:, 0], idx[:, 1], idx[:, 2] = ix, iy, iz
+    centres = idx @ A.T.astype(np.float32) + b.astype(np.float32)
     times = np.asarray(fc.times_s, dtype=np.float32)[it]
-    return ({"x": centres[:, 0].astype(np.float32), "y": centres[:, 1].astype(np.float32),
-             "z": centres[:, 2].astype(np.float32), "t": times,
-             "probability": p.astype(np.float32)}, truncated)
+    return ({"x": centres[:, 0], "y": centres[:, 1], "z": centres[:, 2], "t": times,
+             "probability": p.astype(np.float32, copy=False)}, truncated)
 
 
 def future_point_columns(fc: Forecast) -> dict[str, np.ndarray]:
@@ -64,9 +76,9 @@ def bev_origin(fc: Forecast, grid: GridConfig) -> np.ndarray:
 
 
 def occupancy_cloud_msg(fc: Forecast, grid: GridConfig, frame_id: str, threshold: float,
-                        max_points: int):
-    """(PointCloud2, truncated)."""
-    cols, truncated = occupancy_columns(fc, grid, threshold, max_points)
+                        max_points: int, z_mask: np.ndarray | None = None):
+    """(PointCloud2, truncated); z_mask as in occupancy_columns."""
+    cols, truncated = occupancy_columns(fc, grid, threshold, max_points, z_mask)
     return conversions.to_ros_cloud(fc.stamp_ns, frame_id, cols), truncated
 
 

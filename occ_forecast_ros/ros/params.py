@@ -46,6 +46,10 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("bev_height_range", [0.3, 3.0], "~/output/bev/t_<k> cell = max probability of the "
               "column's voxels whose centre is this high above the base frame (m; min, max; a "
               "level lidar lidar_xyz[2] above it); [-100.0, 100.0] = the whole grid column"),
+    ParamSpec("occupancy_height_range", [0.3, 3.0], "~/output/occupancy keeps only voxels whose "
+              "centre is this high above the base frame (m; min, max; as bev_height_range): the "
+              "obstacle band a planner needs, without the ground layer that otherwise fills the "
+              "cloud; [-100.0, 100.0] = every layer"),
     ParamSpec("max_occupancy_points", 200000, "cap on ~/output/occupancy points (the most probable "
               "are kept)", range=(1, 50_000_000)),
     ParamSpec("forecast_period_s", 0.0, "cadence: at most one forecast per this much input time; "
@@ -93,6 +97,7 @@ class NodeParams:
     input_qos: str
     occupancy_threshold: float
     bev_height_range: tuple[float, ...]
+    occupancy_height_range: tuple[float, ...]
     max_occupancy_points: int
     forecast_period_s: float
     motion_model: str
@@ -122,9 +127,10 @@ def check_values(values: dict[str, Any]) -> NodeParams:
         if spec.range is not None and not spec.range[0] <= v <= spec.range[1]:
             raise ValueError(f"parameter {spec.name} = {v!r} is out of range "
                              f"[{spec.range[0]:g}, {spec.range[1]:g}]")
-    band = values["bev_height_range"]
-    if len(band) != 2 or not band[0] < band[1]:
-        raise ValueError(f"parameter bev_height_range = {list(band)} must be [min, max] with min < max")
+    for name in ("bev_height_range", "occupancy_height_range"):
+        band = values[name]
+        if len(band) != 2 or not band[0] < band[1]:
+            raise ValueError(f"parameter {name} = {list(band)} must be [min, max] with min < max")
     if len(values["lidar_xyz"]) != 3:
         raise ValueError(f"parameter lidar_xyz = {list(values['lidar_xyz'])} must have 3 elements")
     rot = values["lidar_rotation"]
