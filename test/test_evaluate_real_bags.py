@@ -1,0 +1,72 @@
+"""`occ-forecast evaluate` on bags converted from the real KITTI and Argoverse 2 samples."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+import torch
+
+from occ_forecast_ros.checkpoint import save_checkpoint
+from occ_forecast_ros.cli import main as cli_main
+from occ_forecast_ros.config import Config, GridConfig, HorizonConfig, ModelConfig
+from occ_forecast_ros.convert.argoverse2 import convert_argoverse2
+from occ_forecast_ros.convert.kitti import convert_kitti
+from occ_forecast_ros.model import OccupancyNet
+
+# The samples hold 6 KITTI scans and 2 AV2 sweeps at 10 Hz: short horizons at 0.1 s.
+GRID = GridConfig((-32.0, 32.0), (-32.0, 32.0), (-3.2, 3.2), 0.4)
+
+
+def config(n_in: int, n_out: int) -> Config:
+    return Config(name=f"real-{n_in}-{n_out}", grid=GRID,
+                  horizon=HorizonConfig(n_in, n_out, 0.1, 0.1, 0.03),
+                  model=ModelConfig(encoder_widths=(4, 8, 8, 8, 8), decoder_widths=(8, 4)))
+
+
+def evaluate(args: list[str], capsys) -> dict:
+    rc = cli_main(["evaluate", "--no-progress", "--plots", "1", *args])
+    printed = capsys.readouterr().out
+    assert rc == 0, printed
+    assert "| horizon (s) |" in printed
+    out = args[args.index("--out") + 1]
+    return json.loads((Path(out) / "metrics.json").read_text())
+
+
+def test_evaluate_on_converted_kitti(kitti_dir, tmp_path, capsys):
+    bag = tmp_path / "kitti.mcap"
+    assert convert_kitti(kitti_dir, bag, progress=False) == 6
+    cfg = config(2, 2)
+    cfg.save_yaml(tmp_path / "cfg.yaml")
+    torch.manual_seed(0)
+    save_checkpoint(tmp_path / "model.pt", OccupancyNet(cfg).eval(), cfg, epoch=0, step=0)
+
+    report = evaluate(["--checkpoint", str(tmp_path / "model.pt"), "--config", str(tmp_path / "cfg.yaml"),
+                       "--out", str(tmp_path / "eval"), str(bag)], capsys)
+    # 6 scans, 2 in / 2 out: t0 = scans 1, 2, 3.
+    assert report["samples"] == 3
+    for method in ("model", "ray_tracing"):
+        for horizon in ("0.1", "0.2"):
+            row = report[method][horizon]
+            assert all(math.isfinite(row[k]) and row[k] >= 0
+                       for k in ("l1", "absrel", "chamfer_near_field", "chamfer")), row
+    # Aggregated past returns predict the next real scans well (a street seen 0.1 s apart).
+    assert report["ray_tracing"]["0.1"]["l1"] < 2.0
+    assert (tmp_path / "eval" / "bev_0.png").stat().st_size > 0
+
+
+def test_evaluate_baseline_on_converted_argoverse2(shared_data, tmp_path, capsys):
+    bag = tmp_path / "av2.mcap"
+    assert convert_argoverse2(shared_data / "argoverse2_sensor_log", bag, progress=False) == 2
+    config(1, 1).save_yaml(tmp_path / "cfg.yaml")
+    report = evaluate(["--baseline-only", "--config", str(tmp_path / "cfg.yaml"),
+                       "--out", str(tmp_path / "eval"), str(bag)], capsys)
+    assert report["samples"] == 1
+    row = report["ray_tracing"]["0.1"]
+    # The ego barely moves between the two sweeps, so the error is the 0.4 m voxels' own
+    # (grazing ground rays stop in the first ground voxel they cross): measured 2.2 m /
+    # 9.9 % here, 1.3 m / 6.0 % with 0.2 m voxels. A wrong frame or pose is tens of metres.
+    assert math.isfinite(row["l1"]) and row["l1"] < 3.0
+    assert row["absrel"] < 0.15
+    assert row["chamfer_near_field"] < 1.0
