@@ -7,7 +7,7 @@
     # model
     checkpoint: ""              # empty = the shipped models/cpu-1s.pt
     device: auto                # auto | cpu | cuda
-    num_threads: 1              # torch CPU threads, 0 = torch default (one per core)
+    num_threads: 2              # torch CPU threads, 0 = torch default (one per core)
     # frames and extrinsic T_base_lidar
     forecast_frame: odom
     lidar_frame: lidar          # clouds in another frame are skipped (no extrinsic for them)

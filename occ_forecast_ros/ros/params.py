@@ -30,9 +30,9 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "(package share directory, else the source tree)"),
     ParamSpec("device", "auto", "torch device for the network and the renderer",
               choices=("auto", "cpu", "cuda")),
-    ParamSpec("num_threads", 1, "torch intra-op CPU threads; 0 = torch's default (one per core). "
-              "1 is far faster on a CPU shared with other processes (no spinning OpenMP "
-              "threads fighting for the cores)", range=(0, 256)),
+    ParamSpec("num_threads", 2, "torch intra-op CPU threads; 0 = torch's default (one per core). "
+              "2 measured best on a 2-core CPU (BENCHMARKS.md \"Node\"); 1 leaves a core to "
+              "other processes on a shared CPU", range=(0, 256)),
     ParamSpec("forecast_frame", "odom", "frame of every output (the odometry frame the poses are in)"),
     ParamSpec("lidar_frame", "lidar", "frame_id the input clouds must carry (the extrinsic below "
               "is for it); empty = accept any frame_id"),
