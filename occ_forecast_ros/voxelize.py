@@ -5,8 +5,30 @@ from typing import Sequence
 
 import numpy as np
 import torch
+from numba import njit
 
 from .config import GridConfig
+
+
+@njit(cache=True)
+def _mark_cpu(points, b, n_time, lower, voxel_size, nz, ny, nx, out):
+    """CPU path of voxelize for one batch element: one pass over the points, no temporaries
+    (the torch path makes about ten full-size passes; 20 ms against 1 ms for 250k points).
+    Same arithmetic as the torch path: float64 floor((p - lower) / voxel_size).
+    Returns the row of the first bad time index, or -1."""
+    for i in range(points.shape[0]):
+        t = np.float64(points[i, 3])
+        if np.floor(t) != t or t < 0 or t >= n_time:  # NaN fails the first test
+            return i
+        fx = np.floor((np.float64(points[i, 0]) - lower[0]) / voxel_size)
+        fy = np.floor((np.float64(points[i, 1]) - lower[1]) / voxel_size)
+        fz = np.floor((np.float64(points[i, 2]) - lower[2]) / voxel_size)
+        # Written so that NaN compares False: outside.
+        if not (fx >= 0 and fx < nx and fy >= 0 and fy < ny and fz >= 0 and fz < nz):
+            continue
+        lin = (((b * n_time + int(t)) * nz + int(fz)) * ny + int(fy)) * nx + int(fx)
+        out[lin] = 1.0
+    return -1
 
 
 def voxelize(points_list: Sequence[np.ndarray | torch.Tensor], n_time: int, grid: GridConfig,
@@ -37,6 +59,14 @@ def voxelize(points_list: Sequence[np.ndarray | torch.Tensor], n_time: int, grid
             raise ValueError(f"voxelize: points_list[{b}] must be (M, 4) x, y, z, time_index; "
                              f"got shape {tuple(p.shape)}")
         if p.shape[0] == 0:
+            continue
+        if device.type == "cpu":
+            rows = p.numpy()
+            bad_row = _mark_cpu(np.ascontiguousarray(rows), b, n_time, np.asarray(grid.lower, np.float64),
+                                float(grid.voxel_size), nz, ny, nx, out.numpy())
+            if bad_row >= 0:
+                raise ValueError(f"voxelize: points_list[{b}] has time index {rows[bad_row, 3].item()!r}; "
+                                 f"expected an integer in [0, {n_time})")
             continue
         p = p.to(torch.float64)
         t = p[:, 3]
