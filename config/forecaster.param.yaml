@@ -8,6 +8,7 @@
     checkpoint: ""              # empty = the shipped models/cpu-1s.pt
     device: auto                # auto | cpu | cuda
     num_threads: 2              # torch CPU threads, 0 = torch default (one per core)
+    precision: auto             # auto (bf16 where the CPU/GPU has it natively) | fp32 | bf16
     # frames and extrinsic T_base_lidar
     forecast_frame: odom
     lidar_frame: lidar          # clouds in another frame are skipped (no extrinsic for them)

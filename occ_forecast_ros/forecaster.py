@@ -132,6 +132,25 @@ def resolve_device(name: str) -> torch.device:
         raise ValueError(f"device = {name!r} is not one of cpu, cuda, cuda:N, auto") from None
 
 
+PRECISIONS = ("auto", "fp32", "bf16")
+
+
+def resolve_precision(name: str, device: torch.device) -> str:
+    """'fp32', 'bf16', or 'auto': bf16 where the device computes it natively (CPUs with
+    AVX512-BF16/AMX through oneDNN, CUDA GPUs that support it), else fp32. On this
+    project's CPU the cpu-1s network runs about 3x faster in bf16 (BENCHMARKS.md "Node")
+    while its density changes by under 1e-3 on average."""
+    if name not in PRECISIONS:
+        raise ValueError(f"precision = {name!r} is not one of {', '.join(PRECISIONS)}")
+    if name != "auto":
+        return name
+    if device.type == "cuda":
+        return "bf16" if torch.cuda.is_bf16_supported() else "fp32"
+    if device.type == "cpu" and torch.backends.mkldnn.is_available():
+        return "bf16" if torch.ops.mkldnn._is_mkldnn_bf16_supported() else "fp32"
+    return "fp32"
+
+
 class Forecaster:
     """Bounded frame history -> occupancy forecasts and rendered future scans.
 
@@ -147,12 +166,14 @@ class Forecaster:
     max_history_frames: hard cap on the buffer length, whatever the input rate.
     max_rays: cap on the rays of a rendered future scan per time step (beams are kept,
         azimuths subsampled evenly); 0 = every ray of the sensor model.
+    precision: the network's arithmetic: "fp32", "bf16" (torch.autocast; the density is
+        handed on in float32) or "auto" (resolve_precision).
     """
 
     def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
                  sensor: "sensors.SensorModel | str | None" = None, *,
                  forecast_period_s: float = 0.0, motion_model: str = "constant_velocity",
-                 max_history_frames: int = 32, max_rays: int = 0):
+                 max_history_frames: int = 32, max_rays: int = 0, precision: str = "fp32"):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of {', '.join(MOTION_MODELS)}")
         if max_history_frames < config.horizon.n_input:
@@ -161,6 +182,7 @@ class Forecaster:
         self.config = config
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
+        self.precision = resolve_precision(precision, self.device)
         self.forecast_period_s = float(forecast_period_s)
         self.motion_model = motion_model
         self.max_rays = int(max_rays)
@@ -310,11 +332,12 @@ class Forecaster:
 
         t = time.perf_counter()
         occupancy = voxelize([sample.input_points], h.n_input, grid, device=self.device)
-        with torch.inference_mode():
+        with torch.inference_mode(), torch.autocast(self.device.type, dtype=torch.bfloat16,
+                                                    enabled=self.precision == "bf16"):
             # A channels_last network (model.prepare_for_inference) hands back a strided
             # view: make it dense once, here, or every later pass (probability, renderer,
             # threshold, BEV max) walks it out of order (measured: BEV 8 ms instead of 1).
-            sigma = self.model(occupancy).contiguous()  # [1, T_out, Z, Y, X]
+            sigma = self.model(occupancy).float().contiguous()  # [1, T_out, Z, Y, X]
             probability = render_mod.occupancy_probability(sigma)
         timings["network"] = _ms_since(t)
 

@@ -289,3 +289,30 @@ def test_occupancy_columns_match_the_voxel_centres():
     assert truncated and len(capped["probability"]) == 50
     above = np.sort(prob[prob > 0.7])[::-1]
     np.testing.assert_array_equal(np.sort(capped["probability"])[::-1], above[:50])
+
+
+def test_bf16_precision_stays_close_to_fp32(config):
+    """precision="bf16" (what "auto" picks on CPUs with native bf16) runs the network under
+    autocast and hands on a float32 density close to the fp32 one."""
+    torch.manual_seed(2)
+    model = OccupancyNet(config).eval()
+    outs = []
+    for precision in ("fp32", "bf16"):
+        fc = Forecaster(model, config, sensor="vlp16", max_rays=2000, precision=precision)
+        assert fc.precision == precision
+        for k in range(3):
+            fc.add_frame(frame(1.0 + 0.1 * k, x=0.5 * k))
+        outs.append(fc.forecast())
+    a, b = outs
+    assert b.sigma.dtype == np.float32 and float(np.abs(a.sigma).max()) > 0.0
+    # bf16 keeps 8 bits of mantissa: about 0.4 % of a value, a little more after the layers.
+    assert np.abs(b.probability - a.probability).mean() < 5e-3
+    assert np.abs(b.probability - a.probability).max() < 0.1
+
+
+def test_precision_names_are_checked(config, net):
+    from occ_forecast_ros.forecaster import resolve_precision
+
+    assert resolve_precision("auto", torch.device("cpu")) in ("fp32", "bf16")
+    with pytest.raises(ValueError, match="precision = 'fp16' is not one of auto, fp32, bf16"):
+        Forecaster(net, config, precision="fp16")

@@ -157,13 +157,14 @@ class ForecasterNode(Node):
                 net.to(device), self.config, device, sensor,
                 forecast_period_s=self.p.forecast_period_s, motion_model=self.p.motion_model,
                 max_history_frames=max(self.p.max_history_frames, self.config.horizon.n_input),
-                max_rays=self.p.max_rays)
+                max_rays=self.p.max_rays, precision=self.p.precision)
         except (KeyError, ValueError) as exc:
-            raise StartupError(f"parameter sensor / motion_model: {exc}") from None
+            raise StartupError(f"parameter sensor / motion_model / precision: {exc}") from None
         g, h = self.config.grid, self.config.horizon
         self.get_logger().info(
             f"checkpoint {path} ({self.config.name}): grid {g.shape_zyx} at {g.voxel_size} m, "
-            f"{h.n_input} in / {h.n_output} out every {h.output_period_s} s, device {device}")
+            f"{h.n_input} in / {h.n_output} out every {h.output_period_s} s, device {device}, "
+            f"{self.forecaster.precision}")
 
     def _make_interfaces(self) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
@@ -337,7 +338,8 @@ class ForecasterNode(Node):
 
             h = self.config.horizon
             probe = Forecaster(self.forecaster.model, self.config, self.forecaster.device,
-                               self.forecaster.fixed_sensor or "vlp16", max_rays=512)
+                               self.forecaster.fixed_sensor or "vlp16", max_rays=512,
+                               precision=self.forecaster.precision)
             rng = np.random.default_rng(0)
             pts = (rng.normal(size=(2000, 3)) * [10, 10, 1]).astype(np.float32)
             for k in range(h.n_input):

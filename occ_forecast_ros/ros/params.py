@@ -33,6 +33,9 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("num_threads", 2, "torch intra-op CPU threads; 0 = torch's default (one per core). "
               "2 measured best on a 2-core CPU (BENCHMARKS.md \"Node\"); 1 leaves a core to "
               "other processes on a shared CPU", range=(0, 256)),
+    ParamSpec("precision", "auto", "network arithmetic: auto = bf16 where the CPU/GPU computes it "
+              "natively (AVX512-BF16/AMX, recent GPUs), else fp32; fp32; bf16",
+              choices=("auto", "fp32", "bf16")),
     ParamSpec("forecast_frame", "odom", "frame of every output (the odometry frame the poses are in)"),
     ParamSpec("lidar_frame", "lidar", "frame_id the input clouds must carry (the extrinsic below "
               "is for it); empty = accept any frame_id"),
@@ -90,6 +93,7 @@ class NodeParams:
     checkpoint: str
     device: str
     num_threads: int
+    precision: str
     forecast_frame: str
     lidar_frame: str
     lidar_xyz: tuple[float, ...]
