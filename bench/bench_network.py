@@ -42,6 +42,7 @@ if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
 from occ_forecast_ros.config import PRESETS, Config, GridConfig, ModelConfig  # noqa: E402
+from occ_forecast_ros.forecaster import resolve_precision  # noqa: E402
 from occ_forecast_ros.model import OccupancyNet, fuse_for_inference  # noqa: E402
 
 N_SCAN_RAYS = 30_000
@@ -127,8 +128,12 @@ def inference_model(config: Config, fuse: bool = True, channels_last: bool = Tru
 
 def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: np.ndarray,
                    reps: int = 15, warmup: int = 3, density: str = "model",
-                   idle_gate: float | None = None, max_wait_s: float = 20.0) -> dict:
+                   idle_gate: float | None = None, max_wait_s: float = 20.0,
+                   precision: str = "fp32") -> dict:
     """Median / p95 of voxelize + network + render (5 x 30k rays), and the split.
+
+    precision "bf16" runs the network under torch.autocast as the Forecaster does when
+    its precision resolves to bf16 (CPUs with native bf16); the density stays float32.
 
     density "model": render through the network's output (what the node does);
     "occupied": through the voxelized past returns at OCCUPIED_SIGMA, a stand-in for a
@@ -158,7 +163,8 @@ def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: n
         occ = voxelize([sample.input_points], h.n_input, grid)
         t1 = time.perf_counter()
         with torch.inference_mode():
-            sigma = model(occ)
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=precision == "bf16"):
+                sigma = model(occ).float()
             if density == "occupied":
                 sigma = (occ.amax(dim=1, keepdim=True) * OCCUPIED_SIGMA).expand_as(sigma)
             t2 = time.perf_counter()
@@ -296,8 +302,13 @@ def run(quick: bool = False, with_candidates: bool = False,
     model, source = inference_model(cpu, checkpoint=checkpoint)
     density = "model" if source.startswith("trained") else "occupied"
     reps = 5 if quick else 21
+    # The node's arithmetic: bf16 where this CPU has it natively (forecaster.resolve_precision).
+    precision = resolve_precision("auto", torch.device("cpu"))
     step = online_step_ms(cpu, model, sample, directions, reps=reps, density=density,
-                          idle_gate=IDLE_GATE)
+                          idle_gate=IDLE_GATE, precision=precision)
+    fp32 = (step if precision == "fp32" else
+            online_step_ms(cpu, model, sample, directions, reps=max(5, reps // 2),
+                           density=density, idle_gate=IDLE_GATE))
     # The same step without BN folding and channels_last, for the record.
     eager_model, _ = inference_model(cpu, fuse=False, channels_last=False, checkpoint=checkpoint)
     eager = online_step_ms(cpu, eager_model, sample, directions, reps=max(5, reps // 2),
@@ -305,7 +316,9 @@ def run(quick: bool = False, with_candidates: bool = False,
     result: dict = {
         "online_step_ms": {
             "cpu_preset_median": step["total_median"], "cpu_preset_p95": step["total_p95"],
-            "breakdown": step, "plain_network_median": eager["network_median"],
+            "breakdown": step, "precision": precision,
+            "fp32_network_median": fp32["network_median"], "fp32_total_median": fp32["total_median"],
+            "plain_network_median": eager["network_median"],
             "plain_total_median": eager["total_median"],
             "weights": source, "density": density, "rays_per_time": len(directions),
             "output_times": cpu.horizon.n_output, "grid_zyx": list(cpu.grid.shape_zyx),
