@@ -3,14 +3,14 @@ starting / stopping ROS processes with bounded waits (never leaving one behind).
 from __future__ import annotations
 
 import json
-import os
-import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+from occ_forecast_ros.ros.session import stop_process
 
 REPO = Path(__file__).resolve().parents[1]
 PYTHON = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python").exists() \
@@ -116,16 +116,7 @@ def start(cmd: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
 
 def stop(proc: subprocess.Popen, timeout: float = 10.0) -> int | None:
     """SIGINT (clean rclpy shutdown), then SIGKILL after timeout; returns the exit code."""
-    if proc.poll() is None:
-        try:
-            os.killpg(proc.pid, signal.SIGINT)
-            return proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            return proc.wait(5)
-        except ProcessLookupError:
-            pass
-    return proc.poll()
+    return stop_process(proc, timeout)
 
 
 def wait_for_line(log: Path, text: str, proc: subprocess.Popen, timeout: float) -> bool:

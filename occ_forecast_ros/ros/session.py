@@ -76,7 +76,8 @@ class _RssSampler(threading.Thread):
             self.stop.wait(self.period_s)
 
 
-def _stop_process(proc: subprocess.Popen, timeout: float = 15.0) -> int | None:
+def stop_process(proc: subprocess.Popen, timeout: float = 15.0) -> int | None:
+    """SIGINT to the process group (clean rclpy shutdown), SIGKILL after timeout; the exit code."""
     if proc.poll() is None:
         try:
             os.killpg(proc.pid, signal.SIGINT)
@@ -172,7 +173,7 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
                 break
         rec = recorder.snapshot()
     finally:
-        code = _stop_process(proc)
+        code = stop_process(proc)
         sampler.stop.set()
         executor.shutdown()
         node.destroy_node()
