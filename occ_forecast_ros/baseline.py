@@ -1,25 +1,40 @@
-"""Aggregation ray-tracing baseline (Khurana et al. 2023, section 4).
+"""The two ray-tracing baselines: the paper's nearest-angle one, and a voxel one.
 
-Every past return of a sample (all input time indices, already in the reference frame)
-goes into one binary occupancy grid; the future query rays are rendered through it as
-an opaque world (density ``render.OCCUPIED_SIGMA`` on occupied voxels, 0 elsewhere).
-A ray therefore stops at the first voxel that held a past return; a ray that meets
-none escapes and gets the distance at which it leaves the grid, as the renderer
-defines (the escape probability is placed at the boundary). It knows the future sensor
-poses (like every method here) but nothing about motion in the scene.
+Both aggregate every past return of a sample (all input time indices, already in the
+reference frame); both know the future sensor poses (like every method here) and
+nothing about motion in the scene.
+
+* ``ray_tracing`` (:func:`nearest_angle_depths`), the paper's baseline (Khurana et al.
+  2023, section 4; the authors' raytracing_baseline.py with
+  ``compute_ray_errors(..., return_interpolated_pcd=True)``): for each future query ray
+  it takes, seen from the ray's future origin, the aggregated return nearest in angle
+  and places the point at that return's range along the query ray. There is no grid
+  and no bound: the range can lie beyond the volume, and the metrics clamp it like any
+  prediction. The authors measure the angle in the plane (atan2(x, y), atan2(z, y)) of
+  nuScenes axes, which is close to the true angle ahead of the vehicle and has seams
+  behind it; here the angle is the true angle between directions (the nearest unit
+  vector by chord length, found with scipy's k-d tree).
+* ``voxel_ray_tracing`` (:func:`voxel_ray_tracing_depths`): one binary grid of the past
+  returns rendered as an opaque world (density ``render.OCCUPIED_SIGMA`` on occupied
+  voxels). A ray stops in the first voxel that held a past return, and a ray that
+  meets none escapes to the grid boundary. Sparse clouds leak (a ray passes between
+  the voxels of a thin surface), so it is a weaker baseline than the paper's. It is
+  rendered in float64: on an opaque grid the float32 walk can pick the neighbouring
+  voxel on grazing rays, which moves the depth by metres (BENCHMARKS.md "Renderer").
 """
 from __future__ import annotations
 
 import numpy as np
 import torch
+from scipy.spatial import cKDTree
 
 from .config import GridConfig
 from .frames import Sample
-from .metrics import points_along_rays
+from .metrics import MIN_RAY_LENGTH_M
 from .render import OCCUPIED_SIGMA, render
 from .voxelize import voxelize
 
-__all__ = ["aggregate_occupancy", "ray_tracing_depths", "ray_tracing_points",
+__all__ = ["aggregate_occupancy", "nearest_angle_depths", "voxel_ray_tracing_depths",
            "EARLY_STOP_EPS"]
 
 #: Transmittance below which a ray stops walking the grid: behind an occupied voxel of
@@ -36,40 +51,67 @@ def aggregate_occupancy(sample: Sample, grid: GridConfig,
     return voxelize([pts], 1, grid, device=device)
 
 
-def ray_tracing_depths(sample: Sample, grid: GridConfig, *,
-                       device: torch.device | str | None = None,
-                       early_stop_eps: float = EARLY_STOP_EPS) -> tuple[np.ndarray, np.ndarray]:
-    """Depth of each future query ray of ``sample`` through its aggregated past returns.
+def _unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    n = np.linalg.norm(v, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return v / n[:, None], n
+
+
+def nearest_angle_depths(sample: Sample, workers: int = -1) -> np.ndarray:
+    """The paper's ray-tracing baseline: a depth for each future query ray of ``sample``.
+
+    For the rays of future step k, seen from the sensor origin O_k: the range from O_k
+    of the aggregated past return nearest in angle to the ray's direction. Past returns
+    within 1 cm of O_k carry no direction and are left out, as in the authors' code.
 
     Returns:
-        (pred_depth (K,) float64 metres from the ray's origin along the direction of its
-        real return, valid (K,) bool). Invalid rays (the ray never enters the grid, or
-        has zero length) have depth NaN. K = len(sample.output_points), same order.
+        (K,) float64 metres along each query ray (same order as
+        ``sample.output_points``); NaN for a zero-length query ray, or when no past
+        return is left to choose from.
+    """
+    origins, ends, t_index = sample.output_rays()
+    depth = np.full(len(ends), np.nan)
+    past = np.asarray(sample.input_points[:, :3], dtype=np.float64)
+    for k in np.unique(t_index):
+        rays = np.flatnonzero(t_index == k)
+        origin = np.asarray(sample.output_origins[k], dtype=np.float64)
+        past_dir, past_range = _unit_rows(past - origin)
+        keep = past_range > MIN_RAY_LENGTH_M
+        if not keep.any():
+            continue
+        query_dir, query_range = _unit_rows(np.asarray(ends[rays], np.float64) - origin)
+        ok = query_range > 0
+        # For unit vectors the chord |u - v| = 2 sin(angle / 2) grows with the angle, so
+        # the Euclidean nearest neighbour is the nearest in angle.
+        _, nearest = cKDTree(past_dir[keep]).query(query_dir[ok], k=1, workers=workers)
+        depth[rays[ok]] = past_range[keep][nearest]
+    return depth
+
+
+def voxel_ray_tracing_depths(sample: Sample, grid: GridConfig, *,
+                             device: torch.device | str | None = None,
+                             early_stop_eps: float = EARLY_STOP_EPS) -> np.ndarray:
+    """The voxel baseline: depth of each future query ray through the opaque grid of the
+    aggregated past returns, rendered in float64.
+
+    Returns:
+        (K,) float64 metres from the ray's origin along the direction of its real return
+        (K = len(sample.output_points), same order); NaN where the ray never enters the
+        grid or has zero length.
     """
     origins, ends, _ = sample.output_rays()
     k = len(ends)
     if k == 0:
-        return np.zeros(0), np.zeros(0, bool)
+        return np.zeros(0)
     occupancy = aggregate_occupancy(sample, grid, device=device)
     dev = occupancy.device
     result = render(
-        occupancy * OCCUPIED_SIGMA,
-        torch.as_tensor(np.asarray(origins, np.float32), device=dev)[None],
-        torch.as_tensor(np.asarray(ends, np.float32), device=dev)[None],
+        occupancy.double() * OCCUPIED_SIGMA,
+        torch.as_tensor(np.asarray(origins, np.float64), device=dev)[None],
+        torch.as_tensor(np.asarray(ends, np.float64), device=dev)[None],
         torch.zeros(1, k, dtype=torch.int64, device=dev),  # one grid for every future time
         torch.ones(1, k, dtype=torch.bool, device=dev),
         grid, early_stop_eps=early_stop_eps)
     depth = result.depth[0].detach().cpu().numpy().astype(np.float64)
-    valid = result.valid[0].cpu().numpy().astype(bool)
-    depth[~valid] = np.nan
-    return depth, valid
-
-
-def ray_tracing_points(sample: Sample, grid: GridConfig, **kwargs) -> np.ndarray:
-    """Predicted points P = O + depth * d (K, 3) of the baseline, NaN rows where invalid.
-
-    The form ``metrics.MetricAccumulator.add_sample`` takes as ``pred_ends``.
-    """
-    origins, ends, _ = sample.output_rays()
-    depth, _ = ray_tracing_depths(sample, grid, **kwargs)
-    return points_along_rays(origins, ends, depth)
+    depth[~result.valid[0].cpu().numpy()] = np.nan
+    return depth

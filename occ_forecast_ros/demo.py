@@ -7,10 +7,11 @@
    DDS domain, replays the bag into it at real rate (headers restamped to the wall clock
    so that latency is measured against it) and records every output (ros/session.py).
 2. Scores the published rendered future scans (~/output/future_points) against the bag's
-   real future scans, per horizon, next to the aggregation ray-tracing baseline: for
-   each real future ray, the depth of the surface through the published points seen
-   from the real future sensor origin (surface_fit.depths_from_points, the paper's way
-   of scoring point-cloud forecasts), then near-field L1 / AbsRel and Chamfer
+   real future scans, per horizon, under the paper protocol, next to the paper's
+   nearest-angle ray-tracing baseline and the voxel one (predictors.py): for each real
+   future ray, the depth of the surface through the published points seen from the
+   real future sensor origin (surface_fit.depths_from_points, the paper's way of
+   scoring point-cloud forecasts), then near-field L1 / AbsRel and Chamfer
    (metrics.MetricAccumulator). The node renders from its own constant-velocity pose
    extrapolation; the real rays start at the true future poses.
 3. Writes <out>/report.md (metrics, latency p50/p95 input stamp -> delivery, forecasts/s,
@@ -46,21 +47,34 @@ def _resolve_bag(path: str | None) -> Path:
 
 
 def score(result, bag: Path, config, log=print):
-    """MetricAccumulator summaries {"node": ..., "ray tracing": ...} over the recorded
-    forecasts that have a full real future in the bag, plus the scored samples (for plots)."""
+    """Paper-protocol MetricAccumulator summaries over the recorded forecasts that have a
+    full real future in the bag: {"node": ..., "ray_tracing": ..., "ray_tracing_node_rays":
+    ..., "voxel_ray_tracing": ...}, plus a few scored samples (for the figures)."""
     from .bagio import BagReader
-    from .baseline import ray_tracing_points
-    from .metrics import MetricAccumulator, points_along_rays
+    from .metrics import MetricAccumulator
+    from .predictors import (PublishedPointsPredictor, RayTracingPredictor,
+                             VoxelRayTracingPredictor, score_depths)
     from .samples import SampleBuilder
-    from .surface_fit import depths_from_points
     from .transforms import invert, transform_points
 
     rec = result.recording
     times = config.horizon.output_times_s
     grid = config.grid
     by_stamp = {r.stamp_ns - result.stamp_offset_ns: r for r in rec.future_points}
-    acc_node, acc_base = MetricAccumulator(times), MetricAccumulator(times)
-    acc_same = MetricAccumulator(times)  # the baseline on the rays the node predicts
+
+    def published(sample):
+        """The node's forecast made at the sample's t0, per step, in its reference frame."""
+        r = by_stamp.get(sample.stamp_ns)
+        if r is None:
+            return None
+        pts = transform_points(invert(sample.T_world_ref), r.columns["xyz"].astype(np.float64))
+        t_col = np.asarray(r.columns["t"], dtype=np.float64)
+        return [pts[np.abs(t_col - t_k) < 1e-3] for t_k in times]
+
+    methods = [PublishedPointsPredictor(published), RayTracingPredictor(),
+               VoxelRayTracingPredictor(config)]
+    scores = {name: MetricAccumulator(times, "paper")
+              for name in ("node", "ray_tracing", "ray_tracing_node_rays", "voxel_ray_tracing")}
     # Figures need a forecast whose every BEV grid was recorded (depth-1 outputs may
     # replace one another before a busy subscriber takes them).
     bev_stamps = [{g.stamp_ns for g in rec.bev.get(k + 1, [])} for k in range(len(times))]
@@ -69,40 +83,26 @@ def score(result, bag: Path, config, log=print):
     n_scored = 0
     t_start = time.monotonic()
     for sample in SampleBuilder(config).build(BagReader(bag).frames()):
-        r = by_stamp.get(sample.stamp_ns)
-        if r is None:
+        if sample.stamp_ns not in by_stamp:
             continue
-        pts_ref = transform_points(invert(sample.T_world_ref), r.columns["xyz"].astype(np.float64))
-        t_col = np.asarray(r.columns["t"], dtype=np.float64)
-        origins, gt_ends, t_index = sample.output_rays()
-        pred_ends = np.full_like(gt_ends, np.nan, dtype=np.float64)
-        rendered = []
-        for k, t_k in enumerate(times):
-            mine = np.abs(t_col - t_k) < 1e-3
-            rendered.append(pts_ref[mine])
-            rays = t_index == k
-            if not rays.any():
-                continue
-            depth = depths_from_points(pts_ref[mine], sample.output_origins[k],
-                                       gt_ends[rays] - origins[rays])
-            pred_ends[rays] = points_along_rays(origins[rays], gt_ends[rays], depth)
-        acc_node.add_sample(t_index, origins, gt_ends, pred_ends, grid)
-        base_ends = ray_tracing_points(sample, grid)
-        acc_base.add_sample(t_index, origins, gt_ends, base_ends, grid)
-        base_same = base_ends.copy()
-        base_same[~np.isfinite(pred_ends).all(axis=1)] = np.nan
-        acc_same.add_sample(t_index, origins, gt_ends, base_same, grid)
+        depths = {m.name: m.predict(sample).depth for m in methods}
+        # The paper baseline on the rays the node predicts: the like-for-like comparison.
+        depths["ray_tracing_node_rays"] = np.where(np.isfinite(depths["node"]),
+                                                   depths["ray_tracing"], np.nan)
+        for name, depth in depths.items():
+            score_depths(scores[name], sample, depth, grid)
         n_scored += 1
-        if r.stamp_ns not in complete:
+        if by_stamp[sample.stamp_ns].stamp_ns not in complete:
             continue
-        kept.append((sample.stamp_ns, rendered, [gt_ends[t_index == k] for k in range(len(times))],
-                     sample))
+        t_index = sample.output_points[:, 3].astype(np.int64)
+        rendered = published(sample)
+        kept.append((sample.stamp_ns, rendered,
+                     [sample.output_points[t_index == k, :3] for k in range(len(times))], sample))
         if len(kept) > 3:  # keep only a few samples around for the figures
             kept.pop(len(kept) // 2)
     log(f"scored {n_scored} of {len(by_stamp)} forecasts (the others lack a full real future "
         f"in the bag) in {time.monotonic() - t_start:.1f} s")
-    return {"node (rendered points)": acc_node.summary(), "ray tracing": acc_base.summary(),
-            "ray tracing, node's rays": acc_same.summary()}, kept
+    return {name: acc.summary() for name, acc in scores.items()}, kept
 
 
 def latency_summary(result) -> dict:
@@ -238,9 +238,13 @@ def write_report(out: Path, *, bag: Path, ckpt: Path, config, scores, lat, figur
                  command: str) -> Path:
     from .metrics import format_table
 
-    keys = [*(k for k in scores["ray tracing"] if k != "mean"), "mean"]
+    from .predictors import labelled
+
+    keys = [*(k for k in scores["ray_tracing"] if k != "mean"), "mean"]
     fmt = lambda v, d=0: "n/a" if v is None or (isinstance(v, float) and np.isnan(v)) else f"{v:.{d}f}"  # noqa: E731
-    node_summary = scores["node (rendered points)"]["mean"]
+    node_summary = scores["node"]["mean"]
+    node_rays = {"node": scores["node"], "ray_tracing": scores["ray_tracing_node_rays"],
+                 "voxel_ray_tracing": scores["voxel_ray_tracing"]}
     stages = ", ".join(f"{k} {v:.0f}" for k, v in lat["stage_ms"].items())
     lines = [
         "# occ_forecast_ros demo",
@@ -277,20 +281,23 @@ def write_report(out: Path, *, bag: Path, ckpt: Path, config, scores, lat, figur
         "constant-velocity pose forecast) is turned into a depth along every query ray by a",
         "surface fitted through it (range-image mesh, `surface_fit.depths_from_points`; the",
         "paper's protocol for point-cloud forecasts); rays without support count as \"no",
-        "prediction\" and are left out. The baseline renders the same rays through all past",
-        "returns aggregated into one grid (`baseline.ray_tracing_points`), over all rays and",
-        "over the rays the node predicts (\"node's rays\": the like-for-like comparison of",
-        "L1 and AbsRel). Near-field metrics clamp rays to the model's grid.",
+        "prediction\" and are left out. Beside it: the paper's ray-tracing baseline (the past",
+        "return nearest in angle, `baseline.nearest_angle_depths`) on the rays the node",
+        "predicts (the like-for-like comparison of L1 and AbsRel), and the voxel ray tracing",
+        "(an opaque grid of past returns) on all rays. Protocol: the paper's (per-frame means,",
+        "then the mean over frames; `mean` is the paper's figure for the horizon), rays",
+        "clamped to the model's grid. The Chamfer table and the escaped share use all rays",
+        "of the baselines.",
         "",
-        format_table(scores, keys=keys, metrics=("l1", "absrel")),
+        format_table(labelled(node_rays), keys=keys, metrics=("l1", "absrel")),
         "",
-        format_table({k: v for k, v in scores.items() if k != "ray tracing, node's rays"},
-                     keys=keys, metrics=("chamfer_near_field", "chamfer")),
+        format_table(labelled({k: scores[k] for k in ("node", "ray_tracing", "voxel_ray_tracing")}),
+                     keys=keys, metrics=("chamfer_near_field", "chamfer", "escaped")),
         "",
         f"Rays scored (node): {node_summary['rays']} of {node_summary['rays_total']} "
         f"({node_summary['rays_no_prediction']} without a prediction, "
         f"{node_summary['rays_outside']} outside the volume); "
-        f"ray tracing: {scores['ray tracing']['mean']['rays']}.",
+        f"ray tracing: {scores['ray_tracing']['mean']['rays']}.",
         "",
         "## Figures",
         "",

@@ -1,26 +1,27 @@
-"""`occ-forecast evaluate`: the paper's metrics for a checkpoint and the ray-tracing baseline.
+"""`occ-forecast evaluate`: the paper's metrics for a checkpoint and both ray-tracing baselines.
 
     occ-forecast evaluate --checkpoint CK --out DIR BAG...
     occ-forecast evaluate --baseline-only --preset NAME --out DIR BAG...
 
-For every sample of the bags the future query rays (origin = the sensor at the future
-time, end = the real return) are rendered through the model's density and through the
-aggregated past returns (baseline.ray_tracing_depths); P = O + depth * direction is
-scored with metrics.MetricAccumulator: near-field L1, AbsRel, near-field and vanilla
-Chamfer per horizon. Outputs:
+For every sample of the bags, each method (predictors.py: the model, the paper's
+nearest-angle ray tracing, the voxel ray tracing) gives a depth along every future
+query ray (origin = the sensor at the future time, end = the real return), and one
+``metrics.MetricAccumulator`` per method scores P = O + depth * direction: near-field
+L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
+``--protocol paper`` (default: the authors' averaging) or ``pooled``. Outputs:
 
 * DIR/metrics.json: {"model": {"<horizon s>": {"l1", "absrel", "chamfer_near_field",
-  "chamfer", counts}, ..., "mean": {...}}, "ray_tracing": {...}, plus "occupancy" (IoU/AP
-  per horizon) when the bag carries ground truth, and the run's settings;
+  "chamfer", "escaped", counts}, ..., "mean": {...}}, "ray_tracing": {...},
+  "voxel_ray_tracing": {...}, plus "occupancy" (IoU/AP per horizon) when the bag carries
+  ground truth, and the run's settings ("protocol", "poses", ...);
 * DIR/metrics.md: the Markdown table (metrics.format_table), also printed;
 * DIR/bev_<i>.png (forecast occupancy per horizon beside the real future scan) and
   DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples.
 
 Future sensor poses: ``--poses gt`` (default) uses the logged poses, as the paper does;
-``--poses constant-velocity`` replaces them by a constant-velocity extrapolation of the
-last two input poses, as the online node must: every query ray then starts at the
-extrapolated sensor origin and points at the real return, so pose error shows up in the
-metrics the way it would online.
+``--poses constant-velocity`` replaces them, for every method, by a constant-velocity
+extrapolation of the last two input poses, as the online node must: every query ray
+then starts at the extrapolated sensor origin and points at the real return.
 """
 from __future__ import annotations
 
@@ -38,19 +39,13 @@ import torch
 from .bagio import BagError
 from .checkpoint import CheckpointError, check_compatible, load_checkpoint
 from .config import Config, ConfigError, load_config
-from .dataset import DatasetError, collate_samples, expand_bag_paths, samples_from_frames
+from .dataset import DatasetError, expand_bag_paths, frames_from_bag, samples_from_frames
 from .frames import Frame, Sample
+from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table
+from .predictors import Prediction, Predictor, labelled, predictors_for, score_depths
 from .transforms import extrapolate_constant_velocity, invert
 
 POSE_MODES = ("gt", "constant-velocity")
-
-
-def _frames_recording_poses(frames: Iterator[Frame], poses: dict[int, np.ndarray]
-                            ) -> Iterator[Frame]:
-    """Pass frames through, remembering every frame's pose by stamp (small: 16 floats)."""
-    for f in frames:
-        poses[int(f.stamp_ns)] = np.asarray(f.T_world_sensor, dtype=np.float64)
-        yield f
 
 
 def with_constant_velocity_poses(sample: Sample, input_poses_world: np.ndarray) -> Sample:
@@ -66,176 +61,174 @@ def with_constant_velocity_poses(sample: Sample, input_poses_world: np.ndarray) 
                    output_origins=T_ref_output[:, :3, 3].astype(np.float32))
 
 
-def predicted_points(origins: np.ndarray, ends: np.ndarray, depth: np.ndarray,
-                     valid: np.ndarray) -> np.ndarray:
-    """P = O + depth * (E - O) / |E - O|; NaN rows where there is no prediction."""
-    d = ends - origins
-    d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-9)
-    pred = origins + depth[:, None] * d
-    pred[~valid] = np.nan
-    return pred
+def bag_samples(bag: Path, config: Config, poses: str, stride: int) -> Iterator[Sample]:
+    """The samples of one bag, with their future poses as ``poses`` asks."""
+    pose_by_stamp: dict[int, np.ndarray] = {}
+
+    def recording(frames: Iterator[Frame]) -> Iterator[Frame]:
+        for f in frames:  # every frame's pose by stamp (small: 16 floats)
+            pose_by_stamp[int(f.stamp_ns)] = np.asarray(f.T_world_sensor, dtype=np.float64)
+            yield f
+
+    for sample in samples_from_frames(recording(frames_from_bag(bag)), config, stride, bag):
+        if poses == "constant-velocity":
+            sample = with_constant_velocity_poses(
+                sample, np.stack([pose_by_stamp[int(s)] for s in sample.input_stamps_ns]))
+        if len(sample.output_points):
+            yield sample
 
 
-def _ground_truth(bag: Path):
+def ground_truth_of(bag: Path):
     """GroundTruth of a simulated bag, or None when the bag has none (real logs)."""
-    try:
-        from .groundtruth import GroundTruth
-    except ImportError:
+    from .bagio import BagReader
+    from .groundtruth import GROUND_TRUTH_TOPIC, GroundTruth
+
+    if GROUND_TRUTH_TOPIC not in BagReader(bag).topics():
         return None
-    try:
-        return GroundTruth.from_bag(bag)
-    except Exception as exc:  # noqa: BLE001 - any bag without ground truth
-        if "ground" in str(exc).lower() or isinstance(exc, (FileNotFoundError, LookupError)):
-            return None
-        raise
+    return GroundTruth.from_bag(bag)
+
+
+class OccupancyScores:
+    """Occupancy IoU / AP against ground truth, per grid method (simulated bags only)."""
+
+    def __init__(self, config: Config):
+        self.grid = config.grid
+        self.times = config.horizon.output_times_s
+        self.by_method: dict[str, Any] = {}
+        self.samples = 0
+
+    def add(self, truth, sample: Sample, predictions: dict[str, Prediction]) -> None:
+        from .occupancy_metrics import OccupancyAccumulator
+        from .render import ray_visibility
+
+        gt = np.stack([truth.occupancy(int(s), sample.T_world_ref, self.grid)
+                       for s in sample.output_stamps_ns])
+        t_in = sample.input_points[:, 3].astype(np.int64)
+        free, hit = ray_visibility(sample.input_origins[t_in], sample.input_points[:, :3],
+                                   self.grid)
+        for name, prediction in predictions.items():
+            if prediction.occupancy is None:
+                continue
+            acc = self.by_method.setdefault(name, OccupancyAccumulator(self.times))
+            acc.add(prediction.occupancy.astype(np.float32, copy=False), gt, free | hit)
+        self.samples += 1
+
+    def report(self) -> dict[str, Any]:
+        return {**{name: acc.summary() for name, acc in self.by_method.items()},
+                "samples": self.samples}
 
 
 def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
-             model: torch.nn.Module | None = None, poses: str = "gt", stride: int = 1,
-             max_samples: int = 0, n_plots: int = 3, device: str | torch.device = "cpu",
-             progress: bool = True) -> dict[str, Any]:
-    """Score `model` (None: baseline only) and the ray-tracing baseline; writes DIR files."""
-    from .baseline import aggregate_occupancy, ray_tracing_depths
-    from .metrics import MetricAccumulator, format_table
-    from .occupancy_metrics import OccupancyAccumulator, format_occupancy_table
-    from .plots import plot_bev_forecast, plot_rendered_vs_real
-    from .render import occupancy_probability, ray_visibility, render
-
+             model: torch.nn.Module | None = None, protocol: str = "paper", poses: str = "gt",
+             stride: int = 1, max_samples: int = 0, n_plots: int = 3,
+             device: str | torch.device = "cpu", progress: bool = True,
+             methods: Sequence[Predictor] | None = None) -> dict[str, Any]:
+    """Score `model` (None: baselines only) and both baselines, or the given ``methods``
+    (predictors.Predictor); writes the DIR files."""
     if poses not in POSE_MODES:
         raise ConfigError(f"--poses {poses!r} is not one of {', '.join(POSE_MODES)}")
+    if protocol not in PROTOCOLS:
+        raise ConfigError(f"--protocol {protocol!r} is not one of {', '.join(PROTOCOLS)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    device = torch.device(device)
-    grid = config.grid
     times = config.horizon.output_times_s
-    acc_model = MetricAccumulator(times) if model is not None else None
-    acc_base = MetricAccumulator(times)
-    occ_model = OccupancyAccumulator(times) if model is not None else None
-    occ_base = OccupancyAccumulator(times)
-    n_gt = 0
-    n_done = 0
-    plotted = 0
-    if model is not None:
-        model = model.to(device).eval()
-
+    if methods is None:
+        methods = predictors_for(config, model, device)
+    scores = {m.name: MetricAccumulator(times, protocol) for m in methods}
+    occupancy = OccupancyScores(config)
     bag_paths = expand_bag_paths(bags)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(desc="evaluate", unit="sample", total=max_samples or None, file=sys.stderr)
+    bar = _progress_bar(progress, max_samples)
+    n_done = 0
     for bag in bag_paths:
-        from .dataset import frames_from_bag
-
-        pose_by_stamp: dict[int, np.ndarray] = {}
-        truth = _ground_truth(bag)
-        frames = _frames_recording_poses(frames_from_bag(bag), pose_by_stamp)
-        for sample in samples_from_frames(frames, config, stride, bag):
+        truth = ground_truth_of(bag)
+        for sample in bag_samples(bag, config, poses, stride):
             if max_samples and n_done >= max_samples:
                 break
-            if poses == "constant-velocity":
-                sample = with_constant_velocity_poses(
-                    sample, np.stack([pose_by_stamp[int(s)] for s in sample.input_stamps_ns]))
-            origins, ends, t_index = sample.output_rays()
-            if len(ends) == 0:
-                continue
-            # ray-tracing baseline
-            b_depth, b_valid = ray_tracing_depths(sample, grid)
-            b_pred = predicted_points(origins, ends, np.asarray(b_depth, np.float64),
-                                      np.asarray(b_valid, bool))
-            acc_base.add_sample(t_index, origins, ends, b_pred, grid)
-            prob = None
-            m_pred = None
-            if model is not None:
-                with torch.inference_mode():
-                    batch = collate_samples([sample], config, device)
-                    sigma = model(batch.occupancy)
-                    result = render(sigma.float(), batch.origins, batch.ends, batch.t_index,
-                                    batch.valid, grid)
-                depth = result.depth[0].cpu().numpy().astype(np.float64)
-                valid = result.valid[0].cpu().numpy()
-                m_pred = predicted_points(origins, ends, depth, valid)
-                acc_model.add_sample(t_index, origins, ends, m_pred, grid)
-                prob = occupancy_probability(sigma)[0].cpu().numpy()
+            predictions = {m.name: m.predict(sample) for m in methods}
+            points = {name: score_depths(scores[name], sample, p.depth, config.grid)
+                      for name, p in predictions.items()}
             if truth is not None:
-                gt = np.stack([truth.occupancy(int(s), sample.T_world_ref, grid)
-                               for s in sample.output_stamps_ns])
-                free, hit = ray_visibility(sample.input_origins[sample.input_points[:, 3]
-                                                                .astype(np.int64)],
-                                           sample.input_points[:, :3], grid)
-                visible = free | hit
-                base_prob = aggregate_occupancy(sample, grid)[0, 0].cpu().numpy().astype(np.float32)
-                occ_base.add(np.broadcast_to(base_prob, gt.shape), gt, visible)
-                if prob is not None:
-                    occ_model.add(prob, gt, visible)
-                n_gt += 1
-            if plotted < n_plots:
-                _plot_sample(sample, prob, m_pred if m_pred is not None else b_pred,
-                             "model" if m_pred is not None else "ray tracing", grid, times,
-                             out_dir, plotted, plot_bev_forecast, plot_rendered_vs_real,
-                             None if prob is not None else
-                             aggregate_occupancy(sample, grid)[0, 0].cpu().numpy())
-                plotted += 1
+                occupancy.add(truth, sample, predictions)
+            if n_done < n_plots:
+                _plot_sample(sample, predictions, points, config, out_dir, n_done)
             n_done += 1
-            if bar is not None:
-                bar.update(1)
-        if max_samples and n_done >= max_samples:
-            break
-    if bar is not None:
-        bar.close()
+            bar.update(1)
+    bar.close()
     if n_done == 0:
         raise DatasetError(f"{', '.join(map(str, bag_paths))}: no sample with future returns "
                            "to evaluate")
-
-    report: dict[str, Any] = {}
-    if acc_model is not None:
-        report["model"] = acc_model.summary()
-    report["ray_tracing"] = acc_base.summary()
-    if n_gt:
-        report["occupancy"] = {"ray_tracing": occ_base.summary(), "samples": n_gt}
-        if occ_model is not None:
-            report["occupancy"]["model"] = occ_model.summary()
-    report["samples"] = n_done
-    report["poses"] = poses
-    report["bags"] = [str(b) for b in bag_paths]
-    report["config"] = config.to_dict()
-
-    names = {"model": "model", "ray_tracing": "ray tracing"}
-    table = format_table({names[k]: report[k] for k in ("model", "ray_tracing") if k in report})
-    text = (f"{n_done} samples, poses: {poses}\n\n{table}\n")
-    if n_gt:
-        occ = {k: report["occupancy"][k] for k in ("model", "ray_tracing")
-               if k in report["occupancy"]}
-        text += f"\nOccupancy against ground truth ({n_gt} samples)\n\n" \
-                f"{format_occupancy_table(occ)}\n"
-    (out_dir / "metrics.json").write_text(json.dumps(_json_safe(report), indent=1))
-    (out_dir / "metrics.md").write_text(text)
-    report["table"] = text
+    report: dict[str, Any] = {name: acc.summary() for name, acc in scores.items()}
+    if occupancy.samples:
+        report["occupancy"] = occupancy.report()
+    report.update(samples=n_done, protocol=protocol, poses=poses,
+                  bags=[str(b) for b in bag_paths], config=config.to_dict())
+    report["table"] = _write_report(out_dir, report, [m.name for m in methods])
     return report
 
 
-def _plot_sample(sample, prob, pred, pred_label, grid, times, out_dir, i, plot_bev,
-                 plot_clouds, baseline_grid) -> None:
+def _progress_bar(enabled: bool, total: int):
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(desc="evaluate", unit="sample", total=total or None, file=sys.stderr)
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> str:
+    """metrics.json and metrics.md; returns the Markdown text."""
+    from .occupancy_metrics import format_occupancy_table
+
+    table = format_table(labelled({name: report[name] for name in methods}),
+                         metrics=METRIC_NAMES + ("escaped",))
+    text = (f"{report['samples']} samples, protocol: {report['protocol']}, "
+            f"poses: {report['poses']}\n\n{table}\n")
+    if "occupancy" in report:
+        occ = {k: v for k, v in report["occupancy"].items() if k != "samples"}
+        text += (f"\nOccupancy against ground truth ({report['occupancy']['samples']} samples)"
+                 f"\n\n{format_occupancy_table(labelled(occ))}\n")
+    (out_dir / "metrics.json").write_text(json.dumps(_json_safe(report), indent=1))
+    (out_dir / "metrics.md").write_text(text)
+    return text
+
+
+def _plot_sample(sample: Sample, predictions: dict[str, Prediction],
+                 points: dict[str, np.ndarray], config: Config, out_dir: Path, i: int) -> None:
+    """bev_<i>.png: the first grid method's occupancy beside the real future scan;
+    cloud_<i>.png: the first method's rendered future cloud beside the real one."""
+    from .plots import plot_bev_forecast, plot_rendered_vs_real
+    from .predictors import METHOD_LABELS
+
+    grid, times = config.grid, config.horizon.output_times_s
     t_index = sample.output_points[:, 3].astype(np.int64)
     real = [sample.output_points[t_index == k, :3] for k in range(len(times))]
-    if prob is None:  # baseline only: show the aggregated grid of past returns
-        prob = np.broadcast_to(baseline_grid, (len(times),) + baseline_grid.shape)
-        label = "ray-tracing grid"
-    else:
-        label = "model"
+    grid_method = next((name for name, p in predictions.items() if p.occupancy is not None), None)
+    if grid_method is None:
+        return
+    label = METHOD_LABELS.get(grid_method, grid_method)
+    t0 = f"t0 = {sample.stamp_ns * 1e-9:.2f} s"
     # The road: the height below which 10% of the past returns lie; the BEV shows what
     # stands above it (one voxel of margin).
-    ground = float(np.percentile(sample.input_points[:, 2], 10)) if len(sample.input_points) else None
-    z_min = None if ground is None else ground + grid.voxel_size
-    plot_bev(prob, real, sample.output_origins, grid, times, out_dir / f"bev_{i}.png",
-             title=f"{label} forecast (max over z above {z_min:.1f} m) vs real scan, t0 = "
-                   f"{sample.stamp_ns * 1e-9:.2f} s" if z_min is not None else
-             f"{label} forecast vs real scan, t0 = {sample.stamp_ns * 1e-9:.2f} s",
-             z_min_m=z_min)
+    z_min = None
+    title = f"{label} forecast vs real scan, {t0}"
+    if len(sample.input_points):
+        z_min = float(np.percentile(sample.input_points[:, 2], 10)) + grid.voxel_size
+        title = f"{label} forecast (max over z above {z_min:.1f} m) vs real scan, {t0}"
+    plot_bev_forecast(predictions[grid_method].occupancy, real, sample.output_origins, grid,
+                      times, out_dir / f"bev_{i}.png", title=title, z_min_m=z_min)
+    first = next(iter(points))
+    pred = points[first]
     finite = np.isfinite(pred).all(axis=1)
     rendered = [pred[(t_index == k) & finite] for k in range(len(times))]
-    plot_clouds(rendered, real, grid, times, out_dir / f"cloud_{i}.png",
-                title=f"rendered ({pred_label}) vs real future cloud, t0 = "
-                      f"{sample.stamp_ns * 1e-9:.2f} s")
+    plot_rendered_vs_real(rendered, real, grid, times, out_dir / f"cloud_{i}.png",
+                          title=f"rendered ({METHOD_LABELS.get(first, first)}) vs real future cloud, {t0}")
 
 
 def _json_safe(value: Any) -> Any:
@@ -259,15 +252,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     what = parser.add_mutually_exclusive_group(required=True)
     what.add_argument("--checkpoint", type=Path, help="model checkpoint (model.pt / checkpoint.pt)")
     what.add_argument("--baseline-only", action="store_true",
-                      help="score only the ray-tracing baseline (needs --preset or --config)")
+                      help="score only the two ray-tracing baselines (needs --preset or --config)")
     cfg = parser.add_mutually_exclusive_group()
     cfg.add_argument("--preset", default=None,
                      help="preset the checkpoint must match (grid, horizon), or the baseline's")
     cfg.add_argument("--config", default=None, help="YAML config, as --preset")
     parser.add_argument("--out", required=True, type=Path, help="output folder")
     parser.add_argument("bags", nargs="+", help="bags or folders of bags")
+    parser.add_argument("--protocol", choices=PROTOCOLS, default="paper",
+                        help="paper: the authors' per-frame averaging (default); pooled: "
+                             "rays pooled per horizon (README 'Evaluation protocols')")
     parser.add_argument("--poses", choices=POSE_MODES, default="gt",
-                        help="future ego poses: from the log (gt) or extrapolated")
+                        help="future ego poses, for every method: from the log (gt) or "
+                             "extrapolated at constant velocity")
     parser.add_argument("--stride", type=int, default=1, help="use every N-th sample window")
     parser.add_argument("--max-samples", type=int, default=0, help="stop after N samples")
     parser.add_argument("--plots", type=int, default=3, help="samples to plot (PNG)")
@@ -293,7 +290,8 @@ def run(args: argparse.Namespace) -> int:
         device = args.device
         if device == "auto":
             device = "cuda" if torch.cuda.is_available() else "cpu"
-        report = evaluate(args.bags, config, args.out, model, poses=args.poses,
+        report = evaluate(args.bags, config, args.out, model, protocol=args.protocol,
+                          poses=args.poses,
                           stride=args.stride, max_samples=args.max_samples,
                           n_plots=args.plots, device=device, progress=not args.no_progress)
     except (ConfigError, DatasetError, CheckpointError, BagError) as exc:

@@ -1,4 +1,4 @@
-"""Point-cloud forecasting metrics of Khurana et al. (CVPR 2023, section 4).
+"""Point-cloud forecasting metrics of Khurana et al. (CVPR 2023, section 4), two protocols.
 
 For each query ray OQ (O = the sensor origin at the future time, Q = the real return)
 a method gives a depth lambda_hat along the ray, i.e. a predicted point
@@ -9,27 +9,45 @@ P = O + lambda_hat * d with d = (Q - O) / |OQ|.
   the end point moves towards the origin, never passing it. A point inside the volume
   already touches it (the box is closed). A segment that never touches the volume is
   **invalid**.
-* Near-field L1 (:func:`near_field_errors`): |P'Q'| with OQ and OP each clamped.
-* Near-field AbsRel: |P'Q'| / |OQ| (the denominator is the real, unclamped range).
+* Near-field L1: |P'Q'| with OQ and OP each clamped; AbsRel: |P'Q'| over a range.
 * Chamfer distance in m^2 (:func:`chamfer_distance`):
   d = 1/(2N) sum_x min ||x - x_hat||^2 + 1/(2M) sum_x_hat min ||x - x_hat||^2;
-  the near-field variant (:func:`chamfer_near_field`) keeps only the points inside the
-  volume, on both sides.
+  the near-field variant (:func:`chamfer_near_field`) keeps only the points at least
+  ``NEAR_FIELD_MARGIN_M`` inside the volume, on both sides, with the same test.
+* Escaped rays: a prediction whose point P lies on the volume's boundary or beyond it
+  (within ``NEAR_FIELD_MARGIN_M`` of a face, or outside) claims no surface inside the
+  volume; a renderer puts the escape probability at the grid exit, so a ray that meets
+  no density ends exactly on a face. Their share is reported per method and horizon,
+  and their points are not part of the near-field Chamfer distance.
 
-How invalid and missing data are treated, everywhere in this module:
+The two protocols (``PROTOCOLS``) differ only in how rays are averaged:
 
-* a query ray whose segment OQ misses the volume, or has zero length, is invalid: it is
-  left out of every L1/AbsRel mean and counted (``rays_outside``);
-* a ray whose prediction is not finite (NaN depth, e.g. a surface fit with no support)
-  is left out of the ray means and counted (``rays_no_prediction``); its predicted point
-  is absent from the predicted cloud of the Chamfer distance;
-* a Chamfer distance with an empty cloud on either side is NaN (never an exception); the
-  accumulator leaves it out of the mean and counts it (``samples_no_chamfer...``).
+``paper`` (the authors' ``utils/evaluation.py`` ``compute_ray_errors`` and ``clamp`` as
+written, with ``test.py`` / ``raytracing_baseline.py`` averaging):
+  * a *frame* is one future step of one sample; its rays are the real returns with
+    |OQ| > ``MIN_RAY_LENGTH_M`` (1 cm);
+  * clamping uses the authors' box test with a ``PAPER_BOX_TOLERANCE_M`` (0.02 m)
+    tolerance: a point within 2 cm outside a face is left where it is;
+  * per frame, L1 = (sum over the rays scored of |P'Q'|) / (number of rays of the
+    frame): rays that the clamp drops (the segment misses the volume) or whose clamped
+    length |O'Q'| is at most 1 cm add nothing to the sum but stay in the divisor;
+  * AbsRel divides each |P'Q'| by the clamped length |O'Q'|;
+  * every metric is averaged over frames; the ``mean`` row is the mean over all frames
+    of all future steps, which is what the paper reports as "1 s" or "3 s".
 
-Known quirks of the authors' evaluation code that are *not* reproduced: matching
-predicted to real rays by nearest angle (here every prediction belongs to its query
-ray) and reporting "3 s" as the mean over all future frames (here each horizon is its
-own row, and "mean" is the explicit mean over horizons).
+``pooled`` (this package's earlier definition): L1 and AbsRel are pooled over the valid
+rays of each step (every ray weighs the same, whatever its frame), AbsRel divides by
+the unclamped |OQ|, the box has no tolerance, and ``mean`` is the mean of the step rows.
+
+Where both protocols differ from the authors' code, on purpose:
+  * the authors match predicted to real rays by nearest angle before clamping; here a
+    prediction belongs to its query ray (for depths along the query rays the match is
+    the identity up to ties);
+  * a ray without a prediction (NaN depth, e.g. a surface fit with no support) is left
+    out of its frame (sum and divisor) and counted as ``rays_no_prediction``; the
+    authors' methods always predict every ray;
+  * the authors' near-field Chamfer counts a frame with an empty near-field cloud as 0;
+    here it is NaN, left out of the mean and counted (``samples_no_chamfer_near_field``).
 """
 from __future__ import annotations
 
@@ -41,9 +59,22 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "volume_bounds", "inside_volume", "points_along_rays", "clamp_rays", "near_field_errors",
-    "chamfer_distance", "chamfer_near_field", "time_key", "MetricAccumulator",
-    "format_table", "METRIC_NAMES",
+    "paper_clamp", "paper_ray_errors", "escaped_rays", "chamfer_distance",
+    "chamfer_near_field", "time_key", "MetricAccumulator", "format_table", "METRIC_NAMES",
+    "PROTOCOLS", "NEAR_FIELD_MARGIN_M", "PAPER_BOX_TOLERANCE_M", "MIN_RAY_LENGTH_M",
 ]
+
+#: The averaging protocols of ``MetricAccumulator`` (see the module docstring).
+PROTOCOLS = ("paper", "pooled")
+#: The authors' inside-the-volume test is widened by 2 cm (utils/evaluation.py).
+PAPER_BOX_TOLERANCE_M = 0.02
+#: The authors score real returns and clamped rays longer than 1 cm only.
+MIN_RAY_LENGTH_M = 0.01
+#: A point counts as inside the volume for the near-field Chamfer distance, and a
+#: prediction as not escaped, when it is at least this far inside every face. Points on
+#: a face (escaped rays) then never count, whatever the rounding of their coordinates
+#: (float32 rounding at 70 m is about 4 um).
+NEAR_FIELD_MARGIN_M = 1e-3
 
 #: The four headline metrics, in the paper's column order.
 METRIC_NAMES = ("l1", "absrel", "chamfer_near_field", "chamfer")
@@ -53,7 +84,9 @@ _METRIC_LABELS = {
     "absrel": "AbsRel (%)",
     "chamfer_near_field": "NF-CD (m²)",
     "chamfer": "CD (m²)",
+    "escaped": "escaped (%)",
 }
+_PERCENT_METRICS = ("absrel", "escaped")
 
 
 def volume_bounds(grid: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -76,11 +109,20 @@ def volume_bounds(grid: Any) -> tuple[np.ndarray, np.ndarray]:
     return lower, upper
 
 
-def inside_volume(points: np.ndarray, grid: Any) -> np.ndarray:
-    """Bool (N,): points inside the closed box of the volume (on a face counts as inside)."""
+def inside_volume(points: np.ndarray, grid: Any, margin: float = 0.0) -> np.ndarray:
+    """Bool (N,): points inside the closed box of the volume (on a face counts as inside).
+
+    ``margin`` > 0 shrinks the box by that many metres on every side, < 0 widens it.
+    """
     lower, upper = volume_bounds(grid)
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    return np.all((p >= lower) & (p <= upper), axis=1)
+    return np.all((p >= lower + margin) & (p <= upper - margin), axis=1)
+
+
+def escaped_rays(pred_ends: np.ndarray, grid: Any) -> np.ndarray:
+    """Bool (N,): finite predictions on the volume's boundary or beyond it (escaped)."""
+    p = np.asarray(pred_ends, dtype=np.float64).reshape(-1, 3)
+    return np.isfinite(p).all(axis=1) & ~inside_volume(p, grid, NEAR_FIELD_MARGIN_M)
 
 
 def _as_points(name: str, a: np.ndarray) -> np.ndarray:
@@ -202,6 +244,59 @@ def near_field_errors(origins: np.ndarray, gt_ends: np.ndarray, pred_ends: np.nd
     return l1, absrel, valid
 
 
+def paper_clamp(origins: np.ndarray, ends: np.ndarray, grid: Any
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The authors' ``clamp``: :func:`clamp_rays` with their 2 cm box tolerance.
+
+    A point within ``PAPER_BOX_TOLERANCE_M`` of the box (inside it, or outside by less)
+    stays where it is; a point farther out moves onto the box along the segment. A
+    segment counts as touching the volume when it touches the box, or when both its
+    points lie within the tolerance. Returns (origins', ends', valid) as clamp_rays.
+    """
+    lower, upper = volume_bounds(grid)
+    o = _as_points("origins", origins)
+    e = _as_points("ends", ends)
+    o_c, e_c, _ = clamp_rays(o, e, lower, upper)
+    o_near = inside_volume(o, (lower, upper), -PAPER_BOX_TOLERANCE_M)
+    e_near = inside_volume(e, (lower, upper), -PAPER_BOX_TOLERANCE_M)
+    o_c = np.where(o_near[:, None], o, o_c)
+    e_c = np.where(e_near[:, None], e, e_c)
+    valid = np.isfinite(o_c).all(axis=1) & np.isfinite(e_c).all(axis=1)
+    o_c[~valid] = np.nan
+    e_c[~valid] = np.nan
+    return o_c, e_c, valid
+
+
+def paper_ray_errors(origins: np.ndarray, gt_ends: np.ndarray, pred_ends: np.ndarray,
+                     grid: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per-ray near-field errors as the authors' ``compute_ray_errors`` forms them.
+
+    Returns (l1 (N,), absrel (N,), counted (N,) bool, scored (N,) bool):
+    ``counted`` rays (|OQ| > 1 cm, with a finite prediction) make a frame's divisor;
+    ``scored`` rays (counted, OQ touches the volume, clamped |O'Q'| > 1 cm) add
+    l1 = |P'Q'| and absrel = |P'Q'| / |O'Q'| to its sums (NaN elsewhere). OP is clamped
+    from the same origin; an OP that misses the volume (only when O lies outside it)
+    is taken at the query ray's entry point, as in :func:`near_field_errors`.
+    """
+    o = _as_points("origins", origins)
+    q = _as_points("gt_ends", gt_ends)
+    p = _as_points("pred_ends", pred_ends)
+    if not (o.shape == q.shape == p.shape):
+        raise ValueError(f"origins {o.shape}, gt_ends {q.shape} and pred_ends {p.shape} must match")
+    has_pred = np.isfinite(p).all(axis=1)
+    counted = (np.linalg.norm(q - o, axis=1) > MIN_RAY_LENGTH_M) & has_pred
+    o_c, q_c, q_valid = paper_clamp(o, q, grid)
+    _, p_c, p_valid = paper_clamp(o, np.where(has_pred[:, None], p, o), grid)
+    p_c = np.where(p_valid[:, None], p_c, o_c)
+    clamped_length = np.linalg.norm(q_c - o_c, axis=1)
+    scored = counted & q_valid & (np.nan_to_num(clamped_length) > MIN_RAY_LENGTH_M)
+    l1 = np.full(len(o), np.nan)
+    absrel = np.full(len(o), np.nan)
+    l1[scored] = np.linalg.norm(p_c[scored] - q_c[scored], axis=1)
+    absrel[scored] = l1[scored] / clamped_length[scored]
+    return l1, absrel, counted, scored
+
+
 def chamfer_distance(pred: np.ndarray, gt: np.ndarray, workers: int = -1) -> float:
     """Symmetric Chamfer distance in m^2 (paper section 4).
 
@@ -223,11 +318,14 @@ def chamfer_distance(pred: np.ndarray, gt: np.ndarray, workers: int = -1) -> flo
 def chamfer_near_field(pred: np.ndarray, gt: np.ndarray, grid: Any, workers: int = -1) -> float:
     """Chamfer distance (m^2) between the parts of both clouds inside the volume.
 
+    Inside means at least ``NEAR_FIELD_MARGIN_M`` inside every face, for predicted and
+    real points alike: the points of escaped rays, which sit on a face, never count.
     NaN when either cloud has no point inside the volume.
     """
     a = _finite_points("pred", pred)
     b = _finite_points("gt", gt)
-    return chamfer_distance(a[inside_volume(a, grid)], b[inside_volume(b, grid)], workers=workers)
+    return chamfer_distance(a[inside_volume(a, grid, NEAR_FIELD_MARGIN_M)],
+                            b[inside_volume(b, grid, NEAR_FIELD_MARGIN_M)], workers=workers)
 
 
 def _finite_points(name: str, pts: np.ndarray) -> np.ndarray:
@@ -246,28 +344,41 @@ def time_key(t_s: float) -> str:
     return f"{t:g}"
 
 
-_SUM_FIELDS = ("l1_sum", "absrel_sum", "rays", "rays_total", "rays_outside", "rays_no_prediction",
+# Per-step sums. The paper protocol adds one frame's L1 / AbsRel (already divided by
+# the frame's ray count) to l1_sum / absrel_sum and counts the frame in ``frames``; the
+# pooled protocol adds every ray's error and divides by ``rays``.
+_SUM_FIELDS = ("l1_sum", "absrel_sum", "frames", "rays", "rays_total", "rays_outside",
+               "rays_no_prediction", "rays_escaped", "rays_predicted",
                "chamfer_sum", "samples", "samples_no_chamfer",
                "chamfer_near_field_sum", "samples_near_field", "samples_no_chamfer_near_field")
+_COUNT_FIELDS = tuple(name for name in _SUM_FIELDS if not name.endswith("_sum"))
+_CHAMFER_COUNTS = ("samples", "samples_no_chamfer", "samples_near_field",
+                   "samples_no_chamfer_near_field")
 
 
 class MetricAccumulator:
     """Accumulates the paper's metrics per future time step over many samples.
 
-    L1 and AbsRel are averaged over all valid rays of a step (every ray weighs the same,
-    whichever sample it comes from); the two Chamfer distances are computed per sample
-    and step and averaged over samples. ``"mean"`` is the unweighted mean of the
-    per-step values (over steps that have data), with counts summed.
+    ``protocol="paper"`` averages per frame (one future step of one sample), then over
+    frames, with the authors' clamp and AbsRel denominator; ``"pooled"`` pools the rays
+    of each step (module docstring). The two Chamfer distances are computed per frame
+    and averaged over frames in both; ``chamfer=False`` skips them (training validation,
+    where a k-d tree per frame would dominate). ``"mean"`` is the paper's figure for the
+    whole horizon: the mean over all frames (paper) or over the step rows (pooled).
 
     Args:
         times_s: the future times of the steps, seconds (``HorizonConfig.output_times_s``);
             ``t_index`` values passed to :meth:`add_sample` index this sequence.
     """
 
-    def __init__(self, times_s: Sequence[float]):
+    def __init__(self, times_s: Sequence[float], protocol: str = "paper", chamfer: bool = True):
         self.times_s = tuple(float(t) for t in times_s)
         if not self.times_s:
             raise ValueError("times_s must name at least one future time")
+        if protocol not in PROTOCOLS:
+            raise ValueError(f"protocol {protocol!r} is not one of {', '.join(PROTOCOLS)}")
+        self.protocol = protocol
+        self.chamfer = chamfer
         self.keys = tuple(time_key(t) for t in self.times_s)
         if len(set(self.keys)) != len(self.keys):
             raise ValueError(f"times_s {self.times_s} give duplicate keys {self.keys}")
@@ -275,7 +386,7 @@ class MetricAccumulator:
 
     def add_sample(self, t_index: np.ndarray, origins: np.ndarray, gt_ends: np.ndarray,
                    pred_ends: np.ndarray, grid: Any) -> None:
-        """Adds one sample's future rays.
+        """Adds one sample's future rays (each future step of it is one frame).
 
         Args:
             t_index: (K,) int future step of each ray (index into ``times_s``).
@@ -295,58 +406,89 @@ class MetricAccumulator:
         if len(t_index) and (t_index.min() < 0 or t_index.max() >= len(self.times_s)):
             raise ValueError(f"t_index values must be in [0, {len(self.times_s) - 1}], "
                              f"got [{t_index.min()}, {t_index.max()}]")
-        l1, absrel, valid = near_field_errors(origins, gt_ends, pred_ends, grid)
         oq_valid = clamp_rays(origins, gt_ends, *volume_bounds(grid))[2] & (
             np.linalg.norm(gt_ends - origins, axis=1) > 0)
         has_pred = np.isfinite(pred_ends).all(axis=1)
+        escaped = escaped_rays(pred_ends, grid) & oq_valid
+        if self.protocol == "paper":
+            l1, absrel, counted, valid = paper_ray_errors(origins, gt_ends, pred_ends, grid)
+        else:
+            l1, absrel, valid = near_field_errors(origins, gt_ends, pred_ends, grid)
         for k in np.unique(t_index):
             sel = t_index == k
             acc = self._acc[k]
             v = valid[sel]
-            acc["l1_sum"] += float(l1[sel][v].sum())
-            acc["absrel_sum"] += float(absrel[sel][v].sum())
+            if self.protocol == "paper":
+                n_counted = int(counted[sel].sum())
+                if n_counted:  # a frame whose rays all lack a prediction has no figure
+                    acc["l1_sum"] += float(l1[sel][v].sum()) / n_counted
+                    acc["absrel_sum"] += float(absrel[sel][v].sum()) / n_counted
+                    acc["frames"] += 1
+            else:
+                acc["l1_sum"] += float(l1[sel][v].sum())
+                acc["absrel_sum"] += float(absrel[sel][v].sum())
+                acc["frames"] += 1
             acc["rays"] += int(v.sum())
             acc["rays_total"] += int(sel.sum())
             acc["rays_outside"] += int((~oq_valid[sel]).sum())
             acc["rays_no_prediction"] += int((oq_valid[sel] & ~has_pred[sel]).sum())
-            pred_k, gt_k = pred_ends[sel], gt_ends[sel]
-            cd = chamfer_distance(pred_k, gt_k)
-            if math.isnan(cd):
-                acc["samples_no_chamfer"] += 1
-            else:
-                acc["chamfer_sum"] += cd
-                acc["samples"] += 1
-            cd_nf = chamfer_near_field(pred_k, gt_k, grid)
-            if math.isnan(cd_nf):
-                acc["samples_no_chamfer_near_field"] += 1
-            else:
-                acc["chamfer_near_field_sum"] += cd_nf
-                acc["samples_near_field"] += 1
+            acc["rays_predicted"] += int((oq_valid[sel] & has_pred[sel]).sum())
+            acc["rays_escaped"] += int(escaped[sel].sum())
+            if self.chamfer:
+                self._add_chamfer(acc, pred_ends[sel], gt_ends[sel], grid)
+
+    @staticmethod
+    def _add_chamfer(acc: dict, pred_k: np.ndarray, gt_k: np.ndarray, grid: Any) -> None:
+        cd = chamfer_distance(pred_k, gt_k)
+        if math.isnan(cd):
+            acc["samples_no_chamfer"] += 1
+        else:
+            acc["chamfer_sum"] += cd
+            acc["samples"] += 1
+        cd_nf = chamfer_near_field(pred_k, gt_k, grid)
+        if math.isnan(cd_nf):
+            acc["samples_no_chamfer_near_field"] += 1
+        else:
+            acc["chamfer_near_field_sum"] += cd_nf
+            acc["samples_near_field"] += 1
+
+    def _row(self, acc: Mapping[str, float]) -> dict[str, float]:
+        per = "frames" if self.protocol == "paper" else "rays"
+        row = {
+            "l1": _ratio(acc["l1_sum"], acc[per]),
+            "absrel": _ratio(acc["absrel_sum"], acc[per]),
+            "chamfer_near_field": _ratio(acc["chamfer_near_field_sum"], acc["samples_near_field"]),
+            "chamfer": _ratio(acc["chamfer_sum"], acc["samples"]),
+            "escaped": _ratio(acc["rays_escaped"], acc["rays_predicted"]),
+            **{name: int(acc[name]) for name in _COUNT_FIELDS},
+        }
+        if not self.chamfer:  # not computed: absent rather than NaN
+            for name in ("chamfer_near_field", "chamfer") + _CHAMFER_COUNTS:
+                del row[name]
+        return row
 
     def summary(self) -> dict[str, dict[str, float]]:
-        """{"<time>": {"l1", "absrel", "chamfer_near_field", "chamfer", counts...}, ..., "mean": {...}}.
+        """{"<time>": {"l1", "absrel", "chamfer_near_field", "chamfer", "escaped", counts},
+        ..., "mean": {...}}.
 
-        AbsRel is a fraction (the table printer shows percent). A metric with no data is
-        NaN. Counts: ``rays`` (used in L1/AbsRel), ``rays_total``, ``rays_outside`` (query
-        segment misses the volume), ``rays_no_prediction``, ``samples`` (Chamfer),
-        ``samples_near_field``, ``samples_no_chamfer``, ``samples_no_chamfer_near_field``.
+        AbsRel and ``escaped`` (the share of predicted rays that escaped) are fractions
+        (the table printer shows percent). A metric with no data is NaN. Counts:
+        ``frames`` (with an L1 figure), ``rays`` (scored in L1/AbsRel), ``rays_total``,
+        ``rays_outside`` (query segment misses the volume), ``rays_no_prediction``,
+        ``rays_predicted``, ``rays_escaped``, ``samples`` (frames with a Chamfer
+        distance), ``samples_near_field``, ``samples_no_chamfer``,
+        ``samples_no_chamfer_near_field``.
         """
-        out: dict[str, dict[str, float]] = {}
-        for key, acc in zip(self.keys, self._acc):
-            out[key] = {
-                "l1": _ratio(acc["l1_sum"], acc["rays"]),
-                "absrel": _ratio(acc["absrel_sum"], acc["rays"]),
-                "chamfer_near_field": _ratio(acc["chamfer_near_field_sum"], acc["samples_near_field"]),
-                "chamfer": _ratio(acc["chamfer_sum"], acc["samples"]),
-                **{name: int(acc[name]) for name in _SUM_FIELDS if not name.endswith("_sum")},
-            }
-        mean: dict[str, float] = {}
-        for name in METRIC_NAMES:
-            vals = [out[k][name] for k in self.keys if not math.isnan(out[k][name])]
-            mean[name] = float(np.mean(vals)) if vals else math.nan
-        for name in _SUM_FIELDS:
-            if not name.endswith("_sum"):
-                mean[name] = int(sum(out[k][name] for k in self.keys))
+        out: dict[str, dict[str, float]] = {key: self._row(acc)
+                                            for key, acc in zip(self.keys, self._acc)}
+        totals = {name: sum(acc[name] for acc in self._acc) for name in _SUM_FIELDS}
+        mean = self._row(totals)  # paper: every frame of every step weighs the same
+        if self.protocol == "pooled":  # the mean of the step rows
+            for name in METRIC_NAMES:
+                if name not in mean:
+                    continue
+                vals = [out[k][name] for k in self.keys if not math.isnan(out[k][name])]
+                mean[name] = float(np.mean(vals)) if vals else math.nan
         out["mean"] = mean
         return out
 
@@ -389,7 +531,7 @@ def format_table(summaries: Mapping[str, Mapping[str, Mapping[str, float]]],
                 if row is None or m not in row:
                     cells.append("-")
                     continue
-                value = float(row[m]) * (100.0 if m == "absrel" else 1.0)
+                value = float(row[m]) * (100.0 if m in _PERCENT_METRICS else 1.0)
                 cells.append("n/a" if math.isnan(value) else f"{value:.{digits}f}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

@@ -166,40 +166,6 @@ def forward_loss(model: torch.nn.Module, batch: Batch, config: Config, loss_kind
     return depth_loss(result, loss_kind), result
 
 
-class NearFieldAccumulator:
-    """Near-field L1 / AbsRel per future time (metrics.near_field_errors), for validation.
-
-    The Chamfer distances are left to `occ-forecast evaluate`: a k-d tree per sample and
-    step would make every epoch's validation several times slower.
-    """
-
-    def __init__(self, times_s: Sequence[float]):
-        from .metrics import time_key
-
-        self.keys = [time_key(t) for t in times_s]
-        self.sums = np.zeros((len(self.keys), 3))  # l1, absrel, rays
-
-    def add(self, t_index: np.ndarray, origins: np.ndarray, gt_ends: np.ndarray,
-            pred_ends: np.ndarray, grid) -> None:
-        from .metrics import near_field_errors
-
-        l1, absrel, valid = near_field_errors(origins, gt_ends, pred_ends, grid)
-        for k in range(len(self.keys)):
-            sel = (t_index == k) & valid
-            self.sums[k] += (l1[sel].sum(), absrel[sel].sum(), sel.sum())
-
-    def summary(self) -> dict[str, dict[str, float]]:
-        out = {}
-        for key, (l1, absrel, n) in zip(self.keys, self.sums):
-            out[key] = {"l1": l1 / n if n else math.nan, "absrel": absrel / n if n else math.nan,
-                        "rays": int(n)}
-        tot = self.sums.sum(axis=0)
-        out["mean"] = {"l1": float(np.nanmean([v["l1"] for v in out.values()])),
-                       "absrel": float(np.nanmean([v["absrel"] for v in out.values()])),
-                       "rays": int(tot[2])}
-        return out
-
-
 def predicted_ends(origins: torch.Tensor, ends: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
     """P = O + depth * direction(O -> real return) for every ray."""
     direction = ends - origins
@@ -211,10 +177,14 @@ def predicted_ends(origins: torch.Tensor, ends: torch.Tensor, depth: torch.Tenso
 def validate(model: torch.nn.Module, samples: Sequence[Sample], config: Config,
              device: torch.device, loss_kind: str, batch_size: int, amp: str = "off"
              ) -> dict[str, Any]:
-    """Validation loss and near-field L1/AbsRel per horizon over all rays of `samples`."""
+    """Validation loss and near-field L1/AbsRel per horizon over all rays of `samples`,
+    under the paper protocol (metrics.MetricAccumulator without the Chamfer distances:
+    a k-d tree per frame would make every epoch's validation several times slower)."""
+    from .metrics import MetricAccumulator
+
     was_training = model.training
     model.eval()
-    acc = NearFieldAccumulator(config.horizon.output_times_s)
+    acc = MetricAccumulator(config.horizon.output_times_s, protocol="paper", chamfer=False)
     loss_sum, rays = 0.0, 0
     for i in range(0, len(samples), batch_size):
         batch = collate_samples(samples[i:i + batch_size], config, device)
@@ -225,8 +195,8 @@ def validate(model: torch.nn.Module, samples: Sequence[Sample], config: Config,
         pred = predicted_ends(batch.origins, batch.ends, result.depth)
         for b in range(len(batch.samples)):
             v = batch.valid[b]
-            acc.add(batch.t_index[b][v].cpu().numpy(), batch.origins[b][v].cpu().numpy(),
-                    batch.ends[b][v].cpu().numpy(), pred[b][v].cpu().numpy(), config.grid)
+            acc.add_sample(batch.t_index[b][v].cpu().numpy(), batch.origins[b][v].cpu().numpy(),
+                           batch.ends[b][v].cpu().numpy(), pred[b][v].cpu().numpy(), config.grid)
     model.train(was_training)
     return {"loss": loss_sum / rays if rays else math.nan, "rays": rays,
             "near_field": acc.summary()}

@@ -1,13 +1,18 @@
-"""Aggregation ray-tracing baseline: a hand-built wall, and real KITTI scans."""
+"""The two ray-tracing baselines: hand-built cases, a brute-force reference, real KITTI scans."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from occ_forecast_ros.baseline import aggregate_occupancy, ray_tracing_depths, ray_tracing_points
-from occ_forecast_ros.config import Config, GridConfig, HorizonConfig
+import torch
+
+from occ_forecast_ros.baseline import (aggregate_occupancy, nearest_angle_depths,
+                                      voxel_ray_tracing_depths)
+from occ_forecast_ros.config import PRESETS, Config, GridConfig, HorizonConfig
 from occ_forecast_ros.frames import Frame, Sample
-from occ_forecast_ros.metrics import MetricAccumulator, near_field_errors
+from occ_forecast_ros.metrics import MetricAccumulator, near_field_errors, points_along_rays
+from occ_forecast_ros.render import OCCUPIED_SIGMA, render
+from occ_forecast_ros.render.reference import render_reference
 
 GRID = GridConfig((-16.0, 16.0), (-16.0, 16.0), (-2.4, 2.4), 0.2)
 WALL_X = 10.1  # the middle of the voxel column [10.0, 10.2)
@@ -47,11 +52,12 @@ def test_aggregate_occupancy_merges_all_input_times():
 
 def test_wall_depths_within_a_voxel():
     sample = wall_sample(np.random.default_rng(1))
-    depth, valid = ray_tracing_depths(sample, GRID)
+    depth = voxel_ray_tracing_depths(sample, GRID)
+    assert depth.dtype == np.float64
     origins, ends, _ = sample.output_rays()
     true = np.linalg.norm(ends - origins, axis=1)
     d = (ends - origins) / true[:, None]
-    assert valid.all()
+    assert np.isfinite(depth).all()
     # The renderer places a ray's stop where it leaves the stopping voxel (d_i of the
     # DESIGN's renderer): the ray enters the opaque wall column [10.0, 10.2) at x = 10.0
     # and leaves its first voxel there through the far face x = 10.2 or a side face.
@@ -61,7 +67,7 @@ def test_wall_depths_within_a_voxel():
     assert np.mean(np.abs(depth - far) < 2e-3) > 0.5  # mostly through the far face
     # So within a voxel, along the ray, of the real return.
     assert (np.abs(depth - true) <= GRID.voxel_size / np.abs(d[:, 0]) + 2e-3).all()
-    pts = ray_tracing_points(sample, GRID)
+    pts = points_along_rays(origins, ends, depth)
     assert ((pts[:, 0] > 10.0 - 2e-3) & (pts[:, 0] < 10.2 + 2e-3)).all()
 
 
@@ -71,8 +77,8 @@ def test_escaping_rays_get_the_boundary_depth():
     origins, ends, _ = sample.output_rays()
     back = origins - (ends - origins) * 0.1
     sample.output_points[:, :3] = back
-    depth, valid = ray_tracing_depths(sample, GRID)
-    assert valid.all()
+    depth = voxel_ray_tracing_depths(sample, GRID)
+    assert np.isfinite(depth).all()
     # Exit distance along each ray: the first box face it crosses.
     d = (back - origins) / np.linalg.norm(back - origins, axis=1, keepdims=True)
     lower, upper = np.array(GRID.lower), np.array(GRID.upper)
@@ -85,11 +91,10 @@ def test_rays_outside_the_grid_are_invalid():
     sample = wall_sample(np.random.default_rng(3), n_rays=4)
     sample.output_origins[:] = [100.0, 0, 0]  # far outside, looking away from the grid
     sample.output_points[:, :3] = [[120.0, 0, 0]] * 4
-    depth, valid = ray_tracing_depths(sample, GRID)
-    assert not valid.any() and np.isnan(depth).all()
+    assert np.isnan(voxel_ray_tracing_depths(sample, GRID)).all()
     empty = wall_sample(np.random.default_rng(3), n_rays=0)
-    depth, valid = ray_tracing_depths(empty, GRID)
-    assert depth.shape == (0,) and valid.shape == (0,)
+    assert voxel_ray_tracing_depths(empty, GRID).shape == (0,)
+    assert nearest_angle_depths(empty).shape == (0,)
 
 
 @pytest.fixture(scope="module")
@@ -112,9 +117,8 @@ def kitti_sample(kitti_dir):
 def test_kitti_next_scans_are_sane(kitti_sample):
     sample, config = kitti_sample
     grid = config.grid
-    depth, valid = ray_tracing_depths(sample, grid)
     origins, ends, t = sample.output_rays()
-    pred = ray_tracing_points(sample, grid)
+    pred = points_along_rays(origins, ends, voxel_ray_tracing_depths(sample, grid))
     l1, absrel, nf_valid = near_field_errors(origins, ends, pred, grid)
     assert nf_valid.mean() > 0.9
     mean_l1 = float(np.nanmean(l1))
@@ -127,7 +131,7 @@ def test_kitti_next_scans_are_sane(kitti_sample):
     assert mean_absrel < 0.15, mean_absrel
     # Most future returns are met within half a metre by the aggregated past.
     assert np.nanmedian(l1) < 0.5
-    acc = MetricAccumulator(config.horizon.output_times_s)
+    acc = MetricAccumulator(config.horizon.output_times_s, protocol="pooled")
     acc.add_sample(t, origins, ends, pred, grid)
     s = acc.summary()
     assert list(s) == ["0.1", "0.2", "0.3", "mean"]
@@ -135,3 +139,109 @@ def test_kitti_next_scans_are_sane(kitti_sample):
     for key in ("0.1", "0.2", "0.3"):
         assert s[key]["samples"] == 1 and s[key]["samples_near_field"] == 1
         assert 0 < s[key]["chamfer_near_field"] < 5.0 and 0 < s[key]["chamfer"] < 50.0
+
+
+# --- the paper's nearest-angle baseline ----------------------------------------------
+
+def angle_sample(past: np.ndarray, future_origin, ends: np.ndarray) -> Sample:
+    """One past frame of points ``past`` (from the origin) and one future frame."""
+    origin = np.asarray(future_origin, np.float32)[None]
+    T_out = np.eye(4)[None].copy()
+    T_out[0, :3, 3] = origin[0]
+    return Sample(stamp_ns=0, input_points=np.c_[past, np.zeros(len(past))].astype(np.float32),
+                  input_origins=np.zeros((1, 3), np.float32),
+                  output_points=np.c_[ends, np.zeros(len(ends))].astype(np.float32),
+                  output_origins=origin, T_ref_output=T_out, T_world_ref=np.eye(4),
+                  input_stamps_ns=np.array([0]), output_stamps_ns=np.array([100]))
+
+
+def test_nearest_angle_hand_computed():
+    # Past returns, seen from the future origin (1, 0, 0): (10, 0, 0) straight ahead at
+    # 9 m; (0, 10, 0) at atan(1/10) = 5.7 deg from +y, sqrt(101) m; (5, 5, 0) at 38.7 deg
+    # from +y; (200, 0.5, 0): far outside any grid, 0.14 deg from +x; and a point 5 mm
+    # from the origin, which carries no direction and must be ignored.
+    past = np.array([[10.0, 0, 0], [0, 10, 0], [5, 5, 0], [200, 0.5, 0], [1.003, 0.004, 0]])
+    ends = np.array([[30.0, 0.075, 0.0],   # 0.148 deg left of +x: (200, 0.5, 0), 0.004 off
+                     [21.0, 0.0, -1.5],    # 4.3 deg below +x: (10, 0, 0) at 4.3 deg wins
+                     [1.0, 7.0, 0.0],      # +y: (0, 10, 0)
+                     [1.0, 0.0, 0.0]])     # zero length: no prediction
+    depth = nearest_angle_depths(angle_sample(past, [1.0, 0, 0], ends))
+    np.testing.assert_allclose(depth[:3], [np.hypot(199.0, 0.5), 9.0, np.sqrt(101.0)], rtol=1e-6)
+    assert np.isnan(depth[3])
+    # Without any past return there is nothing to choose from.
+    assert np.isnan(nearest_angle_depths(angle_sample(np.zeros((0, 3)), [1.0, 0, 0], ends))).all()
+
+
+def test_nearest_angle_matches_brute_force():
+    rng = np.random.default_rng(7)
+    past = rng.normal(0, 15, (3000, 3))
+    origin = np.array([2.0, -1.0, 0.5])
+    ends = origin + rng.normal(0, 10, (500, 3))
+    depth = nearest_angle_depths(angle_sample(past, origin, ends))
+    # Brute force: the largest cosine between each query direction and every past one.
+    p = past.astype(np.float32).astype(np.float64) - origin.astype(np.float32)
+    q = ends.astype(np.float32).astype(np.float64) - origin.astype(np.float32)
+    cos = (q / np.linalg.norm(q, axis=1, keepdims=True)) @ (p / np.linalg.norm(p, axis=1, keepdims=True)).T
+    np.testing.assert_allclose(depth, np.linalg.norm(p, axis=1)[cos.argmax(axis=1)], rtol=1e-9)
+
+
+def test_paper_and_voxel_baselines_on_the_kitti_sample(kitti_dir, tmp_path):
+    """Scans 0-5 converted to a bag, 3 in / 3 out at 0.1 s, the paper grid, paper protocol:
+    the paper's baseline at 0.89 m / 6.6 %, the voxel one at 1.69 m / 13.4 %."""
+    from dataclasses import replace
+
+    from occ_forecast_ros.convert.kitti import convert_kitti
+    from occ_forecast_ros.dataset import frames_from_bag, samples_from_frames
+    from occ_forecast_ros.predictors import (RayTracingPredictor, VoxelRayTracingPredictor,
+                                             score_depths)
+
+    bag = tmp_path / "kitti.mcap"
+    convert_kitti(kitti_dir, bag, progress=False)
+    config = replace(PRESETS["kitti-1s"], horizon=HorizonConfig(3, 3, 0.1, 0.1, 0.03))
+    methods = [RayTracingPredictor(), VoxelRayTracingPredictor(config)]
+    accs = {m.name: MetricAccumulator(config.horizon.output_times_s) for m in methods}
+    samples = list(samples_from_frames(frames_from_bag(bag), config, 1, bag))
+    assert len(samples) == 1
+    for m in methods:
+        score_depths(accs[m.name], samples[0], m.predict(samples[0]).depth, config.grid)
+    paper = accs["ray_tracing"].summary()["mean"]
+    voxel = accs["voxel_ray_tracing"].summary()["mean"]
+    assert paper["frames"] == 3 and paper["rays_total"] > 300_000
+    assert 0.85 < paper["l1"] < 0.93 and 0.062 < paper["absrel"] < 0.07, paper
+    assert 1.64 < voxel["l1"] < 1.74 and 0.13 < voxel["absrel"] < 0.14, voxel
+    # The voxel grid lets rays through sparse clouds to the boundary; the paper's never
+    # leaves the data: 0.15 % of its points are outside the volume, 2.9 % of the voxel's.
+    assert paper["escaped"] < 0.005 < 0.02 < voxel["escaped"]
+
+
+# --- opaque grids in both precisions -------------------------------------------------
+
+def test_opaque_grid_grazing_rays_float64_matches_the_reference():
+    """An opaque ground layer with holes and sparse posts, rays grazing it at 0.5-4 deg:
+    float64 (the voxel baseline's precision) agrees with the float64 reference within the
+    early-stop bound on every ray; float32 picks a neighbouring voxel on a few rays."""
+    from occ_forecast_ros.baseline import EARLY_STOP_EPS
+
+    grid = GridConfig((-20.0, 20.0), (-20.0, 20.0), (-2.0, 2.0), 0.2)
+    nz, ny, nx = grid.shape_zyx
+    rng = np.random.default_rng(0)
+    occ = np.zeros(grid.shape_zyx)
+    occ[4] = rng.random((ny, nx)) < 0.3
+    occ[5:, rng.random((ny, nx)) < 0.01] = 1
+    n = 20000
+    o = rng.normal(0, 0.3, (n, 3))
+    az, el = rng.uniform(-np.pi, np.pi, n), -np.deg2rad(rng.uniform(0.5, 4, n))
+    e = o + 30 * np.stack([np.cos(az) * np.cos(el), np.sin(az) * np.cos(el), np.sin(el)], 1)
+    args = (torch.zeros(1, n, dtype=torch.int64), torch.ones(1, n, dtype=torch.bool), grid)
+    sigma = torch.tensor(occ * OCCUPIED_SIGMA)[None, None]
+    ref = render_reference(sigma, torch.tensor(o)[None], torch.tensor(e)[None], *args)["depth"][0]
+    depth = {}
+    for dt in (torch.float32, torch.float64):
+        depth[dt] = render(sigma.to(dt), torch.tensor(o, dtype=dt)[None],
+                           torch.tensor(e, dtype=dt)[None], *args,
+                           early_stop_eps=EARLY_STOP_EPS).depth[0].double()
+    err64 = (depth[torch.float64] - ref).abs()
+    assert float(err64.max()) < EARLY_STOP_EPS * 40.0  # measured 1.2e-4 m
+    err32 = (depth[torch.float32] - ref).abs()
+    # Measured: 3 of 20,000 rays off by more than 1 cm, the worst by 0.70 m.
+    assert int((err32 > 0.01).sum()) < 20 and float(err32.max()) < 5.0

@@ -47,16 +47,19 @@ def test_evaluate_writes_table_json_and_pngs(small_bag, small_checkpoint, tmp_pa
                    "--max-samples", "2", "--plots", "1", "--no-progress", str(small_bag)])
     printed = capsys.readouterr().out
     assert rc == 0, printed
-    assert "| horizon (s) |" in printed and "ray tracing" in printed
+    assert "| horizon (s) |" in printed and "ray tracing (paper)" in printed
+    assert "voxel ray tracing" in printed and "escaped (%)" in printed
     report = json.loads((out / "metrics.json").read_text())
-    for method in ("model", "ray_tracing"):
+    assert report["protocol"] == "paper"
+    for method in ("model", "ray_tracing", "voxel_ray_tracing"):
         for horizon in ("0.2", "0.4", "0.6", "0.8", "1.0"):
             row = report[method][horizon]
-            assert METRICS <= set(row), row
+            assert METRICS | {"escaped", "rays_escaped", "frames"} <= set(row), row
+            assert 0.0 <= row["escaped"] <= 1.0
             assert row["l1"] is not None and math.isfinite(row["l1"]) and row["l1"] >= 0
     assert report["samples"] == 2
     # the simulated bag carries ground truth: occupancy IoU / AP for both methods
-    assert {"model", "ray_tracing"} <= set(report["occupancy"])
+    assert {"model", "voxel_ray_tracing"} <= set(report["occupancy"])
     assert (out / "metrics.md").read_text().startswith("2 samples")
     for png in ("bev_0.png", "cloud_0.png"):
         assert (out / png).stat().st_size > 0
@@ -72,6 +75,26 @@ def test_constant_velocity_poses_and_baseline_only(small_bag, tmp_path):
     report = json.loads((out / "metrics.json").read_text())
     assert "model" not in report and report["poses"] == "constant-velocity"
     assert report["ray_tracing"]["1.0"]["l1"] is not None
+    assert report["voxel_ray_tracing"]["1.0"]["l1"] is not None
+
+
+def test_pooled_protocol_and_a_bad_protocol(small_bag, tmp_path, capsys):
+    out = tmp_path / "pooled"
+    args = ["evaluate", "--baseline-only", "--config", str(_yaml(tmp_path)), "--out", str(out),
+            "--max-samples", "1", "--plots", "0", "--no-progress", str(small_bag)]
+    assert cli_main(args + ["--protocol", "pooled"]) == 0
+    pooled = json.loads((out / "metrics.json").read_text())
+    assert pooled["protocol"] == "pooled"
+    assert (out / "metrics.md").read_text().startswith("1 samples, protocol: pooled")
+    assert cli_main(args) == 0
+    paper = json.loads((out / "metrics.json").read_text())
+    # Same rays, other averaging: the figures differ, the ray counts do not.
+    assert paper["ray_tracing"]["mean"]["rays_total"] == pooled["ray_tracing"]["mean"]["rays_total"]
+    assert paper["ray_tracing"]["mean"]["absrel"] != pooled["ray_tracing"]["mean"]["absrel"]
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        cli_main(args + ["--protocol", "mean"])
+    assert "invalid choice: 'mean'" in capsys.readouterr().err
 
 
 def _yaml(tmp_path):

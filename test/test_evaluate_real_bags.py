@@ -46,13 +46,14 @@ def test_evaluate_on_converted_kitti(kitti_dir, tmp_path, capsys):
                        "--out", str(tmp_path / "eval"), str(bag)], capsys)
     # 6 scans, 2 in / 2 out: t0 = scans 1, 2, 3.
     assert report["samples"] == 3
-    for method in ("model", "ray_tracing"):
+    for method in ("model", "ray_tracing", "voxel_ray_tracing"):
         for horizon in ("0.1", "0.2"):
             row = report[method][horizon]
             assert all(math.isfinite(row[k]) and row[k] >= 0
                        for k in ("l1", "absrel", "chamfer_near_field", "chamfer")), row
     # Aggregated past returns predict the next real scans well (a street seen 0.1 s apart).
     assert report["ray_tracing"]["0.1"]["l1"] < 2.0
+    assert report["voxel_ray_tracing"]["0.1"]["l1"] < 2.5
     assert (tmp_path / "eval" / "bev_0.png").stat().st_size > 0
 
 
@@ -63,10 +64,13 @@ def test_evaluate_baseline_on_converted_argoverse2(shared_data, tmp_path, capsys
     report = evaluate(["--baseline-only", "--config", str(tmp_path / "cfg.yaml"),
                        "--out", str(tmp_path / "eval"), str(bag)], capsys)
     assert report["samples"] == 1
-    row = report["ray_tracing"]["0.1"]
-    # The ego barely moves between the two sweeps, so the error is the 0.4 m voxels' own
-    # (grazing ground rays stop in the first ground voxel they cross): measured 2.2 m /
-    # 9.9 % here, 1.3 m / 6.0 % with 0.2 m voxels. A wrong frame or pose is tens of metres.
+    row = report["voxel_ray_tracing"]["0.1"]
+    # The ego barely moves between the two sweeps, so the voxel baseline's error is the
+    # 0.4 m voxels' own (grazing ground rays stop in the first ground voxel they cross).
+    # A wrong frame or pose is tens of metres.
     assert math.isfinite(row["l1"]) and row["l1"] < 3.0
     assert row["absrel"] < 0.15
     assert row["chamfer_near_field"] < 1.0
+    # The paper's baseline has no voxels: the same sweep seen 7 cm later is nearly exact.
+    paper = report["ray_tracing"]["0.1"]
+    assert paper["l1"] < 0.5 * row["l1"] and paper["absrel"] < 0.05

@@ -9,8 +9,9 @@ import pytest
 
 from occ_forecast_ros.config import GridConfig
 from occ_forecast_ros.metrics import (MetricAccumulator, chamfer_distance, chamfer_near_field,
-                                      clamp_rays, format_table, inside_volume, near_field_errors,
-                                      points_along_rays, time_key, volume_bounds)
+                                      clamp_rays, escaped_rays, format_table, inside_volume,
+                                      near_field_errors, paper_clamp, points_along_rays,
+                                      time_key, volume_bounds)
 
 LO = np.array([0.0, 0.0, 0.0])
 HI = np.array([10.0, 10.0, 10.0])
@@ -273,8 +274,8 @@ def test_time_key():
     assert time_key(0.25) == "0.25"
 
 
-def test_accumulator_per_ray_and_per_sample_means():
-    acc = MetricAccumulator([0.5, 1.0])
+def test_pooled_accumulator_per_ray_and_per_sample_means():
+    acc = MetricAccumulator([0.5, 1.0], protocol="pooled")
     box = (LO, HI)
     o = np.array([5.0, 5, 5])
     # Sample 1: step 0 has errors 1 and 3 (|OQ| = 2 and 4), step 1 has error 0.
@@ -326,6 +327,78 @@ def test_accumulator_no_prediction_rays_and_empty_steps():
     assert math.isnan(s["mean"]["l1"])
     with pytest.raises(ValueError, match="t_index"):
         acc.add_sample(np.array([3]), o[:1], q[:1], q[:1], (LO, HI))
+
+
+def test_paper_clamp_has_the_authors_2cm_tolerance():
+    o = np.full((3, 3), 5.0)
+    e = np.array([[10.015, 5, 5], [10.03, 5, 5], [5, 5, -0.019]])
+    _, ec, valid = paper_clamp(o, e, (LO, HI))
+    assert valid.all()
+    np.testing.assert_allclose(ec, [[10.015, 5, 5], [10.0, 5, 5], [5, 5, -0.019]])
+    # The plain clamp has no tolerance.
+    np.testing.assert_allclose(clamp_rays(o, e, LO, HI)[1], [[10, 5, 5], [10, 5, 5], [5, 5, 0]])
+
+
+def test_paper_protocol_per_frame_then_over_frames():
+    """Every number below is worked out by hand from the definitions in metrics.py."""
+    acc = MetricAccumulator([0.5, 1.0])  # protocol="paper" is the default
+    box = (LO, HI)
+    o = [5.0, 5, 5]
+    # Frame A (sample 1, step 0), origin O = (5, 5, 5):
+    rays_a = [  # (Q, P)
+        ([7, 5, 5], [8, 5, 5]),        # |P'Q'| = 1, |O'Q'| = 2
+        ([5, 9, 5], [5, 6, 5]),        # 3, |O'Q'| = 4
+        ([5, 25, 5], [5, 8, 5]),       # Q clamped to (5, 10, 5): 2, |O'Q'| = 5 (not 20)
+        ([5, 10.01, 5], [5, 9, 5]),    # Q within 2 cm of the face stays: 1.01, |O'Q'| = 5.01
+        ([5.005, 5, 5], [5.005, 5, 5]),  # 5 mm long: not a ray of the frame at all
+    ]
+    # Frame B (sample 1, step 1): one exact ray and one the clamp drops (its segment
+    # misses the volume), which still counts in the divisor: L1 = 0 / 2.
+    rays_b = [([5, 5, 8], [5, 5, 8]), ([-1, 20, 5], [-1, 20, 5])]
+    q = np.array([r[0] for r in rays_a + rays_b], float)
+    p = np.array([r[1] for r in rays_a + rays_b], float)
+    origins = np.array([o] * 6 + [[-5.0, -5, 5]])
+    acc.add_sample(np.array([0] * 5 + [1] * 2), origins, q, p, box)
+    # Frame C (sample 2, step 0): 2 / 4 and a prediction on the face z = 10 (escaped),
+    # |P'Q'| = 0.5 over |O'Q'| = 4.5.
+    q2 = np.array([[9.0, 5, 5], [5, 5, 9.5]])
+    p2 = np.array([[7.0, 5, 5], [5, 5, 10]])
+    acc.add_sample(np.array([0, 0]), np.array([o, o]), q2, p2, box)
+    s = acc.summary()
+    l1_a, l1_b, l1_c = (1 + 3 + 2 + 1.01) / 4, 0.0, (2 + 0.5) / 2
+    absrel_a = (1 / 2 + 3 / 4 + 2 / 5 + 1.01 / 5.01) / 4
+    absrel_c = (2 / 4 + 0.5 / 4.5) / 2
+    assert s["0.5"]["frames"] == 2 and s["1.0"]["frames"] == 1
+    assert s["0.5"]["l1"] == pytest.approx((l1_a + l1_c) / 2)
+    assert s["0.5"]["absrel"] == pytest.approx((absrel_a + absrel_c) / 2)
+    assert s["1.0"]["l1"] == pytest.approx(l1_b) and s["1.0"]["rays_outside"] == 1
+    # "mean": every frame of every step weighs the same (the paper's "1 s" figure).
+    assert s["mean"]["l1"] == pytest.approx((l1_a + l1_b + l1_c) / 3)
+    assert s["mean"]["absrel"] == pytest.approx((absrel_a + 0.0 + absrel_c) / 3)
+    assert s["mean"]["frames"] == 3
+    # Escaped: one of the 7 predicted rays of step 0 (the one on the face).
+    assert s["0.5"]["rays_escaped"] == 1 and s["0.5"]["escaped"] == pytest.approx(1 / 7)
+    # Near-field Chamfer of frame C leaves out the escaped point on the face:
+    # gt (9,5,5) -> (7,5,5): 4; gt (5,5,9.5) -> (7,5,5): 24.25; pred (7,5,5) -> (9,5,5): 4.
+    # d = (4 + 24.25) / 4 + 4 / 2 = 9.0625.
+    assert chamfer_near_field(p2, q2, box) == pytest.approx(9.0625)
+    # The pooled protocol differs on the same rays: ray means, |OQ| in AbsRel, no tolerance.
+    pooled = MetricAccumulator([0.5, 1.0], protocol="pooled")
+    pooled.add_sample(np.array([0] * 5 + [1] * 2), origins, q, p, box)
+    pooled.add_sample(np.array([0, 0]), np.array([o, o]), q2, p2, box)
+    assert pooled.summary()["0.5"]["l1"] == pytest.approx((1 + 3 + 2 + 1 + 0 + 2 + 0.5) / 7)
+
+
+def test_escaped_and_near_field_inside_do_not_depend_on_rounding():
+    # Points on a face, a hair inside or outside it (float rounding), all count as
+    # escaped and none is inside for the near-field Chamfer distance, in either precision.
+    face = np.array([[10.0, 5, 5], [10.0 - 1e-6, 5, 5], [10.0 + 1e-6, 5, 5],
+                     [np.float32(10.0) - np.float32(1e-6), 5, 5]])
+    assert escaped_rays(face, (LO, HI)).all()
+    assert not inside_volume(face, (LO, HI), margin=1e-3).any()
+    gt = np.array([[9.0, 5, 5]])
+    assert math.isnan(chamfer_near_field(face, gt, (LO, HI)))
+    assert not escaped_rays(np.array([[9.99, 5, 5], [np.nan] * 3]), (LO, HI)).any()
 
 
 def test_format_table_side_by_side():

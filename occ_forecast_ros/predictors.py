@@ -1,0 +1,155 @@
+"""Predictors: every method that `evaluate`, training validation and `make demo` score.
+
+A predictor turns a Sample into a depth along each of its future query rays (origin =
+the future sensor origin, direction = towards the real return); ``score_depths`` turns
+the depths into predicted points and feeds them to ``metrics.MetricAccumulator``, the
+one accumulator of every figure. Grid methods also give an occupancy probability grid,
+which the occupancy metrics and the BEV pictures use.
+
+    name                label                 what
+    model               model                 the network's density, rendered
+    ray_tracing         ray tracing (paper)   nearest-angle past return (baseline.py)
+    voxel_ray_tracing   voxel ray tracing     opaque grid of past returns (baseline.py)
+    node                node (rendered points) published points through a surface fit
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping, Protocol
+
+import numpy as np
+import torch
+
+from .baseline import aggregate_occupancy, nearest_angle_depths, voxel_ray_tracing_depths
+from .config import Config
+from .frames import Sample
+from .metrics import MetricAccumulator, points_along_rays
+
+__all__ = ["Prediction", "Predictor", "ModelPredictor", "RayTracingPredictor",
+           "VoxelRayTracingPredictor", "PublishedPointsPredictor", "score_depths",
+           "METHOD_LABELS"]
+
+#: Table labels of the metrics.json method keys.
+METHOD_LABELS = {
+    "model": "model",
+    "ray_tracing": "ray tracing (paper)",
+    "voxel_ray_tracing": "voxel ray tracing",
+    "node": "node (rendered points)",
+}
+
+
+@dataclass
+class Prediction:
+    """depth: (K,) float64 metres along each query ray of the sample, NaN where the
+    method has none. occupancy: [T_out, Z, Y, X] probability, or None (no grid)."""
+
+    depth: np.ndarray
+    occupancy: np.ndarray | None = None
+
+
+class Predictor(Protocol):
+    name: str
+
+    def predict(self, sample: Sample) -> Prediction: ...
+
+
+def score_depths(acc: MetricAccumulator, sample: Sample, depth: np.ndarray, grid) -> np.ndarray:
+    """Add one sample's predicted depths to ``acc``; returns the predicted points (K, 3)."""
+    origins, ends, t_index = sample.output_rays()
+    pred = points_along_rays(origins, ends, depth)
+    acc.add_sample(t_index, origins, ends, pred, grid)
+    return pred
+
+
+class ModelPredictor:
+    """The network: density from the past occupancy, rendered along the query rays."""
+
+    name = "model"
+
+    def __init__(self, model: torch.nn.Module, config: Config, device: torch.device | str = "cpu"):
+        self.device = torch.device(device)
+        self.model = model.to(self.device).eval()
+        self.config = config
+
+    def predict(self, sample: Sample) -> Prediction:
+        from .dataset import collate_samples
+        from .render import occupancy_probability, render
+
+        with torch.inference_mode():
+            batch = collate_samples([sample], self.config, self.device)
+            sigma = self.model(batch.occupancy).float()
+            result = render(sigma, batch.origins, batch.ends, batch.t_index, batch.valid,
+                            self.config.grid)
+            depth = result.depth[0].cpu().numpy().astype(np.float64)
+            depth[~result.valid[0].cpu().numpy()] = np.nan
+            prob = occupancy_probability(sigma)[0].cpu().numpy()
+        return Prediction(depth[:len(sample.output_points)], prob)
+
+
+class RayTracingPredictor:
+    """The paper's baseline: the past return nearest in angle (no grid)."""
+
+    name = "ray_tracing"
+
+    def predict(self, sample: Sample) -> Prediction:
+        return Prediction(nearest_angle_depths(sample))
+
+
+class VoxelRayTracingPredictor:
+    """The opaque grid of past returns, rendered in float64."""
+
+    name = "voxel_ray_tracing"
+
+    def __init__(self, config: Config):
+        self.grid = config.grid
+        self.n_output = config.horizon.n_output
+
+    def predict(self, sample: Sample) -> Prediction:
+        grid = aggregate_occupancy(sample, self.grid)[0, 0].cpu().numpy()
+        return Prediction(voxel_ray_tracing_depths(sample, self.grid),
+                          np.broadcast_to(grid, (self.n_output,) + grid.shape))
+
+
+class PublishedPointsPredictor:
+    """Point-cloud forecasts (the node's ``~/output/future_points``) through the surface
+    fit of ``surface_fit.depths_from_points``, the paper's way of scoring point clouds.
+
+    ``points_for(sample)`` gives the forecast made at the sample's t0 as a list of
+    (N_k, 3) arrays in the sample's reference frame, one per future step, or None when
+    no forecast was made then (every depth NaN).
+    """
+
+    name = "node"
+
+    def __init__(self, points_for: Callable[[Sample], list[np.ndarray] | None]):
+        self.points_for = points_for
+
+    def predict(self, sample: Sample) -> Prediction:
+        from .surface_fit import depths_from_points
+
+        origins, ends, t_index = sample.output_rays()
+        depth = np.full(len(ends), np.nan)
+        steps = self.points_for(sample)
+        if steps is None:
+            return Prediction(depth)
+        for k, points in enumerate(steps):
+            rays = t_index == k
+            if rays.any() and len(points):
+                depth[rays] = depths_from_points(points, sample.output_origins[k],
+                                                 ends[rays] - origins[rays])
+        return Prediction(depth)
+
+
+def predictors_for(config: Config, model: torch.nn.Module | None = None,
+                   device: torch.device | str = "cpu") -> list[Predictor]:
+    """The model (when given) and both baselines, in the order the tables show them."""
+    methods: list[Predictor] = []
+    if model is not None:
+        methods.append(ModelPredictor(model, config, device))
+    methods += [RayTracingPredictor(), VoxelRayTracingPredictor(config)]
+    return methods
+
+
+def labelled(summaries: Mapping[str, dict]) -> dict[str, dict]:
+    """{table label: summary} of {method name: summary}, for metrics.format_table."""
+    return {METHOD_LABELS.get(name, name): s for name, s in summaries.items()}
