@@ -74,3 +74,30 @@ def test_evaluate_baseline_on_converted_argoverse2(shared_data, tmp_path, capsys
     # The paper's baseline has no voxels: the same sweep seen 7 cm later is nearly exact.
     paper = report["ray_tracing"]["0.1"]
     assert paper["l1"] < 0.5 * row["l1"] and paper["absrel"] < 0.05
+
+
+def test_paper_baseline_on_a_2hz_drive_with_irregular_spacing(kitti_dir, tmp_path, capsys):
+    """The six real KITTI scans restamped as a 2 Hz log whose frames come 0.45-0.54 s
+    apart (as keyframes do), scored with the nuScenes preset (paper grid, 2 in / 2 out
+    at 0.5 s, 0.1 s tolerance) by `evaluate --baseline-only`."""
+    from occ_forecast_ros.bagio import BagWriter
+    from occ_forecast_ros.convert.kitti import lidar_poses, read_calib_tr, read_poses, read_scan
+
+    stamps_s = [0.0, 0.50, 1.04, 1.49, 2.02, 2.50]
+    poses = lidar_poses(read_poses(kitti_dir / "poses.txt")[:6], read_calib_tr(kitti_dir / "calib.txt"))
+    bag_path = tmp_path / "kitti_2hz.mcap"
+    with BagWriter(bag_path) as bag:
+        for i, t in enumerate(stamps_s):
+            stamp = 1_000_000_000 + int(t * 1e9)
+            bag.write_odometry("/odom", stamp, poses[i])
+            pts = read_scan(kitti_dir / "velodyne" / f"{i:06d}.bin")[:, :3]
+            bag.write_cloud("/points", stamp, "base_link", {"xyz": pts})
+    report = evaluate(["--baseline-only", "--preset", "nuscenes-1s", "--out",
+                       str(tmp_path / "eval"), str(bag_path)], capsys)
+    # t0 = 0.50, 1.04 and 1.49 s find their frames within the tolerance.
+    assert report["samples"] == 3 and report["protocol"] == "paper"
+    paper, voxel = report["ray_tracing"]["mean"], report["voxel_ray_tracing"]["mean"]
+    assert paper["frames"] == 6
+    # A real street 0.9 m per frame: the paper's baseline about 1 m, the voxel one worse.
+    assert 0.3 < paper["l1"] < 3.0 and paper["absrel"] < 0.15, paper
+    assert paper["l1"] < voxel["l1"]
