@@ -166,13 +166,6 @@ def forward_loss(model: torch.nn.Module, batch: Batch, config: Config, loss_kind
     return depth_loss(result, loss_kind), result
 
 
-def predicted_ends(origins: torch.Tensor, ends: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
-    """P = O + depth * direction(O -> real return) for every ray."""
-    direction = ends - origins
-    norm = direction.norm(dim=-1, keepdim=True).clamp_min(1e-9)
-    return origins + depth.unsqueeze(-1) * direction / norm
-
-
 @torch.no_grad()
 def validate(model: torch.nn.Module, samples: Sequence[Sample], config: Config,
              device: torch.device, loss_kind: str, batch_size: int, amp: str = "off"
@@ -181,6 +174,7 @@ def validate(model: torch.nn.Module, samples: Sequence[Sample], config: Config,
     under the paper protocol (metrics.MetricAccumulator without the Chamfer distances:
     a k-d tree per frame would make every epoch's validation several times slower)."""
     from .metrics import MetricAccumulator
+    from .predictors import score_depths
 
     was_training = model.training
     model.eval()
@@ -192,11 +186,9 @@ def validate(model: torch.nn.Module, samples: Sequence[Sample], config: Config,
         n = int(result.valid.sum())
         loss_sum += float(loss) * n
         rays += n
-        pred = predicted_ends(batch.origins, batch.ends, result.depth)
-        for b in range(len(batch.samples)):
-            v = batch.valid[b]
-            acc.add_sample(batch.t_index[b][v].cpu().numpy(), batch.origins[b][v].cpu().numpy(),
-                           batch.ends[b][v].cpu().numpy(), pred[b][v].cpu().numpy(), config.grid)
+        depth = torch.where(result.valid, result.depth.double(), torch.nan).cpu().numpy()
+        for b, sample in enumerate(batch.samples):  # the rays of a sample come first, in order
+            score_depths(acc, sample, depth[b, :len(sample.output_points)], config.grid)
     model.train(was_training)
     return {"loss": loss_sum / rays if rays else math.nan, "rays": rays,
             "near_field": acc.summary()}

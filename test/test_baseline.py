@@ -185,28 +185,29 @@ def test_nearest_angle_matches_brute_force():
     np.testing.assert_allclose(depth, np.linalg.norm(p, axis=1)[cos.argmax(axis=1)], rtol=1e-9)
 
 
-def test_paper_and_voxel_baselines_on_the_kitti_sample(kitti_dir, tmp_path):
-    """Scans 0-5 converted to a bag, 3 in / 3 out at 0.1 s, the paper grid, paper protocol:
-    the paper's baseline at 0.89 m / 6.6 %, the voxel one at 1.69 m / 13.4 %."""
-    from dataclasses import replace
+def test_paper_and_voxel_baselines_on_the_kitti_sample(kitti_dir, tmp_path, capsys):
+    """`occ-forecast evaluate --baseline-only` on scans 0-5 converted to a bag, 3 in / 3 out
+    at 0.1 s, the paper grid, paper protocol: the paper's baseline at 0.89 m / 6.6 %, the
+    voxel one at 1.69 m / 13.4 %."""
+    import json
 
+    from occ_forecast_ros.cli import main as cli_main
     from occ_forecast_ros.convert.kitti import convert_kitti
-    from occ_forecast_ros.dataset import frames_from_bag, samples_from_frames
-    from occ_forecast_ros.predictors import (RayTracingPredictor, VoxelRayTracingPredictor,
-                                             score_depths)
 
     bag = tmp_path / "kitti.mcap"
     convert_kitti(kitti_dir, bag, progress=False)
-    config = replace(PRESETS["kitti-1s"], horizon=HorizonConfig(3, 3, 0.1, 0.1, 0.03))
-    methods = [RayTracingPredictor(), VoxelRayTracingPredictor(config)]
-    accs = {m.name: MetricAccumulator(config.horizon.output_times_s) for m in methods}
-    samples = list(samples_from_frames(frames_from_bag(bag), config, 1, bag))
-    assert len(samples) == 1
-    for m in methods:
-        score_depths(accs[m.name], samples[0], m.predict(samples[0]).depth, config.grid)
-    paper = accs["ray_tracing"].summary()["mean"]
-    voxel = accs["voxel_ray_tracing"].summary()["mean"]
-    assert paper["frames"] == 3 and paper["rays_total"] > 300_000
+    cfg = tmp_path / "kitti-3-3.yaml"
+    Config(name="kitti-3-3", horizon=HorizonConfig(3, 3, 0.1, 0.1, 0.03)).save_yaml(cfg)
+    assert Config().grid == PRESETS["kitti-1s"].grid  # the default grid is the paper's
+    out = tmp_path / "eval"
+    assert cli_main(["evaluate", "--baseline-only", "--config", str(cfg), "--out", str(out),
+                     "--plots", "0", "--no-progress", str(bag)]) == 0
+    printed = capsys.readouterr().out
+    assert "| mean | 0.89 | 1.69 | 6.58 | 13.44 |" in printed, printed
+    report = json.loads((out / "metrics.json").read_text())
+    paper = report["ray_tracing"]["mean"]
+    voxel = report["voxel_ray_tracing"]["mean"]
+    assert report["samples"] == 1 and paper["frames"] == 3 and paper["rays_total"] > 300_000
     assert 0.85 < paper["l1"] < 0.93 and 0.062 < paper["absrel"] < 0.07, paper
     assert 1.64 < voxel["l1"] < 1.74 and 0.13 < voxel["absrel"] < 0.14, voxel
     # The voxel grid lets rays through sparse clouds to the boundary; the paper's never
