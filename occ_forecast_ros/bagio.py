@@ -319,7 +319,7 @@ class BagReader:
                 xyz, fields = np.zeros((0, 3), np.float32), {}
             self.stats["frames"] += 1
             yield Frame(stamp_ns=stamp, points=xyz, T_world_sensor=T_odom_base @ T_base_lidar,
-                        fields=fields, frame_id=frame_id)
+                        fields=fields, frame_id=frame_id, T_base_sensor=T_base_lidar)
         if self.stats["skipped_no_pose"] > _LOGGED_SKIPS:
             log.warning("%s: %d of %d clouds skipped in all for want of a pose", self.name,
                         self.stats["skipped_no_pose"], self.stats["clouds"])

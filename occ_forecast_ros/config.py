@@ -43,10 +43,19 @@ def _check_choice(key: str, value: Any, choices: tuple[str, ...]) -> None:
         raise ConfigError(f"{key} = {value!r} is not one of {', '.join(choices)}")
 
 
+#: The reference frames a grid can be laid in (GridConfig.frame).
+REFERENCE_FRAMES = ("sensor", "level")
+
+
 @dataclass(frozen=True)
 class GridConfig:
-    """Axis-aligned voxel grid in the reference frame (the LiDAR frame at t0), metres.
+    """Axis-aligned voxel grid in the reference frame of a sample, metres.
 
+    ``frame`` says which frame that is (``REFERENCE_FRAMES``):
+      * ``"sensor"``: the LiDAR frame at t0, as in the paper (the paper presets);
+      * ``"level"``: origin at the LiDAR at t0, z up along the odometry frame's z, x along
+        the heading of base_link (the vehicle), whatever the LiDAR's mounting yaw, tilt
+        or roll; so one checkpoint serves any mounting (the CPU presets).
     The voxel size is the same along x, y and z, so renderer distances in voxel units
     convert to metres by one factor. Tensors index it as [..., Z, Y, X].
     """
@@ -55,8 +64,12 @@ class GridConfig:
     y_range: tuple[float, float] = (-70.0, 70.0)
     z_range: tuple[float, float] = (-4.5, 4.5)
     voxel_size: float = 0.2
+    frame: str = "sensor"
 
     def __post_init__(self) -> None:
+        if self.frame not in REFERENCE_FRAMES:
+            raise ConfigError(f"grid.frame = {self.frame!r} is not one of "
+                              f"{', '.join(REFERENCE_FRAMES)}")
         _check_range("grid.voxel_size", self.voxel_size, 0.0, 10.0, low_open=True)
         for name in ("x_range", "y_range", "z_range"):
             rng = getattr(self, name)
@@ -172,6 +185,11 @@ class TrainConfig:
     weight_decay: float = 0.0
     num_workers: int = 0
     seed: int = 0
+
+    @property
+    def final_learning_rate(self) -> float:
+        """The learning rate of the schedule's last epoch (after its step decays)."""
+        return self.learning_rate * self.lr_decay ** ((self.epochs - 1) // self.lr_decay_epochs)
 
     def __post_init__(self) -> None:
         _check_choice("train.loss", self.loss, LOSSES)

@@ -135,7 +135,7 @@ def latency_summary(result) -> dict:
 
 def _grid_frame_points(sample, points_ref: np.ndarray) -> np.ndarray:
     """Reference-frame points in the BEV grid's frame (the reference frame's yaw only)."""
-    from .forecaster import yaw_only
+    from .transforms import yaw_only
     from .transforms import invert, transform_points
 
     T = invert(yaw_only(sample.T_world_ref)) @ sample.T_world_ref

@@ -110,16 +110,6 @@ def voxel_centres(grid: GridConfig, iz: np.ndarray, iy: np.ndarray, ix: np.ndarr
     return lower + (idx + 0.5) * grid.voxel_size
 
 
-def yaw_only(T: np.ndarray) -> np.ndarray:
-    """The pose with roll and pitch removed (same translation, rotation about z only)."""
-    yaw = np.arctan2(T[1, 0], T[0, 0])
-    c, s = np.cos(yaw), np.sin(yaw)
-    out = np.eye(4)
-    out[:2, :2] = [[c, -s], [s, c]]
-    out[:3, 3] = T[:3, 3]
-    return out
-
-
 def resolve_device(name: str) -> torch.device:
     """'cpu', 'cuda', 'cuda:N' or 'auto' (CUDA when available, else CPU)."""
     if name == "auto":

@@ -16,6 +16,9 @@ class Frame:
     fields: optional extra per-point columns kept from the cloud (intensity, ring, t, ...),
         each an (N,) array aligned with points.
     frame_id: the cloud's frame id (sensor frame name).
+    T_base_sensor: (4, 4) float64 the sensor's mount on base_link (the odometry child
+        frame); it gives the vehicle's heading for level reference frames. Identity when
+        the cloud is already in base_link.
     """
 
     stamp_ns: int
@@ -23,6 +26,7 @@ class Frame:
     T_world_sensor: np.ndarray
     fields: dict[str, np.ndarray] = field(default_factory=dict)
     frame_id: str = ""
+    T_base_sensor: np.ndarray = field(default_factory=lambda: np.eye(4))
 
 
 @dataclass

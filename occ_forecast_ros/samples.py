@@ -4,8 +4,9 @@ A window is anchored at a frame t0 (the newest input). It wants input frames at
 t0 - k * input_period_s (k = n_input-1 .. 1) and output frames at
 t0 + k * output_period_s (k = 1 .. n_output); for each wanted time the frame nearest to
 it is taken if it lies within tolerance_s, and a window that misses any frame is
-skipped and counted, never filled in. Everything is expressed in the reference frame,
-the sensor frame at t0. Points inside the ego-vehicle box (config.samples, sensor
+skipped and counted, never filled in. Everything is expressed in the reference frame:
+the sensor frame at t0, or the level frame at the sensor (config.grid.frame,
+``reference_pose``). Points inside the ego-vehicle box (config.samples, sensor
 frame) are dropped; there is no range cut.
 
 The builder keeps only the frames that a window still to be decided can use, so memory
@@ -21,7 +22,7 @@ import numpy as np
 
 from .config import Config, SampleConfig
 from .frames import Frame, Sample
-from .transforms import extrapolate_constant_velocity, invert, transform_points
+from .transforms import extrapolate_constant_velocity, invert, transform_points, yaw_only
 
 
 def remove_ego(points: np.ndarray, samples_cfg: SampleConfig) -> np.ndarray:
@@ -50,6 +51,23 @@ def _points_in_ref(frame: Frame, T_ref_world: np.ndarray, index: int,
     return out, T_ref_sensor
 
 
+def reference_pose(frame: Frame, kind: str) -> np.ndarray:
+    """T_world_ref of a sample whose t0 frame is ``frame`` (GridConfig.frame).
+
+    "sensor": the LiDAR frame itself. "level": origin at the LiDAR, rotation about the
+    world z only, by the heading of base_link (T_world_sensor @ inv(T_base_sensor)): the
+    same frame for any mounting yaw, tilt or roll of the LiDAR.
+    """
+    T_world_sensor = np.asarray(frame.T_world_sensor, dtype=np.float64)
+    if kind == "sensor":
+        return T_world_sensor.copy()
+    if kind != "level":
+        raise ValueError(f"reference frame {kind!r} is not one of sensor, level")
+    T_world_ref = yaw_only(T_world_sensor @ invert(np.asarray(frame.T_base_sensor, np.float64)))
+    T_world_ref[:3, 3] = T_world_sensor[:3, 3]
+    return T_world_ref
+
+
 def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, config: Config,
                 output_poses_world: np.ndarray | None = None) -> Sample:
     """One Sample from n_input frames (oldest first) and n_output future frames.
@@ -66,7 +84,7 @@ def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, co
     if np.any(np.diff(stamps_in) <= 0):
         raise ValueError(f"input frame stamps must increase, got {stamps_in.tolist()}")
     ref = input_frames[-1]
-    T_world_ref = np.asarray(ref.T_world_sensor, dtype=np.float64).copy()
+    T_world_ref = reference_pose(ref, config.grid.frame)
     T_ref_world = invert(T_world_ref)
 
     inputs, origins_in = [], np.empty((h.n_input, 3), dtype=np.float32)

@@ -134,6 +134,7 @@ class TrainOptions:
     progress: bool = True
     resume: bool = False
     max_steps: int = 0               # stop after this many global steps (0: no limit)
+    init_from: Path | None = None    # start from this checkpoint's weights (fine-tuning)
     step_delay_s: float = 0.0        # testing aid: sleep after every step
 
 
@@ -266,7 +267,13 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
     history: list[dict[str, Any]] = []
     val_history: list[dict[str, Any]] = []
     ckpt_path = out_dir / CHECKPOINT_NAME
-    if opts.resume and ckpt_path.exists():
+    resuming = opts.resume and ckpt_path.exists()
+    if opts.init_from is not None and not resuming:  # a resumed run has its own weights
+        load_initial_weights(model, opts.init_from, config)
+        if info.is_main:
+            print(f"initialised the weights from {opts.init_from}; fresh optimiser and "
+                  f"schedule", flush=True)
+    if resuming:
         payload = read_checkpoint(ckpt_path, map_location=device)
         stored = Config.from_dict(payload["config"])
         # Everything but the epoch count must match: a run may be extended or shortened.
@@ -306,6 +313,12 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
         out_dir.mkdir(parents=True, exist_ok=True)
         config.save_yaml(out_dir / "config.yaml")
         _rewrite_log(out_dir / LOG_NAME, history, val_history)
+        if opts.init_from is not None and not resuming and len(val_samples):
+            # Where fine-tuning starts from: the initial weights on the run's validation.
+            val = validate(model, _spread(val_samples, opts.max_val_samples), config, device,
+                           tc.loss, tc.batch_size, amp)
+            val_history.append({"epoch": 0, "step": 0, **val})
+            _append_log(out_dir / LOG_NAME, {"validation": val_history[-1]})
 
     def save(kind: str) -> None:
         if not info.is_main:
@@ -392,6 +405,25 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
                        step=step, epoch=epoch)
 
 
+def initial_weights(path: str | Path, config: Config) -> dict[str, torch.Tensor]:
+    """The weights of the checkpoint ``--init`` names; its grid, horizon, model and samples
+    settings must be the run's, or the weights mean nothing."""
+    payload = read_checkpoint(path)
+    stored = Config.from_dict(payload["config"])
+    diffs = stored.differences(config, ("grid", "horizon", "model", "samples"))
+    if diffs:
+        raise CheckpointError(f"{path}: --init needs a checkpoint of the same grid, horizon, "
+                              f"model and samples settings as the run (checkpoint != "
+                              f"requested): " + "; ".join(diffs))
+    return payload["model"]
+
+
+def load_initial_weights(model: torch.nn.Module, path: str | Path, config: Config) -> None:
+    """Copy the ``--init`` checkpoint's weights into ``model`` (float16 exports are cast
+    to the parameters' dtype)."""
+    model.load_state_dict(initial_weights(path, config))
+
+
 def _spread(samples: Sequence[Sample], n: int) -> list[Sample]:
     """At most n samples spread evenly over the sequence (the whole of it when n <= 0)."""
     if n <= 0 or len(samples) <= n:
@@ -462,6 +494,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="decode bags while training (bounded memory) instead of caching "
                              "all samples in memory; needs --val-bags for validation")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    parser.add_argument("--init", type=Path, default=None, metavar="CHECKPOINT",
+                        help="fine-tune: start from this checkpoint's weights with a fresh "
+                             "schedule; without --preset/--config the run takes its config")
     parser.add_argument("--checkpoint-every", type=int, default=0, metavar="N",
                         help="also checkpoint every N steps (default: every epoch only)")
     parser.add_argument("--max-steps", type=int, default=0, help="stop after N steps in all")
@@ -475,7 +510,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> Config:
-    config = load_config(args.config) if args.config else load_config(args.preset or "cpu-1s")
+    if args.config or args.preset:
+        config = load_config(args.config or args.preset)
+    elif getattr(args, "init", None) is not None:  # fine-tuning: the checkpoint's own config
+        config = Config.from_dict(read_checkpoint(args.init)["config"])
+    else:
+        config = load_config("cpu-1s")
+    if getattr(args, "init", None) is not None and args.lr is None:
+        # Fine-tuning goes on at the rate where the checkpoint's schedule ended: its first
+        # rate disturbs the trained weights more than a small new bag can correct.
+        stored = Config.from_dict(read_checkpoint(args.init)["config"]).train
+        args.lr = stored.final_learning_rate
     overrides = {k: v for k, v in {
         "loss": args.loss, "epochs": args.epochs, "batch_size": args.batch_size,
         "learning_rate": args.lr, "rays_per_sample": args.rays_per_sample, "seed": args.seed,
@@ -489,6 +534,8 @@ def config_from_args(args: argparse.Namespace) -> Config:
 def run(args: argparse.Namespace) -> int:
     try:
         config = config_from_args(args)
+        if args.init is not None:  # refuse a mismatched checkpoint before loading any data
+            initial_weights(args.init, config)
         if args.threads:
             torch.set_num_threads(args.threads)
         if args.stream:
@@ -515,7 +562,8 @@ def run(args: argparse.Namespace) -> int:
                             checkpoint_every=args.checkpoint_every,
                             max_val_samples=args.max_val_samples,
                             progress=not args.no_progress, resume=args.resume,
-                            max_steps=args.max_steps, step_delay_s=args.step_delay)
+                            max_steps=args.max_steps, step_delay_s=args.step_delay,
+                            init_from=args.init)
         result = train(config, train_data, val, args.out, opts)
     except (ConfigError, DatasetError, CheckpointError, BagError) as exc:
         print(f"occ-forecast train: error: {exc}", file=sys.stderr)

@@ -284,3 +284,13 @@ class PoseBuffer:
         s_end, s_other = self._stamps[end], self._stamps[other]
         alpha = (stamp_ns - s_other) / (s_end - s_other)
         return interpolate_pose(self._poses[other], self._poses[end], alpha)
+
+
+def yaw_only(T: np.ndarray) -> np.ndarray:
+    """The pose with roll and pitch removed (same translation, rotation about z only)."""
+    yaw = np.arctan2(T[1, 0], T[0, 0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    out = np.eye(4)
+    out[:2, :2] = [[c, -s], [s, c]]
+    out[:3, 3] = T[:3, 3]
+    return out

@@ -57,14 +57,14 @@ def wall_points_sensor(i: int) -> np.ndarray:
     return np.stack([np.full(y.size, WALL_X - SPEED * PERIOD_S * i), y.ravel(), z.ravel()], 1)
 
 
-@pytest.fixture(scope="module")
-def wall_bag(tmp_path_factory):
+def write_wall_bag(path, mount_rotation=np.eye(3)):
+    """The wall drive; the LiDAR 1 m above base_link, rotated by ``mount_rotation``."""
     from occ_forecast_ros.bagio import BagWriter
+    from occ_forecast_ros.transforms import invert, make_transform, transform_points
 
-    path = tmp_path_factory.mktemp("wall") / "wall.mcap"
     start = 1_000_000_000_000
-    mount = np.eye(4)
-    mount[2, 3] = MOUNT_Z
+    mount = make_transform(mount_rotation, (0.0, 0.0, MOUNT_Z))
+    level = make_transform(np.eye(3), (0.0, 0.0, MOUNT_Z))
     with BagWriter(path) as bag:
         bag.write_tf_static(start, [("base_link", "lidar", mount)])
         for i in range(5):
@@ -72,8 +72,15 @@ def wall_bag(tmp_path_factory):
             pose = np.eye(4)
             pose[0, 3] = SPEED * PERIOD_S * i
             bag.write_odometry("/odom", stamp, pose, linear_velocity=(SPEED, 0, 0))
-            bag.write_cloud("/points", stamp, "lidar", {"xyz": wall_points_sensor(i).astype(np.float32)})
+            # The points as a level LiDAR sees them, expressed in the rotated LiDAR's frame.
+            pts = transform_points(invert(mount) @ level, wall_points_sensor(i))
+            bag.write_cloud("/points", stamp, "lidar", {"xyz": pts.astype(np.float32)})
     return path
+
+
+@pytest.fixture(scope="module")
+def wall_bag(tmp_path_factory):
+    return write_wall_bag(tmp_path_factory.mktemp("wall") / "wall.mcap")
 
 
 def frame_rays(i: int, k: int):
@@ -165,3 +172,26 @@ def test_baselines_through_the_command(wall_bag, tmp_path, poses):
             assert report[method][key]["absrel"] == pytest.approx(want[key]["absrel"], abs=2e-6)
     assert (out / "bev_0.png").stat().st_size > 0
     assert math.isfinite(report["voxel_ray_tracing"]["mean"]["chamfer_near_field"])
+
+
+def test_level_frame_scores_a_yawed_and_tilted_mount_the_same(tmp_path):
+    """The LiDAR yawed 90 deg and tilted 10 deg on its mount: in the level reference frame
+    (grid.frame = "level": level, along base_link's heading, at the LiDAR) the wall is the
+    same plane x = X_w and every figure is the hand-computed one; in the LiDAR frame it
+    is not."""
+    from dataclasses import replace
+
+    c, s = np.cos(np.deg2rad(10)), np.sin(np.deg2rad(10))
+    tilt = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    yaw = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    bag = write_wall_bag(tmp_path / "turned.mcap", yaw @ tilt)
+    level = CONFIG.replace(grid=replace(CONFIG.grid, frame="level"))
+    methods = [WallPredictor("perfect"), RayTracingPredictor(), VoxelRayTracingPredictor(level)]
+    report = evaluate([bag], level, tmp_path / "level", methods=methods, n_plots=0,
+                      progress=False)
+    for method in ("perfect", "ray_tracing", "voxel_ray_tracing"):
+        for key in ("0.1", "0.2", "mean"):
+            assert report[method][key]["l1"] == pytest.approx(expected(method)[key]["l1"], abs=2e-5)
+    sensor = evaluate([bag], CONFIG, tmp_path / "sensor", methods=methods[:1], n_plots=0,
+                      progress=False)
+    assert sensor["perfect"]["mean"]["l1"] > 1.0  # the wall plane is not x = X_w there

@@ -8,9 +8,10 @@ import torch
 from occ_forecast_ros import sensors
 from occ_forecast_ros.config import Config, GridConfig, HorizonConfig, ModelConfig
 from occ_forecast_ros.forecaster import (Forecaster, ForecastUnavailable, bev_values,
-                                         voxel_centres, yaw_only)
+                                         voxel_centres)
 from occ_forecast_ros.frames import Frame
 from occ_forecast_ros.model import OccupancyNet
+from occ_forecast_ros.transforms import yaw_only
 
 GRID = GridConfig((-8.0, 8.0), (-8.0, 8.0), (-2.0, 2.0), 0.5)  # 8 x 32 x 32
 
@@ -316,3 +317,40 @@ def test_precision_names_are_checked(config, net):
     assert resolve_precision("auto", torch.device("cpu")) in ("fp32", "bf16")
     with pytest.raises(ValueError, match="precision = 'fp16' is not one of auto, fp32, bf16"):
         Forecaster(net, config, precision="fp16")
+
+
+def test_level_frame_outputs_follow_the_vehicle_not_the_lidar_mount():
+    """A LiDAR yawed 90 deg on a vehicle heading 30 deg: with grid.frame = "level" the
+    forecast's reference frame, and so the BEV grid the node publishes, is level along the
+    vehicle's heading at the LiDAR; the rendered wall lands at the same world place."""
+    from dataclasses import replace
+
+    from occ_forecast_ros.ros.outputs import bev_origin
+    from occ_forecast_ros.transforms import make_transform
+
+    heading = np.deg2rad(30)
+    c, s = np.cos(heading), np.sin(heading)
+    R_heading = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    mount = make_transform(np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]), (0.5, 0.0, 1.2))
+    config = tiny_config(n_in=2, n_out=1)
+    config = config.replace(grid=replace(config.grid, frame="level"))
+    fc = Forecaster(WallModel(config, 4.0), config, sensor=sensors.get_sensor("vlp16"))
+    for k in range(2):
+        T_world_base = make_transform(R_heading, (0.3 * k * c, 0.3 * k * s, 0.0))
+        fc.add_frame(Frame(stamp_ns=k * 100_000_000, points=scan(seed=k),
+                           T_world_sensor=T_world_base @ mount, frame_id="lidar",
+                           T_base_sensor=mount))
+    out = fc.forecast()
+    T_world_sensor = T_world_base @ mount
+    np.testing.assert_allclose(out.T_world_ref[:3, :3], R_heading, atol=1e-9)
+    np.testing.assert_allclose(out.T_world_ref[:3, 3], T_world_sensor[:3, 3], atol=1e-9)
+    corner = bev_origin(out, config.grid)
+    np.testing.assert_allclose(corner[:3, :3], R_heading, atol=1e-9)
+    np.testing.assert_allclose(corner[:3, 3], T_world_sensor[:3, 3] + R_heading @ [-8.0, -8.0, 0],
+                               atol=1e-9)
+    # The wall stands 4 m ahead of the LiDAR along the vehicle's heading (not the LiDAR's
+    # x axis, which points to the vehicle's left): the rendered points straight ahead
+    # lie in the wall's voxel column x_ref in [4, 4.5).
+    pts_ref = out.future_points[0]
+    ahead = pts_ref[(np.abs(pts_ref[:, 1]) < 0.5) & (pts_ref[:, 0] > 0)]
+    assert len(ahead) > 0 and np.all((ahead[:, 0] > 3.9) & (ahead[:, 0] < 4.6)), ahead[:, 0]

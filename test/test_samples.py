@@ -189,3 +189,80 @@ def test_kitti_samples_exact(kitti_bag, kitti_dir):
         # KITTI drives forward about 0.86 m per scan (the ground-truth step, data README).
         steps = np.linalg.norm(np.diff(np.concatenate([s.input_origins, s.output_origins]), axis=0), axis=1)
         np.testing.assert_allclose(steps, 0.86, atol=0.03)
+
+
+# --- the level reference frame ------------------------------------------------------
+
+def rot_x(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+
+
+# World points around the LiDAR's height (1.8 m), at least 3 m from where it drives.
+_xy = np.random.default_rng(1).uniform(-30, 30, size=(2000, 2))
+STREET = np.c_[_xy, np.random.default_rng(2).uniform(-0.7, 2.8, 2000)][np.hypot(*_xy.T) > 3.0]
+
+
+def mounted_frames(mount: np.ndarray, heading: float = 0.4) -> list[Frame]:
+    """Two frames of a vehicle driving at `heading` (base_link poses), the LiDAR on `mount`,
+    seeing the fixed world points STREET."""
+    frames = []
+    for k, t in enumerate((0.0, 0.1)):
+        T_world_base = make_transform(rot_z(heading), (5.0 * t, 2.0 * t, 0.0))
+        T_world_sensor = T_world_base @ mount
+        pts = transform_points(invert(T_world_sensor), STREET).astype(np.float32)
+        frames.append(Frame(T0 + k * S // 10, pts, T_world_sensor, frame_id="lidar",
+                            T_base_sensor=mount))
+    return frames
+
+
+def level_config() -> Config:
+    from occ_forecast_ros.config import GridConfig
+
+    return Config(grid=GridConfig((-40.0, 40.0), (-40.0, 40.0), (-3.2, 3.2), 0.4, frame="level"),
+                  horizon=HorizonConfig(1, 1, 0.1, 0.1, 0.03),
+                  samples=SampleConfig((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0)))
+
+
+def test_level_reference_frame_is_level_along_the_heading_at_the_sensor():
+    from occ_forecast_ros.samples import reference_pose
+
+    mount = make_transform(rot_z(np.pi / 2) @ rot_x(0.2), (1.0, 0.3, 1.8))  # yawed and rolled
+    frame = mounted_frames(mount, heading=0.4)[1]
+    T = reference_pose(frame, "level")
+    np.testing.assert_allclose(T[:3, :3], rot_z(0.4), atol=1e-12)  # base_link's heading, level
+    np.testing.assert_allclose(T[:3, 3], frame.T_world_sensor[:3, 3], atol=1e-12)  # at the LiDAR
+    np.testing.assert_allclose(reference_pose(frame, "sensor"), frame.T_world_sensor)
+    with pytest.raises(ValueError, match="'tilted' is not one of sensor, level"):
+        reference_pose(frame, "tilted")
+
+
+def test_level_samples_do_not_depend_on_the_mounting_rotation():
+    """The same world seen by a level LiDAR and by one yawed 90 deg and tilted 15 deg on the
+    same spot: identical samples in the level frame, different ones in the sensor frame."""
+    from dataclasses import replace
+
+    from occ_forecast_ros.voxelize import voxelize
+
+    level = make_transform(np.eye(3), (1.0, 0.0, 1.8))
+    turned = make_transform(rot_z(np.pi / 2) @ rot_x(np.deg2rad(15)), (1.0, 0.0, 1.8))
+    cfg = level_config()
+    a = make_sample(*[[f] for f in mounted_frames(level)], cfg)
+    b = make_sample(*[[f] for f in mounted_frames(turned)], cfg)
+    np.testing.assert_allclose(a.T_world_ref, b.T_world_ref, atol=1e-12)
+    np.testing.assert_allclose(a.input_points, b.input_points, atol=1e-4)
+    np.testing.assert_allclose(a.output_points, b.output_points, atol=1e-4)
+    np.testing.assert_allclose(a.output_origins, b.output_origins, atol=1e-6)
+    grid_a = voxelize([a.input_points], 1, cfg.grid)
+    grid_b = voxelize([b.input_points], 1, cfg.grid)
+    assert float(grid_a.sum()) > 1000 and bool((grid_a == grid_b).all())
+    sensor_cfg = cfg.replace(grid=replace(cfg.grid, frame="sensor"))
+    c = make_sample(*[[f] for f in mounted_frames(turned)], sensor_cfg)
+    assert np.abs(c.input_points[:, :3] - a.input_points[:, :3]).max() > 1.0
+
+
+def test_grid_frame_must_be_known():
+    from occ_forecast_ros.config import ConfigError, GridConfig
+
+    with pytest.raises(ConfigError, match="grid.frame = 'vehicle' is not one of sensor, level"):
+        GridConfig(frame="vehicle")

@@ -165,3 +165,51 @@ def test_resume_after_sigkill_continues_steps_and_loss(tmp_path):
     assert sorted(final) == list(range(1, 10))
     for step in range(1, 10):
         assert final[step] == pytest.approx(clean[step], rel=1e-5, abs=1e-6), step
+
+
+# --- fine-tuning (--init) ------------------------------------------------------------
+
+SHIPPED = Path(__file__).resolve().parents[1] / "models" / "cpu-1s.pt"
+
+
+def test_fine_tuning_the_shipped_checkpoint_lowers_an_unseen_bags_validation_l1(tmp_path, capsys):
+    """`occ-forecast train --init models/cpu-1s.pt` on a drive the checkpoint never saw (a
+    new seed, an HDL-32E instead of the VLP-16 it was trained with): one epoch at the
+    rate where the checkpoint's schedule ended lowers that drive's validation L1
+    (measured 0.760 -> 0.729 m over the 1 s horizon)."""
+    from occ_forecast_ros.cli import main as cli_main
+    from occ_forecast_ros.config import load_config
+    from occ_forecast_ros.sim.simulate import simulate
+
+    bag = tmp_path / "unseen.mcap"
+    simulate(bag, seed=11, duration_s=10.0, sensor="hdl32e", azimuth_count=600, progress=False)
+    out = tmp_path / "ft"
+    rc = cli_main(["train", "--init", str(SHIPPED), "--epochs", "1", "--val-fraction", "0.3",
+                   "--threads", "2", "--no-progress", "--out", str(out), str(bag)])
+    printed = capsys.readouterr().out
+    assert rc == 0, printed
+    assert f"initialised the weights from {SHIPPED}" in printed
+    log = [json.loads(line) for line in (out / "train_log.jsonl").read_text().splitlines()]
+    vals = [r["validation"] for r in log if "validation" in r]
+    before, after = vals[0], vals[-1]
+    assert before["step"] == 0 and after["step"] > 20
+    assert after["near_field"]["mean"]["l1"] < before["near_field"]["mean"]["l1"] - 0.01, vals
+    # The run took the checkpoint's config and its schedule's last learning rate.
+    steps = [r for r in log if "loss" in r and "validation" not in r]
+    assert steps[0]["lr"] == pytest.approx(5e-5)
+    assert load_config(out / "config.yaml").grid.shape_zyx == (12, 200, 200)
+
+
+def test_init_refuses_a_checkpoint_of_another_config(tmp_path, capsys):
+    from occ_forecast_ros.cli import main as cli_main
+
+    rc = cli_main(["train", "--init", str(SHIPPED), "--preset", "kitti-1s", "--out",
+                   str(tmp_path / "o"), str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert f"{SHIPPED}: --init needs a checkpoint of the same grid" in err
+    assert "grid.x_range: [-40.0, 40.0] != [-70.0, 70.0]" in err
+    missing = tmp_path / "none.pt"
+    assert cli_main(["train", "--init", str(missing), "--out", str(tmp_path / "o"),
+                     str(tmp_path)]) == 2
+    assert f"{missing}: no such checkpoint file" in capsys.readouterr().err

@@ -280,7 +280,7 @@ class ForecasterNode(Node):
                 continue
             self._pending.popleft()
             frame = Frame(stamp_ns=stamp, points=points, T_world_sensor=T_odom_base @ self.T_base_lidar,
-                          fields=fields, frame_id=frame_id)
+                          fields=fields, frame_id=frame_id, T_base_sensor=self.T_base_lidar)
             self._buffer(frame, received)
 
     def _buffer(self, frame, received: float) -> None:

@@ -23,7 +23,8 @@ import array
 import numpy as np
 
 from ..config import GridConfig
-from ..forecaster import Forecast, bev_values, yaw_only
+from ..forecaster import Forecast, bev_values
+from ..transforms import yaw_only
 from . import conversions
 
 
