@@ -34,8 +34,8 @@ from .metrics import MIN_RAY_LENGTH_M
 from .render import OCCUPIED_SIGMA, render
 from .voxelize import voxelize
 
-__all__ = ["aggregate_occupancy", "nearest_angle_depths", "voxel_ray_tracing_depths",
-           "EARLY_STOP_EPS"]
+__all__ = ["aggregate_occupancy", "nearest_angle_depths", "nearest_angle_ranges",
+           "voxel_ray_tracing_depths", "EARLY_STOP_EPS"]
 
 #: Transmittance below which a ray stops walking the grid: behind an occupied voxel of
 #: density OCCUPIED_SIGMA the transmittance is exp(-1e4 * delta), so this changes the
@@ -69,22 +69,32 @@ def nearest_angle_depths(sample: Sample, workers: int = -1) -> np.ndarray:
         ``sample.output_points``); NaN for a zero-length query ray, or when no past
         return is left to choose from.
     """
-    origins, ends, t_index = sample.output_rays()
+    _, ends, t_index = sample.output_rays()
     depth = np.full(len(ends), np.nan)
-    past = np.asarray(sample.input_points[:, :3], dtype=np.float64)
     for k in np.unique(t_index):
         rays = np.flatnonzero(t_index == k)
-        origin = np.asarray(sample.output_origins[k], dtype=np.float64)
-        past_dir, past_range = _unit_rows(past - origin)
-        keep = past_range > MIN_RAY_LENGTH_M
-        if not keep.any():
-            continue
-        query_dir, query_range = _unit_rows(np.asarray(ends[rays], np.float64) - origin)
-        ok = query_range > 0
-        # For unit vectors the chord |u - v| = 2 sin(angle / 2) grows with the angle, so
-        # the Euclidean nearest neighbour is the nearest in angle.
-        _, nearest = cKDTree(past_dir[keep]).query(query_dir[ok], k=1, workers=workers)
-        depth[rays[ok]] = past_range[keep][nearest]
+        depth[rays] = nearest_angle_ranges(sample.input_points[:, :3], sample.output_origins[k],
+                                           ends[rays], workers)
+    return depth
+
+
+def nearest_angle_ranges(past: np.ndarray, origin: np.ndarray, ends: np.ndarray,
+                         workers: int = -1) -> np.ndarray:
+    """For rays from ``origin`` towards ``ends`` (K, 3): the range from ``origin`` of the
+    point of ``past`` (M, 3) nearest in angle (NaN for a zero-length ray, or when no past
+    point lies farther than 1 cm from the origin)."""
+    origin = np.asarray(origin, dtype=np.float64).reshape(3)
+    depth = np.full(len(ends), np.nan)
+    past_dir, past_range = _unit_rows(np.asarray(past, np.float64).reshape(-1, 3) - origin)
+    keep = past_range > MIN_RAY_LENGTH_M
+    query_dir, query_range = _unit_rows(np.asarray(ends, np.float64).reshape(-1, 3) - origin)
+    ok = query_range > 0
+    if not keep.any() or not ok.any():
+        return depth
+    # For unit vectors the chord |u - v| = 2 sin(angle / 2) grows with the angle, so the
+    # Euclidean nearest neighbour is the nearest in angle.
+    _, nearest = cKDTree(past_dir[keep]).query(query_dir[ok], k=1, workers=workers)
+    depth[ok] = past_range[keep][nearest]
     return depth
 
 

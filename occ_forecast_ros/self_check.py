@@ -1,0 +1,158 @@
+"""Online self-check: past forecasts scored against the sweeps that arrive at their times.
+
+A forecast made at t0 predicts a density for t0 + t_k. When a real sweep arrives at
+about that time, its returns are query rays from the sweep's real origin: rendered
+through the forecast's density of step k they give the model's depths, and the paper's
+nearest-angle ray tracing over the forecast's own past returns gives the baseline's,
+both scored like a frame of the paper protocol (near-field L1 = sum of the clamped
+errors / the frame's ray count, ``metrics.paper_ray_errors``). Over a window of recent
+checks the running means and their ratio tell a planner, online and without labels,
+whether the forecast is doing worse than the past scans would (ratio > 1).
+
+Cost per check is bounded: the sweep is thinned evenly to ``max_rays`` query rays, one
+time slice is rendered (early stop), and one k-d tree is built over the forecast's past
+returns. Each arriving sweep scores at most one forecast: the oldest one still waiting
+for it (the longest horizon it can check), so the figure is the error at the horizon.
+"""
+from __future__ import annotations
+
+import threading
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from .baseline import nearest_angle_ranges
+from .config import Config
+from .frames import Frame
+from .metrics import paper_ray_errors, points_along_rays
+from .samples import remove_ego
+from .transforms import invert, transform_points
+
+__all__ = ["SelfCheck", "CheckResult"]
+
+
+@dataclass
+class CheckResult:
+    """One forecast step scored against a real sweep."""
+
+    forecast_stamp_ns: int
+    sweep_stamp_ns: int
+    horizon_s: float
+    rays: int
+    model_l1: float
+    baseline_l1: float
+
+
+@dataclass
+class _Waiting:
+    stamp_ns: int
+    step_stamps_ns: np.ndarray  # (T,) t0 + t_k
+    sigma: np.ndarray           # (T, Z, Y, X) float32
+    T_ref_world: np.ndarray
+    past_points: np.ndarray     # (M, 3) float32, reference frame
+
+
+class SelfCheck:
+    """Remembers recent forecasts (``remember``) and scores them against arriving sweeps
+    (``check``); ``summary`` gives the running figures. Thread-safe.
+
+    Args:
+        config: the forecaster's config (grid, horizon, ego box).
+        max_rays: query rays per check (the sweep is thinned evenly to this many).
+        window: how many recent checks the running means cover.
+    """
+
+    def __init__(self, config: Config, max_rays: int = 2048, window: int = 50):
+        if max_rays < 1 or window < 1:
+            raise ValueError(f"self-check max_rays = {max_rays} and window = {window} must be >= 1")
+        self.config = config
+        self.max_rays = int(max_rays)
+        self.tolerance_ns = int(round(config.horizon.tolerance_s * 1e9))
+        self._waiting: deque[_Waiting] = deque(maxlen=config.horizon.n_output + 2)
+        self._results: deque[CheckResult] = deque(maxlen=window)
+        self._checks = 0
+        self._lock = threading.Lock()
+
+    def remember(self, stamp_ns: int, times_s, sigma: np.ndarray, T_world_ref: np.ndarray,
+                 past_points: np.ndarray) -> None:
+        """A new forecast (Forecast fields; past_points = its input returns, ref frame)."""
+        steps = int(stamp_ns) + np.rint(np.asarray(times_s) * 1e9).astype(np.int64)
+        item = _Waiting(int(stamp_ns), steps, sigma, invert(np.asarray(T_world_ref, np.float64)),
+                        np.asarray(past_points, np.float32).reshape(-1, 3))
+        with self._lock:
+            self._waiting.append(item)
+
+    def check(self, frame: Frame) -> CheckResult | None:
+        """Score the oldest waiting forecast that has a step at ``frame``'s stamp."""
+        stamp = int(frame.stamp_ns)
+        with self._lock:
+            # Forecasts whose last step is already past can no longer be checked.
+            while self._waiting and self._waiting[0].step_stamps_ns[-1] < stamp - self.tolerance_ns:
+                self._waiting.popleft()
+            match = None
+            for item in self._waiting:
+                near = np.flatnonzero(np.abs(item.step_stamps_ns - stamp) <= self.tolerance_ns)
+                if len(near):
+                    match = (item, int(near[-1]))
+                    break
+        if match is None:
+            return None
+        item, k = match
+        result = self._score(item, k, frame)
+        if result is not None:
+            with self._lock:
+                self._results.append(result)
+                self._checks += 1
+        return result
+
+    def _score(self, item: _Waiting, k: int, frame: Frame) -> CheckResult | None:
+        from .render import render
+
+        grid = self.config.grid
+        pts = np.asarray(frame.points, np.float32).reshape(-1, 3)
+        pts = pts[remove_ego(pts, self.config.samples)]
+        if len(pts) == 0:
+            return None
+        if len(pts) > self.max_rays:  # even thinning keeps every beam's share
+            pts = pts[np.linspace(0, len(pts) - 1, self.max_rays).round().astype(np.int64)]
+        T_ref_sensor = item.T_ref_world @ np.asarray(frame.T_world_sensor, np.float64)
+        ends = transform_points(T_ref_sensor, pts)
+        origin = T_ref_sensor[:3, 3]
+        origins = np.broadcast_to(origin, ends.shape)
+        n = len(ends)
+        result = render(torch.from_numpy(item.sigma[k][None, None]),
+                        torch.from_numpy(origins[None].astype(np.float32)),
+                        torch.from_numpy(ends[None].astype(np.float32)),
+                        torch.zeros(1, n, dtype=torch.int64), torch.ones(1, n, dtype=torch.bool),
+                        grid, early_stop_eps=1e-4)
+        model_depth = result.depth[0].double().numpy()
+        model_depth[~result.valid[0].numpy()] = np.nan
+        baseline_depth = nearest_angle_ranges(item.past_points, origin, ends, workers=1)
+        figures = []
+        for depth in (model_depth, baseline_depth):
+            l1, _, counted, scored = paper_ray_errors(
+                origins, ends, points_along_rays(origins, ends, depth), grid)
+            figures.append(float(l1[scored].sum() / counted.sum()) if counted.any() else np.nan)
+        if not all(np.isfinite(figures)):
+            return None
+        return CheckResult(item.stamp_ns, int(frame.stamp_ns),
+                           (int(item.step_stamps_ns[k]) - item.stamp_ns) * 1e-9, n, *figures)
+
+    def summary(self) -> dict[str, float]:
+        """Running means over the window: checks (in all), window, horizon_s (mean),
+        model_l1, baseline_l1 (metres) and ratio = model_l1 / baseline_l1 (NaN before
+        the first check)."""
+        with self._lock:
+            results = list(self._results)
+            checks = self._checks
+        if not results:
+            return {"checks": checks, "window": 0, "horizon_s": np.nan, "model_l1": np.nan,
+                    "baseline_l1": np.nan, "ratio": np.nan}
+        model = float(np.mean([r.model_l1 for r in results]))
+        baseline = float(np.mean([r.baseline_l1 for r in results]))
+        return {"checks": checks, "window": len(results),
+                "horizon_s": float(np.mean([r.horizon_s for r in results])),
+                "model_l1": model, "baseline_l1": baseline,
+                "ratio": model / baseline if baseline > 0 else np.nan}
