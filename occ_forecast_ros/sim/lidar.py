@@ -43,13 +43,14 @@ def simulate_sweep(world: World, k: int, sensor: SensorModel, T_base_lidar: np.n
     T_world_lidar = world.T_odom_base(k) @ T_base_lidar
     origins, dirs, rings = sensor.ray_pattern(T_world_lidar)
     prims = world.primitives_at(k).near(T_world_lidar[:2, 3], max_range + 1.0)
-    dist, cls, cosi = cast_rays(origins, dirs, prims, max_range)
 
-    n = len(dist)
+    n = len(origins)
     # Draw every random number for every ray, hit or not, so the stream does not depend on the scene.
     u_drop = rng.random(n)
     noise_m = np.clip(rng.normal(0.0, noise.range_std, n), -noise.clip, noise.clip)
     u_int = rng.normal(0.0, 3.0, n)
+    ray_keys = rng.integers(0, 2 ** 63, n, dtype=np.uint64)  # depths in porous vegetation
+    dist, cls, cosi = cast_rays(origins, dirs, prims, max_range, water=world.water, ray_keys=ray_keys)
     keep = (cls != NO_HIT) & (u_drop >= noise.dropout)
     keep &= ~((cosi < 0.1) & (u_drop < noise.dropout + noise.grazing_dropout))
     rng_m = dist + noise_m

@@ -1,18 +1,131 @@
 """Analytic ray casting against the world's primitives (numba, parallel over rays).
 
-Exact intersections: the ground plane z = 0, oriented boxes (slab test in the box frame)
-and vertical capped cylinders. A ray that starts inside a solid reports no hit on it
-(the ego vehicle is not a primitive, but agents may brush past the sensor).
+Exact intersections: the ground plane z = 0 (except over water), oriented boxes (slab
+test in the box frame), tilted boxes (slopes and ramps: yaw, then pitch) and vertical
+capped cylinders. A ray that starts inside a solid reports no hit on it (the ego vehicle
+is not a primitive, but agents may brush past the sensor).
+
+Porous primitives (classes with a positive EXTINCTION, vegetation) are not solid: a ray
+entering one stops inside it after an exponentially distributed optical depth, so it
+passes a chord of length L with probability exp(-extinction * L). The depth is drawn from
+a hash of the ray's seed and the primitive, so a sweep is deterministic from its seed.
 """
 from __future__ import annotations
 
 import numba
 import numpy as np
 
-from .world import GROUND, Primitives
+from .world import EXTINCTION, GROUND, Primitives, slope_rotations
 
 NO_HIT = -1
 N_SECTORS = 720  # azimuth sectors of the ray/primitive culling
+# |cos| of the incidence angle reported inside foliage: leaves face every way, so a
+# canopy return is neither head-on nor grazing.
+FOLIAGE_COS = 0.6
+
+
+@numba.njit(cache=True)
+def _unit_hash(key, j):
+    """A uniform number in (0, 1) from the ray key and primitive index j (splitmix64)."""
+    z = (key + np.uint64(j + 1) * np.uint64(0x9E3779B97F4A7C15)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = ((z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = ((z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = z ^ (z >> np.uint64(31))
+    return (np.float64(z >> np.uint64(11)) + 0.5) / 9007199254740992.0
+
+
+@numba.njit(cache=True)
+def _slope_hit(ox, oy, oz, dx, dy, dz, b):
+    """Entry distance into a tilted box b = (cx, cy, cz, lx, ly, lz, R row-major (9)); inf if none,
+    and the box-frame normal of the face entered (3 values)."""
+    px, py, pz = ox - b[0], oy - b[1], oz - b[2]
+    t0, t1 = -np.inf, np.inf
+    axis = -1
+    for k in range(3):
+        # Box axis k is column k of R: local coordinate = R[:, k] . p.
+        ax, ay, az = b[6 + k], b[9 + k], b[12 + k]
+        p = ax * px + ay * py + az * pz
+        d = ax * dx + ay * dy + az * dz
+        h = b[3 + k] * 0.5
+        if abs(d) < 1e-12:
+            if p < -h or p > h:
+                return np.inf, 0.0
+            continue
+        ta = (-h - p) / d
+        tb = (h - p) / d
+        if ta > tb:
+            ta, tb = tb, ta
+        if ta > t0:
+            t0 = ta
+            axis = k
+        if tb < t1:
+            t1 = tb
+        if t0 > t1:
+            return np.inf, 0.0
+    if t0 <= 0.0:
+        return np.inf, 0.0
+    ax, ay, az = b[6 + axis], b[9 + axis], b[12 + axis]
+    return t0, abs(ax * dx + ay * dy + az * dz)
+
+
+@numba.njit(cache=True)
+def _box_span(ox, oy, oz, dx, dy, dz, b):
+    """(entry, exit) distances of a ray through yawed box b (entry clipped at 0); entry > exit if missed."""
+    c, s = b[7], b[8]
+    px, py, pz = ox - b[0], oy - b[1], oz - b[2]
+    lx = c * px + s * py
+    ly = -s * px + c * py
+    ldx = c * dx + s * dy
+    ldy = -s * dx + c * dy
+    t0, t1 = 0.0, np.inf
+    for k in range(3):
+        if k == 0:
+            p, d, h = lx, ldx, b[3] * 0.5
+        elif k == 1:
+            p, d, h = ly, ldy, b[4] * 0.5
+        else:
+            p, d, h = pz, dz, b[5] * 0.5
+        if abs(d) < 1e-12:
+            if p < -h or p > h:
+                return 1.0, 0.0
+            continue
+        ta = (-h - p) / d
+        tb = (h - p) / d
+        if ta > tb:
+            ta, tb = tb, ta
+        t0 = max(t0, ta)
+        t1 = min(t1, tb)
+    return t0, t1
+
+
+@numba.njit(cache=True)
+def _cylinder_span(ox, oy, oz, dx, dy, dz, cyl):
+    """(entry, exit) distances of a ray through a vertical cylinder (entry clipped at 0); entry > exit if missed."""
+    px, py = ox - cyl[0], oy - cyl[1]
+    r = cyl[4]
+    a = dx * dx + dy * dy
+    t0, t1 = 0.0, np.inf
+    if a > 1e-14:
+        bq = px * dx + py * dy
+        cq = px * px + py * py - r * r
+        disc = bq * bq - a * cq
+        if disc < 0.0:
+            return 1.0, 0.0
+        sq = np.sqrt(disc)
+        t0 = max(t0, (-bq - sq) / a)
+        t1 = min(t1, (-bq + sq) / a)
+    elif px * px + py * py > r * r:
+        return 1.0, 0.0
+    if abs(dz) > 1e-12:
+        ta = (cyl[2] - oz) / dz
+        tb = (cyl[3] - oz) / dz
+        if ta > tb:
+            ta, tb = tb, ta
+        t0 = max(t0, ta)
+        t1 = min(t1, tb)
+    elif oz < cyl[2] or oz > cyl[3]:
+        return 1.0, 0.0
+    return t0, t1
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -92,10 +205,11 @@ def _cylinder_hit(ox, oy, oz, dx, dy, dz, cyl):
 
 
 @numba.njit(parallel=True, cache=True)
-def _cast(origins, dirs, boxes, cylinders, sector_start, sector_items, n_sectors, max_range,
-          out_t, out_obj, out_cos):
+def _cast(origins, dirs, boxes, cylinders, slopes, extinction, water, keys, sector_start, sector_items,
+          n_sectors, max_range, out_t, out_obj, out_cos):
     n = origins.shape[0]
     nb = boxes.shape[0]
+    nc = cylinders.shape[0]
     for i in numba.prange(n):
         ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
         dx, dy, dz = dirs[i, 0], dirs[i, 1], dirs[i, 2]
@@ -105,14 +219,34 @@ def _cast(origins, dirs, boxes, cylinders, sector_start, sector_items, n_sectors
         if dz < -1e-9:  # ground plane z = 0
             t = -oz / dz
             if 0.0 < t < best:
-                best, obj, cosi = t, -2, -dz
+                hx, hy = ox + t * dx, oy + t * dy
+                wet = False
+                for w in range(water.shape[0]):
+                    if water[w, 0] <= hx <= water[w, 2] and water[w, 1] <= hy <= water[w, 3]:
+                        wet = True
+                        break
+                if not wet:  # water gives no return: the ray goes on (it is open space)
+                    best, obj, cosi = t, -2, -dz
         az = np.arctan2(dy, dx)
         sec = int((az + np.pi) / (2 * np.pi) * n_sectors)
         if sec >= n_sectors:
             sec = n_sectors - 1
         for q in range(sector_start[sec], sector_start[sec + 1]):
             j = sector_items[q]
-            if j < nb:
+            if extinction[j] > 0.0:  # porous: stop after an exponential optical depth, if inside
+                if j < nb:
+                    ta, tb = _box_span(ox, oy, oz, dx, dy, dz, boxes[j])
+                else:
+                    ta, tb = _cylinder_span(ox, oy, oz, dx, dy, dz, cylinders[j - nb])
+                if ta < tb and ta < best:
+                    t = ta - np.log(_unit_hash(keys[i], j)) / extinction[j]
+                    if t < tb and t < best:
+                        best, obj, cosi = t, j, FOLIAGE_COS
+            elif j >= nb + nc:
+                t, c_slope = _slope_hit(ox, oy, oz, dx, dy, dz, slopes[j - nb - nc])
+                if t < best:
+                    best, obj, cosi = t, j, c_slope
+            elif j < nb:
                 t, axis = _box_hit(ox, oy, oz, dx, dy, dz, boxes[j])
                 if t < best:
                     best, obj = t, j
@@ -176,10 +310,16 @@ def _azimuth_sectors(centre_xy: np.ndarray, prim_xy: np.ndarray, prim_radius: np
     return np.cumsum(start), items_a[order]
 
 
-def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_range: float
+def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_range: float,
+              water: np.ndarray | None = None, ray_keys: np.ndarray | None = None
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """First hit of every ray (world frame): distance (R,) (inf = none within max_range),
-    class index (R,) (NO_HIT = none) and |cos| of the incidence angle (R,)."""
+    class index (R,) (NO_HIT = none) and |cos| of the incidence angle (R,).
+
+    water: (W, 4) rectangles x0, y0, x1, y1 where the ground gives no return.
+    ray_keys: (R,) uint64 seeds of the rays' depths in porous primitives (needed only
+    when prims holds some; zeros otherwise).
+    """
     boxes = np.zeros((len(prims.boxes), 9))
     if len(prims.boxes):
         boxes[:, :7] = prims.boxes
@@ -193,12 +333,24 @@ def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_rang
     origins = np.ascontiguousarray(origins, np.float64)
     centre = origins[:, :2].mean(axis=0) if n else np.zeros(2)
     spread = float(np.max(np.hypot(*(origins[:, :2] - centre).T))) if n else 0.0
-    prim_xy = np.concatenate([boxes[:, :2], cyl[:, :2]])
-    prim_r = np.concatenate([0.5 * np.hypot(boxes[:, 3], boxes[:, 4]), cyl[:, 4]])
+    slopes = np.zeros((len(prims.slopes), 15))
+    if len(prims.slopes):
+        slopes[:, :6] = prims.slopes[:, :6]
+        slopes[:, 6:] = slope_rotations(prims.slopes).reshape(-1, 9)
+    # A slope's bounding circle: half its footprint diagonal (the pitch only shortens it).
+    prim_xy = np.concatenate([boxes[:, :2], cyl[:, :2], slopes[:, :2]])
+    prim_r = np.concatenate([0.5 * np.hypot(boxes[:, 3], boxes[:, 4]), cyl[:, 4],
+                             0.5 * np.hypot(np.hypot(slopes[:, 3], slopes[:, 5]), slopes[:, 4])])
+    classes = np.concatenate([prims.box_class, prims.cyl_class, prims.slope_class]).astype(np.int64)
+    extinction = EXTINCTION[classes] if len(classes) else np.zeros(0)
+    if ray_keys is None:
+        if np.any(extinction > 0):
+            raise ValueError("cast_rays: porous primitives need ray_keys")
+        ray_keys = np.zeros(n, np.uint64)
+    water = np.zeros((0, 4)) if water is None else np.ascontiguousarray(water, np.float64).reshape(-1, 4)
     start, items = _azimuth_sectors(centre, prim_xy, prim_r, N_SECTORS, spread)
-    _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl, start, items, N_SECTORS,
-          float(max_range), t, obj, cosi)
-    classes = np.concatenate([prims.box_class, prims.cyl_class]).astype(np.int64)
+    _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl, slopes, np.ascontiguousarray(extinction),
+          water, np.ascontiguousarray(ray_keys, np.uint64), start, items, N_SECTORS, float(max_range), t, obj, cosi)
     cls = np.full(n, NO_HIT, np.int64)
     hit_obj = obj >= 0
     cls[hit_obj] = classes[obj[hit_obj]]

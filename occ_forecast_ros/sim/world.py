@@ -21,12 +21,19 @@ CURB = 6.5  # road half width
 SIDEWALK = 3.5  # sidewalk width (building fronts at CURB + SIDEWALK + setback)
 RADIUS_RIGHT = 6.0
 RADIUS_LEFT = 9.5
-LEAD_GAP_MIN, LEAD_GAP_MAX = 14.0, 26.0  # distance of the lead (and following) car along the ego's route
+LEAD_GAP_MIN, LEAD_GAP_MAX = 14.0, 26.0
+CYCLIST_OFFSET = 3.6  # cyclists ride between the traffic lane and the parked cars
+WORLD_LAYOUTS = ("street", "mixed")  # distance of the lead (and following) car along the ego's route
 
-# Primitive classes (Marker ids are offset by class; intensities by reflectivity).
-GROUND, BUILDING, POLE, PARKED_CAR, CAR, PEDESTRIAN = range(6)
-CLASS_NAMES = ("ground", "building", "pole", "parked_car", "car", "pedestrian")
-REFLECTIVITY = np.array([0.25, 0.45, 0.6, 0.8, 0.8, 0.35])
+# Primitive classes (Marker ids are offset by class; intensities by reflectivity). The
+# street world uses the first six; the mixed world (sim/mixed_world.py) all of them.
+GROUND, BUILDING, POLE, PARKED_CAR, CAR, PEDESTRIAN, CYCLIST, CANOPY, HEDGE, CURB_STONE, SLOPE = range(11)
+CLASS_NAMES = ("ground", "building", "pole", "parked_car", "car", "pedestrian", "cyclist", "canopy", "hedge",
+               "curb", "slope")
+REFLECTIVITY = np.array([0.25, 0.45, 0.6, 0.8, 0.8, 0.35, 0.5, 0.3, 0.3, 0.4, 0.25])
+# Porous classes: probability per metre of stopping a ray (1/m). A 5 m wide canopy lets
+# exp(-0.35 * 5) = 17 % of the rays through, a 1 m hedge 30 %. Zero = solid.
+EXTINCTION = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.35, 1.2, 0.0, 0.0])
 
 # Ego vehicle: base_link at the rear axle on the ground, LiDAR on the roof.
 EGO_SIZE = np.array([4.7, 1.9, 1.6])
@@ -41,6 +48,8 @@ class Primitives:
     boxes: (B, 7) cx, cy, cz, length (x), width (y), height (z), yaw.
     box_class: (B,) class index; box_id: (B,) stable object id.
     cylinders: (C, 5) cx, cy, z_bottom, z_top, radius; cyl_class, cyl_id likewise.
+    slopes: (S, 8) tilted boxes (ramps, embankments): cx, cy, cz, length, width, height,
+    yaw, pitch (rotation R = Rz(yaw) Ry(pitch), see slope_rotations); slope_class, slope_id.
     """
 
     boxes: np.ndarray
@@ -49,19 +58,36 @@ class Primitives:
     cylinders: np.ndarray
     cyl_class: np.ndarray
     cyl_id: np.ndarray
+    slopes: np.ndarray = field(default_factory=lambda: np.zeros((0, 8)))
+    slope_class: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    slope_id: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
     def near(self, xy: np.ndarray, radius: float) -> "Primitives":
         """The primitives whose footprint comes within radius of xy (for fast ray casting)."""
         half_diag = 0.5 * np.hypot(self.boxes[:, 3], self.boxes[:, 4])
         bk = np.hypot(self.boxes[:, 0] - xy[0], self.boxes[:, 1] - xy[1]) < radius + half_diag
         ck = np.hypot(self.cylinders[:, 0] - xy[0], self.cylinders[:, 1] - xy[1]) < radius + self.cylinders[:, 4]
+        reach = 0.5 * np.linalg.norm(self.slopes[:, 3:6], axis=1)
+        sk = np.hypot(self.slopes[:, 0] - xy[0], self.slopes[:, 1] - xy[1]) < radius + reach
         return Primitives(self.boxes[bk], self.box_class[bk], self.box_id[bk],
-                          self.cylinders[ck], self.cyl_class[ck], self.cyl_id[ck])
+                          self.cylinders[ck], self.cyl_class[ck], self.cyl_id[ck],
+                          self.slopes[sk], self.slope_class[sk], self.slope_id[sk])
 
     @staticmethod
     def concatenate(parts: list["Primitives"]) -> "Primitives":
         return Primitives(*(np.concatenate([getattr(p, f) for p in parts]) for f in
-                            ("boxes", "box_class", "box_id", "cylinders", "cyl_class", "cyl_id")))
+                            ("boxes", "box_class", "box_id", "cylinders", "cyl_class", "cyl_id",
+                             "slopes", "slope_class", "slope_id")))
+
+
+def slope_rotations(slopes: np.ndarray) -> np.ndarray:
+    """(S, 3, 3) rotations of tilted boxes: yaw about z, then pitch about the box's own y axis."""
+    yaw, pitch = slopes[:, 6], slopes[:, 7]
+    cz, sz, cy, sy = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+    zero = np.zeros_like(yaw)
+    Rz = np.stack([cz, -sz, zero, sz, cz, zero, zero, zero, zero + 1], axis=1).reshape(-1, 3, 3)
+    Ry = np.stack([cy, zero, sy, zero, zero + 1, zero, -sy, zero, cy], axis=1).reshape(-1, 3, 3)
+    return Rz @ Ry
 
 
 @dataclass
@@ -87,6 +113,10 @@ class World:
     ego_yaw: np.ndarray
     ego_speed: np.ndarray
     info: dict = field(default_factory=dict)
+    # Where the ground gives no return (x0, y0, x1, y1), and the ground's solid tiles as
+    # boxes (None: one slab under the whole drive, the street world).
+    water: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    ground_tiles: np.ndarray | None = None
 
     @property
     def n_frames(self) -> int:
@@ -112,7 +142,12 @@ class World:
 
     @classmethod
     def generate(cls, seed: int, duration_s: float, rate_hz: float, *, n_cars: int | None = None,
-                 n_pedestrians: int | None = None) -> "World":
+                 n_pedestrians: int | None = None, layout: str = "street") -> "World":
+        """layout: "street" (facades along every street, the bundled bags' world) or "mixed"
+        (sim/mixed_world.py: open areas, vegetation, water, slopes; cyclists; traffic from
+        sparse to dense)."""
+        if layout not in WORLD_LAYOUTS:
+            raise ValueError(f"unknown world layout {layout!r} (known: {', '.join(WORLD_LAYOUTS)})")
         rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x51D]))
         n = int(round(duration_s * rate_hz))
         times = np.arange(n) / rate_hz
@@ -134,10 +169,18 @@ class World:
         # every block within two blocks of one the ego drives through.
         visited = {(int(np.floor(x / BLOCK)), int(np.floor(y / BLOCK))) for x, y in ego_xy[::5]}
         blocks = sorted({(i + di, j + dj) for i, j in visited for di in range(-2, 3) for dj in range(-2, 3)})
-        static = _static_scene(int(seed), blocks)
+        density, n_cyclists, water, ground_tiles = 1.0, 0, np.zeros((0, 4)), None
+        if layout == "mixed":
+            from .mixed_world import mixed_scene
+
+            scene = mixed_scene(int(seed), blocks, nodes)
+            static, water, ground_tiles, density = scene.static, scene.water, scene.ground_tiles, scene.traffic_density
+            n_cyclists = int(round(density * max(4, 2 * len(visited))))
+        else:
+            static = _static_scene(int(seed), blocks)
 
         # Traffic and pedestrians near the ego's path.
-        n_cars = int(n_cars if n_cars is not None else max(40, 12 * len(visited)))
+        n_cars = int(n_cars if n_cars is not None else round(density * max(40, 12 * len(visited))))
         # A car ahead of the ego in its lane and one behind, following its route with a gap
         # that breathes (so the relative motion is not zero), then independent traffic.
         # The lead car mirrors the ego's stops: the two queue at the same light.
@@ -145,9 +188,11 @@ class World:
         obj = 100000
         for _ in range(n_cars):
             agents.append(_random_car(rng, times, ego_xy))
-        n_peds = int(n_pedestrians if n_pedestrians is not None else max(40, 10 * len(visited)))
+        n_peds = int(n_pedestrians if n_pedestrians is not None else round(density * max(40, 10 * len(visited))))
         for _ in range(n_peds):
             agents.append(_random_pedestrian(rng, ego_xy, times))
+        for _ in range(n_cyclists):  # at the road's edge, inside the parked cars' lane
+            agents.append(_random_car(rng, times, ego_xy, lane_offset=CYCLIST_OFFSET, cruise=(3.0, 7.0), cls=CYCLIST))
         agents = _remove_collisions(agents, ego_xy, ego_yaw)
         for a in agents:
             a.obj_id = obj
@@ -155,8 +200,11 @@ class World:
         static = _drop_overlapping_static(static, agents, ego_xy, ego_yaw)
         info = {"ego_cruise_m_s": ego_cruise, "n_cars": sum(a.cls == CAR for a in agents),
                 "n_pedestrians": sum(a.cls == PEDESTRIAN for a in agents),
-                "n_static": len(static.boxes) + len(static.cylinders)}
-        return cls(int(seed), times, static, agents, ego_xy, ego_yaw, ego_speed, info)
+                "n_static": len(static.boxes) + len(static.cylinders) + len(static.slopes)}
+        if layout == "mixed":
+            info["n_cyclists"] = sum(a.cls == CYCLIST for a in agents)
+            info["traffic_density"] = density
+        return cls(int(seed), times, static, agents, ego_xy, ego_yaw, ego_speed, info, water, ground_tiles)
 
 
 def _static_scene(seed: int, blocks: list[tuple[int, int]]) -> Primitives:
@@ -261,8 +309,9 @@ def _follower(rng: np.random.Generator, route: Route, ego_s: np.ndarray, times: 
     return Agent(size=size, cls=CAR, xy=xy, yaw=yaw)
 
 
-def _random_car(rng: np.random.Generator, times: np.ndarray, ego_xy: np.ndarray) -> Agent:
-    """A car driving its own walk over the grid from a start near the ego's path.
+def _random_car(rng: np.random.Generator, times: np.ndarray, ego_xy: np.ndarray, lane_offset: float = LANE_OFFSET,
+                cruise: tuple[float, float] = (5.0, 13.0), cls: int = CAR) -> Agent:
+    """A car (or cyclist) driving its own walk over the grid from a start near the ego's path.
 
     Half the cars are already driving at t = 0. The other half wait at their start (as at
     a traffic light) and pull away shortly before the ego passes them, so that traffic
@@ -281,15 +330,18 @@ def _random_car(rng: np.random.Generator, times: np.ndarray, ego_xy: np.ndarray)
     node = (i, j)
     dvec = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]][d], float)
     right = np.array([dvec[1], -dvec[0]])
-    start = np.array(node, float) * BLOCK + dvec * rng.uniform(8, BLOCK - 20) + right * LANE_OFFSET
+    start = np.array(node, float) * BLOCK + dvec * rng.uniform(8, BLOCK - 20) + right * lane_offset
     walk_nodes, dirs = random_walk(rng, node, d, int(times[-1] * 14 / BLOCK) + 3, p_turn=0.5)
-    route = lane_route(start, d, walk_nodes, dirs, BLOCK, LANE_OFFSET, RADIUS_RIGHT, RADIUS_LEFT)
-    cruise = float(rng.uniform(5.0, 13.0))
+    route = lane_route(start, d, walk_nodes, dirs, BLOCK, lane_offset, RADIUS_RIGHT, RADIUS_LEFT)
+    cruise = float(rng.uniform(*cruise))
     waiting = rng.random() < 0.5
     t_depart = max(0.0, float(times[k] - rng.uniform(0.0, 4.0))) if waiting else 0.0
     v = speed_profile(route, cruise, start_speed=0.0 if waiting else cruise)
     s = arc_length_at_times(route, v, np.maximum(times - t_depart, 0.0))
     xy, yaw = route.at(s)
+    if cls == CYCLIST:
+        return Agent(size=np.array([rng.uniform(1.6, 1.9), rng.uniform(0.5, 0.7), rng.uniform(1.6, 1.9)]),
+                     cls=CYCLIST, xy=xy, yaw=yaw)
     size = np.array([rng.uniform(4.0, 5.2), rng.uniform(1.75, 2.05), rng.uniform(1.45, 1.95)])
     if rng.random() < 0.1:  # a van or a small truck
         size = np.array([rng.uniform(6.0, 9.0), rng.uniform(2.2, 2.5), rng.uniform(2.5, 3.4)])
@@ -409,4 +461,5 @@ def _drop_overlapping_static(static: Primitives, agents: list[Agent], ego_xy: np
             pole_fp = np.repeat(_corners(c[None, :2], np.zeros(1), np.full(3, 2 * c[4]), 0.0), len(near), axis=0)
             keep_c[j] = not _overlap(pole_fp, fp[near]).any()
     return Primitives(static.boxes[keep_b], static.box_class[keep_b], static.box_id[keep_b],
-                      static.cylinders[keep_c], static.cyl_class[keep_c], static.cyl_id[keep_c])
+                      static.cylinders[keep_c], static.cyl_class[keep_c], static.cyl_id[keep_c],
+                      static.slopes, static.slope_class, static.slope_id)
