@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ..sensors import SensorModel, as_sensor
+from ..sensors import SensorModel
 from .lidar import GROUND_TRUTH_MARGIN, simulate_sweep
 from .markers import GROUND_TRUTH_STATIC_TOPIC, GROUND_TRUTH_TOPIC, MARKER_ARRAY_TYPE, primitives_to_markers
-from .world import BLOCK, T_BASE_LIDAR, World
+from .rig import draw_rig
+from .world import BLOCK, World
 
 START_STAMP_NS = 1_700_000_000_000_000_000  # 2023-11-14T22:13:20Z: an arbitrary, fixed epoch
 LIDAR_FRAME = "lidar"
@@ -19,10 +20,15 @@ BASE_FRAME = "base_link"
 
 def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0, sensor: SensorModel | str | None = "vlp32c",
              rate_hz: float = 10.0, max_range: float | None = None, azimuth_count: int | None = None,
-             compress: bool = True, overwrite: bool = False, progress: bool = True) -> dict:
+             compress: bool = True, overwrite: bool = False, progress: bool = True, world: str = "street",
+             mount_height: float | str = 1.85, mount_yaw_deg: float | str = 0.0,
+             mount_tilt_deg: float | str = 0.0) -> dict:
     """Simulate `duration_s` seconds of driving at `rate_hz` sweeps per second into the bag `out`.
 
     out: a rosbag2 folder, or a path ending in ".mcap" for a single mcap file.
+    world: "street" or "mixed" (World.generate's layout).
+    sensor, mount_height (m), mount_yaw_deg, mount_tilt_deg: a value, or "random" to draw it
+    from the seed (sim/rig.py); the mount goes on /tf_static.
     compress: zstd-compress the mcap chunks (what keeps the bundled bags small).
     Deterministic: the same arguments give a byte-identical bag. Returns a summary dict
     (frames, points, objects, seconds per frame).
@@ -33,10 +39,12 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0, sensor: S
 
     if duration_s <= 0 or rate_hz <= 0:
         raise ValueError(f"duration ({duration_s} s) and rate ({rate_hz} Hz) must be positive")
-    model = as_sensor(sensor)
+    model, mount = draw_rig(seed, sensor, mount_height, mount_yaw_deg, mount_tilt_deg)
     if azimuth_count is not None:
         model = dataclasses.replace(model, azimuth_count=int(azimuth_count))
-    world = World.generate(seed, duration_s, rate_hz)
+    T_base_lidar = mount.T_base_lidar()
+    layout = world
+    world = World.generate(seed, duration_s, rate_hz, layout=layout)
     period_ns = int(round(1e9 / rate_hz))
     stamps = START_STAMP_NS + period_ns * np.arange(world.n_frames, dtype=np.int64)
     t_start = time.perf_counter()
@@ -50,9 +58,10 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0, sensor: S
     # has no compression option).
     staging = out.with_name(out.name + ".uncompressed") if compress else out
     with BagWriter(staging, overwrite=True if compress else overwrite) as bag:
-        bag.write_tf_static(int(stamps[0]), [(BASE_FRAME, LIDAR_FRAME, T_BASE_LIDAR)])
+        bag.write_tf_static(int(stamps[0]), [(BASE_FRAME, LIDAR_FRAME, T_base_lidar)])
+        slab = (lo[0], lo[1], hi[0], hi[1]) if world.ground_tiles is None else None
         bag.write(GROUND_TRUTH_STATIC_TOPIC, MARKER_ARRAY_TYPE,
-                  primitives_to_markers(world.static, int(stamps[0]), GROUND_TRUTH_MARGIN, (lo[0], lo[1], hi[0], hi[1])),
+                  primitives_to_markers(world.static, int(stamps[0]), GROUND_TRUTH_MARGIN, slab, world.ground_tiles),
                   int(stamps[0]))
         moving = _moving_only(world)
         frames = range(world.n_frames)
@@ -62,7 +71,7 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0, sensor: S
             bag.write_odometry("/odom", stamp, world.T_odom_base(k), linear_velocity=(world.ego_speed[k], 0.0, 0.0),
                                angular_velocity=(0.0, 0.0, yaw_rate))
             rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x1DA7, k]))
-            cols = simulate_sweep(world, k, model, T_BASE_LIDAR, rng, max_range=max_range)
+            cols = simulate_sweep(world, k, model, T_base_lidar, rng, max_range=max_range)
             n_points += len(cols["x"])
             bag.write_cloud("/points", stamp, LIDAR_FRAME, cols)
             bag.write(GROUND_TRUTH_TOPIC, MARKER_ARRAY_TYPE,
@@ -70,7 +79,8 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0, sensor: S
     if compress:
         compress_bag(staging, out)
     elapsed = time.perf_counter() - t_start
-    return {"frames": world.n_frames, "points": n_points, "sensor": model.name, "rate_hz": rate_hz,
+    return {"frames": world.n_frames, "points": n_points, "sensor": model.name, "rate_hz": rate_hz, "world": layout,
+            "mount_height_m": mount.height, "mount_yaw_deg": mount.yaw_deg, "mount_tilt_deg": mount.tilt_deg,
             "seconds_per_frame": elapsed / world.n_frames, **world.info}
 
 
