@@ -1,0 +1,136 @@
+"""The mixed world and the rig mixture: open space, porous vegetation, water, slopes, curbs,
+varied mounts and sensors, with ground truth that still explains every return."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from occ_forecast_ros.bagio import BagReader
+from occ_forecast_ros.cli import main
+from occ_forecast_ros.config import GridConfig
+from occ_forecast_ros.groundtruth import GroundTruth, occupancy_grid, solids_from_markers
+from occ_forecast_ros.sensors import get_sensor
+from occ_forecast_ros.sim.lidar import GROUND_TRUTH_MARGIN
+from occ_forecast_ros.sim.markers import primitives_to_markers
+from occ_forecast_ros.sim.raycast import NO_HIT, cast_rays
+from occ_forecast_ros.sim.rig import LidarMount, draw_rig, mixture_sensor_names
+from occ_forecast_ros.sim.simulate import simulate
+from occ_forecast_ros.sim.world import (CANOPY, CURB_STONE, CYCLIST, GROUND, HEDGE, SLOPE, Primitives, World,
+                                        EXTINCTION)
+
+GRIDS = {0.2: GridConfig((-25.0, 25.0), (-25.0, 25.0), (-3.2, 3.2), 0.2),
+         0.4: GridConfig((-40.0, 40.0), (-40.0, 40.0), (-4.0, 4.0), 0.4)}
+
+
+def voxel_hits(points: np.ndarray, occ: np.ndarray, grid: GridConfig) -> tuple[np.ndarray, int]:
+    """Occupancy at every point inside the grid, and how many points were inside."""
+    idx = np.floor((points - np.asarray(grid.lower)) / grid.voxel_size).astype(np.int64)
+    nz, ny, nx = grid.shape_zyx
+    inside = np.all((idx >= 0) & (idx < np.array([nx, ny, nz])), axis=1)
+    idx = idx[inside]
+    return occ[idx[:, 2], idx[:, 1], idx[:, 0]], int(inside.sum())
+
+
+def empty_prims(**kw) -> Primitives:
+    base = dict(boxes=np.zeros((0, 7)), box_class=np.zeros(0, np.int64), box_id=np.zeros(0, np.int64),
+                cylinders=np.zeros((0, 5)), cyl_class=np.zeros(0, np.int64), cyl_id=np.zeros(0, np.int64))
+    base.update(kw)
+    return Primitives(**base)
+
+
+def horizontal_fan(n: int, origin=(0.0, 0.0, 3.0), elevation: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    az = np.linspace(-np.pi, np.pi, n, endpoint=False)
+    dirs = np.stack([np.cos(az) * np.cos(elevation), np.sin(az) * np.cos(elevation),
+                     np.full(n, np.sin(elevation))], axis=1)
+    return np.tile(origin, (n, 1)), dirs
+
+
+def test_canopy_lets_through_the_share_its_extinction_predicts():
+    radius = 3.0
+    canopy = empty_prims(cylinders=np.array([[10.0, 0.0, 1.0, 6.0, radius]]), cyl_class=np.array([CANOPY]),
+                         cyl_id=np.array([7]))
+    n = 20000
+    origins = np.tile([0.0, 0.0, 3.0], (n, 1))
+    dirs = np.tile([1.0, 0.0, 0.0], (n, 1))  # every ray through the centre: a 6 m chord
+    keys = np.random.default_rng(0).integers(0, 2 ** 63, n, dtype=np.uint64)
+    dist, cls, _ = cast_rays(origins, dirs, canopy, 100.0, ray_keys=keys)
+    passed = np.mean(cls == NO_HIT)
+    expected = np.exp(-EXTINCTION[CANOPY] * 2 * radius)
+    assert abs(passed - expected) < 0.01, (passed, expected)
+    stopped = dist[cls == CANOPY]
+    assert stopped.min() >= 10.0 - radius and stopped.max() <= 10.0 + radius
+    # Stopping depths are exponential from the entry, truncated at the chord: the median
+    # solves (1 - exp(-mu x)) / (1 - exp(-mu L)) = 1/2.
+    mu = EXTINCTION[CANOPY]
+    median = -np.log(1 - 0.5 * (1 - expected)) / mu
+    np.testing.assert_allclose(np.median(stopped - (10.0 - radius)), median, rtol=0.05)
+    # Same keys, same depths; other keys, other depths.
+    again, _, _ = cast_rays(origins, dirs, canopy, 100.0, ray_keys=keys)
+    np.testing.assert_array_equal(dist, again)
+    other, _, _ = cast_rays(origins, dirs, canopy, 100.0, ray_keys=keys + np.uint64(1))
+    assert not np.array_equal(dist, other)
+
+
+def test_water_gives_no_return_and_the_bank_does():
+    n = 3600
+    origins, dirs = horizontal_fan(n, elevation=np.radians(-10.0))  # ground at 3 / tan(10 deg) = 17 m
+    water = np.array([[0.0, -50.0, 50.0, 50.0]])  # everything ahead (x > 0) is water
+    dist, cls, _ = cast_rays(origins, dirs, empty_prims(), 100.0, water=water)
+    ahead = dirs[:, 0] > 0.01
+    behind = dirs[:, 0] < -0.01
+    assert np.all(cls[ahead] == NO_HIT)
+    assert np.all(cls[behind] == GROUND)
+    np.testing.assert_allclose(dist[behind], 3.0 / np.sin(np.radians(10.0)), rtol=1e-9)
+
+
+def test_every_return_on_new_primitives_lies_in_their_ground_truth():
+    """Slopes (tilted boxes), canopies, hedges and curbs hit by a dense sensor, noise-free, lie
+    in voxels that the marker ground truth marks occupied."""
+    b = empty_prims(
+        boxes=np.array([[6.0, 3.0, 0.075, 10.0, 0.3, 0.15, 0.3],  # curb
+                        [-8.0, 2.0, 0.9, 12.0, 1.0, 1.8, 1.2]]),  # hedge
+        box_class=np.array([CURB_STONE, HEDGE]), box_id=np.array([1, 2]),
+        cylinders=np.array([[-4.0, -9.0, 2.5, 7.0, 3.0]]), cyl_class=np.array([CANOPY]), cyl_id=np.array([3]),
+        slopes=np.array([[12.0, -8.0, 0.3, 16.0, 6.0, 1.0, 0.7, -0.15],
+                         [-14.0, 10.0, 0.5, 10.0, 8.0, 1.0, -2.0, 0.2]]),
+        slope_class=np.array([SLOPE, SLOPE]), slope_id=np.array([4, 5]))
+    sensor = get_sensor("os1-128")
+    T = LidarMount(height=1.2, yaw_deg=25.0, tilt_deg=8.0).T_base_lidar()
+    origins, dirs, _ = sensor.ray_pattern(T)
+    keys = np.random.default_rng(1).integers(0, 2 ** 63, len(dirs), dtype=np.uint64)
+    dist, cls, _ = cast_rays(origins, dirs, b, 60.0, ray_keys=keys)
+    hit = cls != NO_HIT
+    for k in (CURB_STONE, HEDGE, CANOPY, SLOPE):
+        assert np.sum(cls == k) > 50, f"class {k} is hit"
+    points = origins[hit] + dirs[hit] * dist[hit, None]
+    solids = solids_from_markers(primitives_to_markers(b, 0, GROUND_TRUTH_MARGIN, (-60, -60, 60, 60)))
+    for grid in GRIDS.values():
+        occ = occupancy_grid(solids, np.eye(4), grid)
+        ok, inside = voxel_hits(points, occ, grid)
+        assert inside > 0.5 * len(points)
+        assert ok.all(), f"{int((~ok).sum())} returns in free voxels at {grid.voxel_size} m"
+    # A slope's top rises above the flat ground: some returns on it are well above z = 0.
+    assert points[cls[hit] == SLOPE, 2].max() > 1.0
+
+
+@pytest.fixture(scope="module")
+def mixed_bag(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("mixed") / "mixed.mcap"
+    simulate(out, seed=11, duration_s=3.0, sensor="vlp32c", azimuth_count=900, progress=False, world="mixed",
+             mount_height="random", mount_yaw_deg="random", mount_tilt_deg="random")
+    return out
+
+
+@pytest.mark.parametrize("voxel", sorted(GRIDS))
+def test_every_return_of_a_mixed_drive_lies_in_an_occupied_voxel(mixed_bag, voxel):
+    grid = GRIDS[voxel]
+    gt = GroundTruth.from_bag(mixed_bag)
+    for k, frame in enumerate(BagReader(mixed_bag).frames()):
+        if k % 6:
+            continue
+        occ = gt.occupancy(frame.stamp_ns, frame.T_world_sensor, grid)
+        ok, inside = voxel_hits(frame.points.astype(np.float64), occ, grid)
+        assert inside > 0.3 * len(frame.points)
+        assert ok.all(), f"frame {k}: {int((~ok).sum())} returns in free voxels"
