@@ -134,3 +134,130 @@ def test_every_return_of_a_mixed_drive_lies_in_an_occupied_voxel(mixed_bag, voxe
         ok, inside = voxel_hits(frame.points.astype(np.float64), occ, grid)
         assert inside > 0.3 * len(frame.points)
         assert ok.all(), f"frame {k}: {int((~ok).sum())} returns in free voxels"
+
+
+def horizon_escape_and_facade_shares(layout: str, seeds=range(4)) -> tuple[float, float]:
+    """Mean share of a VLP-32C's rays at or above the horizon that escape (no return within
+    200 m), and that end on a building, over a few frames of a few drives."""
+    from occ_forecast_ros.sim.world import BUILDING
+
+    sensor = get_sensor("vlp32c")
+    escaped, facade = [], []
+    for seed in seeds:
+        world = World.generate(seed, 20.0, 10.0, layout=layout)
+        for k in range(0, world.n_frames, 50):
+            T = world.T_odom_base(k) @ LidarMount().T_base_lidar()
+            origins, dirs, _ = sensor.ray_pattern(T)
+            keys = np.random.default_rng(k).integers(0, 2 ** 63, len(dirs), dtype=np.uint64)
+            _, cls, _ = cast_rays(origins, dirs, world.primitives_at(k).near(T[:2, 3], 201.0), 200.0,
+                                  water=world.water, ray_keys=keys)
+            up = dirs[:, 2] > -0.02
+            escaped.append(np.mean(cls[up] == NO_HIT))
+            facade.append(np.mean(cls[up] == BUILDING))
+    return float(np.mean(escaped)), float(np.mean(facade))
+
+
+def test_mixed_world_has_open_space_where_the_street_world_has_walls():
+    street_escaped, street_facade = horizon_escape_and_facade_shares("street")
+    mixed_escaped, mixed_facade = horizon_escape_and_facade_shares("mixed")
+    # Measured: street 5 % escaped, 78 % on facades; mixed 38 % and 31 %.
+    assert street_escaped < 0.12 and street_facade > 0.6
+    assert mixed_escaped > 0.25 and mixed_facade < 0.45
+
+
+def test_mixed_world_draws_every_kind_of_place_and_traffic():
+    from occ_forecast_ros.sim.mixed_world import LAND_USES, mixed_scene
+
+    uses, densities, kinds, cyclists = [], [], set(), 0
+    for seed in range(8):
+        world = World.generate(seed, 20.0, 10.0, layout="mixed")
+        blocks = sorted({(int(np.floor(x / 64.0)), int(np.floor(y / 64.0))) for x, y in world.ego_xy[::5]})
+        scene = mixed_scene(seed, blocks, [])
+        uses += list(scene.land_use.values())
+        densities.append(world.info["traffic_density"])
+        cyclists += world.info["n_cyclists"]
+        kinds |= set(world.static.box_class) | set(world.static.cyl_class) | set(world.static.slope_class)
+        if len(world.water):
+            # Water is open: no ground tile covers the middle of a pond.
+            mid = world.water[:, :2] / 2 + world.water[:, 2:] / 2
+            t = world.ground_tiles
+            covered = ((t[None, :, 0] <= mid[:, None, 0]) & (mid[:, None, 0] <= t[None, :, 2])
+                       & (t[None, :, 1] <= mid[:, None, 1]) & (mid[:, None, 1] <= t[None, :, 3]))
+            assert not covered.any()
+    assert set(uses) == set(LAND_USES)
+    assert np.mean([u != "buildings" for u in uses]) > 0.4
+    assert {CANOPY, HEDGE, CURB_STONE, SLOPE} <= kinds
+    assert cyclists > 0
+    assert min(densities) < 0.5 and max(densities) > 1.0  # sparse and dense traffic
+
+
+def test_mount_yaw_tilt_and_height_go_on_tf_static(tmp_path):
+    out = tmp_path / "mount.mcap"
+    assert main(["simulate", "--out", str(out), "--duration", "1", "--sensor", "vlp16", "--azimuth-count", "300",
+                 "--quiet", "--world", "mixed", "--mount-height", "0.7", "--mount-yaw-deg", "90",
+                 "--mount-tilt-deg", "10"]) == 0
+    T = BagReader(out).T_base_lidar
+    np.testing.assert_allclose(T[:3, 3], [1.0, 0.0, 0.7], atol=1e-9)
+    # Yaw 90 deg, then 10 deg nose down: the LiDAR's x axis points left and down.
+    np.testing.assert_allclose(T[:3, 0], [0.0, np.cos(np.radians(10)), -np.sin(np.radians(10))], atol=1e-9)
+    np.testing.assert_allclose(T[:3, 1], [-1.0, 0.0, 0.0], atol=1e-9)
+    # The ground under a level-mounted 0.7 m sensor: returns low in the LiDAR frame.
+    frames = list(BagReader(out).frames())
+    z_world = np.concatenate([(f.T_world_sensor[:3, :3] @ f.points.T.astype(np.float64)).T[:, 2]
+                              + f.T_world_sensor[2, 3] for f in frames])
+    assert np.percentile(z_world, 5) > -0.1  # nothing below the ground (water is open space)
+
+
+def test_mount_option_refuses_words_other_than_random(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["simulate", "--out", str(tmp_path / "bad"), "--mount-yaw-deg", "left", "--quiet"])
+    assert exit_info.value.code == 2
+    assert "'left' is neither a number nor 'random'" in capsys.readouterr().err
+
+
+def test_random_rig_draws_named_models_heights_and_angles():
+    names = mixture_sensor_names()
+    assert {get_sensor(n).n_beams for n in names} >= {16, 32, 64, 128}
+    rigs = [draw_rig(seed, "random", "random", "random", "random") for seed in range(200)]
+    beams = {m.n_beams for m, _ in rigs}
+    assert beams >= {16, 32, 40, 64, 128}
+    assert {m.name for m, _ in rigs} == set(names)
+    heights = np.array([mt.height for _, mt in rigs])
+    yaws = np.array([mt.yaw_deg for _, mt in rigs])
+    tilts = np.array([mt.tilt_deg for _, mt in rigs])
+    assert 0.5 <= heights.min() < 0.7 and 2.3 < heights.max() <= 2.5
+    assert yaws.min() < -150 and yaws.max() > 150
+    assert -15 <= tilts.min() < -12 and 12 < tilts.max() <= 15
+    # A fixed entry stays fixed, and does not change the other draws.
+    model, mount = draw_rig(3, "random", 1.0, "random", 0.0)
+    ref_model, ref_mount = draw_rig(3, "random", "random", "random", "random")
+    assert model.name == ref_model.name and mount.yaw_deg == ref_mount.yaw_deg
+    assert mount.height == 1.0 and mount.tilt_deg == 0.0
+
+
+def test_random_sensor_on_the_command_line_writes_its_rings(tmp_path):
+    seed = next(s for s in range(50) if draw_rig(s, "random", 1.85, 0.0, 0.0)[0].n_beams != 32)
+    model = draw_rig(seed, "random", 1.85, 0.0, 0.0)[0]
+    out = tmp_path / "rings.mcap"
+    assert main(["simulate", "--out", str(out), "--duration", "0.5", "--sensor", "random", "--seed", str(seed),
+                 "--azimuth-count", "200", "--quiet", "--world", "mixed"]) == 0
+    rings = np.concatenate([f.fields["ring"] for f in BagReader(out, extra_fields=("ring",)).frames()])
+    assert rings.max() + 1 == model.n_beams
+
+
+def test_mixed_same_seed_same_bytes_other_seed_other_bytes(tmp_path):
+    args = ["--duration", "1", "--sensor", "random", "--azimuth-count", "300", "--quiet", "--world", "mixed",
+            "--mount-height", "random", "--mount-yaw-deg", "random", "--mount-tilt-deg", "random"]
+    paths = []
+    for name, seed in (("a", 5), ("b", 5), ("c", 6)):
+        (tmp_path / name).mkdir()
+        paths.append(tmp_path / name / "sim.mcap")
+        assert main(["simulate", "--out", str(paths[-1]), "--seed", str(seed), *args]) == 0
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    assert paths[0].read_bytes() != paths[2].read_bytes()
+
+
+def test_mixed_world_simulation_is_fast(tmp_path):
+    summary = simulate(tmp_path / "fast.mcap", seed=2, duration_s=2.0, sensor="vlp32c", progress=False, world="mixed")
+    assert summary["frames"] == 20
+    assert summary["seconds_per_frame"] < 1.0  # a 40 s drive at 10 Hz in well under 7 minutes
