@@ -35,21 +35,22 @@ def _unit_hash(key, j):
 
 
 @numba.njit(cache=True)
-def _slope_hit(ox, oy, oz, dx, dy, dz, b):
-    """Entry distance into a tilted box b = (cx, cy, cz, lx, ly, lz, R row-major (9)); inf if none,
-    and the box-frame normal of the face entered (3 values)."""
+def _box_slabs(ox, oy, oz, dx, dy, dz, b):
+    """Slab test of a ray against box b = (cx, cy, cz, lx, ly, lz, R row-major (9)): the
+    distances (t0, t1) where it enters and leaves the box's three slabs (a miss when
+    t0 > t1) and the axis (0, 1, 2) of the face entered."""
     px, py, pz = ox - b[0], oy - b[1], oz - b[2]
     t0, t1 = -np.inf, np.inf
     axis = -1
     for k in range(3):
-        # Box axis k is column k of R: local coordinate = R[:, k] . p.
+        # Box axis k is column k of R: the local coordinate is R[:, k] . p.
         ax, ay, az = b[6 + k], b[9 + k], b[12 + k]
         p = ax * px + ay * py + az * pz
         d = ax * dx + ay * dy + az * dz
         h = b[3 + k] * 0.5
         if abs(d) < 1e-12:
             if p < -h or p > h:
-                return np.inf, 0.0
+                return np.inf, -np.inf, -1
             continue
         ta = (-h - p) / d
         tb = (h - p) / d
@@ -61,41 +62,18 @@ def _slope_hit(ox, oy, oz, dx, dy, dz, b):
         if tb < t1:
             t1 = tb
         if t0 > t1:
-            return np.inf, 0.0
-    if t0 <= 0.0:
-        return np.inf, 0.0
-    ax, ay, az = b[6 + axis], b[9 + axis], b[12 + axis]
-    return t0, abs(ax * dx + ay * dy + az * dz)
+            return np.inf, -np.inf, -1
+    return t0, t1, axis
 
 
 @numba.njit(cache=True)
-def _box_span(ox, oy, oz, dx, dy, dz, b):
-    """(entry, exit) distances of a ray through yawed box b (entry clipped at 0); entry > exit if missed."""
-    c, s = b[7], b[8]
-    px, py, pz = ox - b[0], oy - b[1], oz - b[2]
-    lx = c * px + s * py
-    ly = -s * px + c * py
-    ldx = c * dx + s * dy
-    ldy = -s * dx + c * dy
-    t0, t1 = 0.0, np.inf
-    for k in range(3):
-        if k == 0:
-            p, d, h = lx, ldx, b[3] * 0.5
-        elif k == 1:
-            p, d, h = ly, ldy, b[4] * 0.5
-        else:
-            p, d, h = pz, dz, b[5] * 0.5
-        if abs(d) < 1e-12:
-            if p < -h or p > h:
-                return 1.0, 0.0
-            continue
-        ta = (-h - p) / d
-        tb = (h - p) / d
-        if ta > tb:
-            ta, tb = tb, ta
-        t0 = max(t0, ta)
-        t1 = min(t1, tb)
-    return t0, t1
+def _box_hit(ox, oy, oz, dx, dy, dz, b):
+    """Entry distance of a ray into box b (inf if none or if it starts inside) and the |cos|
+    of its incidence on the face entered."""
+    t0, t1, axis = _box_slabs(ox, oy, oz, dx, dy, dz, b)
+    if t0 > t1 or t0 <= 0.0:  # missed, or origin inside (or box behind)
+        return np.inf, 0.0
+    return t0, abs(b[6 + axis] * dx + b[9 + axis] * dy + b[12 + axis] * dz)
 
 
 @numba.njit(cache=True)
@@ -126,48 +104,6 @@ def _cylinder_span(ox, oy, oz, dx, dy, dz, cyl):
     elif oz < cyl[2] or oz > cyl[3]:
         return 1.0, 0.0
     return t0, t1
-
-
-@numba.njit(cache=True, fastmath=False)
-def _box_hit(ox, oy, oz, dx, dy, dz, b):
-    """Entry distance of a ray into box b = (cx, cy, cz, lx, ly, lz, yaw, cos, sin); inf if none.
-
-    Also returns the axis (0, 1, 2) of the face entered, for the surface normal.
-    """
-    c, s = b[7], b[8]
-    # Into the box frame (rotation by -yaw about z).
-    px, py, pz = ox - b[0], oy - b[1], oz - b[2]
-    lx = c * px + s * py
-    ly = -s * px + c * py
-    ldx = c * dx + s * dy
-    ldy = -s * dx + c * dy
-    t0, t1 = -np.inf, np.inf
-    axis = -1
-    for k in range(3):
-        if k == 0:
-            p, d, h = lx, ldx, b[3] * 0.5
-        elif k == 1:
-            p, d, h = ly, ldy, b[4] * 0.5
-        else:
-            p, d, h = pz, dz, b[5] * 0.5
-        if abs(d) < 1e-12:
-            if p < -h or p > h:
-                return np.inf, -1
-            continue
-        ta = (-h - p) / d
-        tb = (h - p) / d
-        if ta > tb:
-            ta, tb = tb, ta
-        if ta > t0:
-            t0 = ta
-            axis = k
-        if tb < t1:
-            t1 = tb
-        if t0 > t1:
-            return np.inf, -1
-    if t0 <= 0.0:  # origin inside (or box behind)
-        return np.inf, -1
-    return t0, axis
 
 
 @numba.njit(cache=True)
@@ -205,11 +141,10 @@ def _cylinder_hit(ox, oy, oz, dx, dy, dz, cyl):
 
 
 @numba.njit(parallel=True, cache=True)
-def _cast(origins, dirs, boxes, cylinders, slopes, extinction, water, keys, sector_start, sector_items,
+def _cast(origins, dirs, boxes, cylinders, extinction, water, keys, sector_start, sector_items,
           n_sectors, max_range, out_t, out_obj, out_cos):
     n = origins.shape[0]
     nb = boxes.shape[0]
-    nc = cylinders.shape[0]
     for i in numba.prange(n):
         ox, oy, oz = origins[i, 0], origins[i, 1], origins[i, 2]
         dx, dy, dz = dirs[i, 0], dirs[i, 1], dirs[i, 2]
@@ -235,28 +170,18 @@ def _cast(origins, dirs, boxes, cylinders, slopes, extinction, water, keys, sect
             j = sector_items[q]
             if extinction[j] > 0.0:  # porous: stop after an exponential optical depth, if inside
                 if j < nb:
-                    ta, tb = _box_span(ox, oy, oz, dx, dy, dz, boxes[j])
+                    ta, tb, _ = _box_slabs(ox, oy, oz, dx, dy, dz, boxes[j])
+                    ta = max(ta, 0.0)
                 else:
                     ta, tb = _cylinder_span(ox, oy, oz, dx, dy, dz, cylinders[j - nb])
                 if ta < tb and ta < best:
                     t = ta - np.log(_unit_hash(keys[i], j)) / extinction[j]
                     if t < tb and t < best:
                         best, obj, cosi = t, j, FOLIAGE_COS
-            elif j >= nb + nc:
-                t, c_slope = _slope_hit(ox, oy, oz, dx, dy, dz, slopes[j - nb - nc])
-                if t < best:
-                    best, obj, cosi = t, j, c_slope
             elif j < nb:
-                t, axis = _box_hit(ox, oy, oz, dx, dy, dz, boxes[j])
+                t, c_box = _box_hit(ox, oy, oz, dx, dy, dz, boxes[j])
                 if t < best:
-                    best, obj = t, j
-                    c, s = boxes[j, 7], boxes[j, 8]
-                    if axis == 0:
-                        cosi = abs(c * dx + s * dy)
-                    elif axis == 1:
-                        cosi = abs(-s * dx + c * dy)
-                    else:
-                        cosi = abs(dz)
+                    best, obj, cosi = t, j, c_box
             else:
                 cj = j - nb
                 t, cap = _cylinder_hit(ox, oy, oz, dx, dy, dz, cylinders[cj])
@@ -320,11 +245,13 @@ def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_rang
     ray_keys: (R,) uint64 seeds of the rays' depths in porous primitives (needed only
     when prims holds some; zeros otherwise).
     """
-    boxes = np.zeros((len(prims.boxes), 9))
-    if len(prims.boxes):
-        boxes[:, :7] = prims.boxes
-        boxes[:, 7] = np.cos(prims.boxes[:, 6])
-        boxes[:, 8] = np.sin(prims.boxes[:, 6])
+    # Yawed boxes and tilted slopes alike as (centre, size, rotation row-major).
+    yawed = np.concatenate([prims.boxes, np.zeros((len(prims.boxes), 1))], axis=1)
+    solid_boxes = np.concatenate([yawed, np.asarray(prims.slopes, np.float64).reshape(-1, 8)])
+    boxes = np.zeros((len(solid_boxes), 15))
+    if len(boxes):
+        boxes[:, :6] = solid_boxes[:, :6]
+        boxes[:, 6:] = slope_rotations(solid_boxes).reshape(-1, 9)
     cyl = np.ascontiguousarray(prims.cylinders, dtype=np.float64).reshape(-1, 5)
     n = len(origins)
     t = np.empty(n)
@@ -333,15 +260,10 @@ def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_rang
     origins = np.ascontiguousarray(origins, np.float64)
     centre = origins[:, :2].mean(axis=0) if n else np.zeros(2)
     spread = float(np.max(np.hypot(*(origins[:, :2] - centre).T))) if n else 0.0
-    slopes = np.zeros((len(prims.slopes), 15))
-    if len(prims.slopes):
-        slopes[:, :6] = prims.slopes[:, :6]
-        slopes[:, 6:] = slope_rotations(prims.slopes).reshape(-1, 9)
-    # A slope's bounding circle: half its footprint diagonal (the pitch only shortens it).
-    prim_xy = np.concatenate([boxes[:, :2], cyl[:, :2], slopes[:, :2]])
-    prim_r = np.concatenate([0.5 * np.hypot(boxes[:, 3], boxes[:, 4]), cyl[:, 4],
-                             0.5 * np.hypot(np.hypot(slopes[:, 3], slopes[:, 5]), slopes[:, 4])])
-    classes = np.concatenate([prims.box_class, prims.cyl_class, prims.slope_class]).astype(np.int64)
+    # Bounding circles: half the footprint diagonal (a pitch only shortens the length).
+    prim_xy = np.concatenate([boxes[:, :2], cyl[:, :2]])
+    prim_r = np.concatenate([0.5 * np.hypot(boxes[:, 3], boxes[:, 4]), cyl[:, 4]])
+    classes = np.concatenate([prims.box_class, prims.slope_class, prims.cyl_class]).astype(np.int64)
     extinction = EXTINCTION[classes] if len(classes) else np.zeros(0)
     if ray_keys is None:
         if np.any(extinction > 0):
@@ -349,7 +271,7 @@ def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_rang
         ray_keys = np.zeros(n, np.uint64)
     water = np.zeros((0, 4)) if water is None else np.ascontiguousarray(water, np.float64).reshape(-1, 4)
     start, items = _azimuth_sectors(centre, prim_xy, prim_r, N_SECTORS, spread)
-    _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl, slopes, np.ascontiguousarray(extinction),
+    _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl, np.ascontiguousarray(extinction),
           water, np.ascontiguousarray(ray_keys, np.uint64), start, items, N_SECTORS, float(max_range), t, obj, cosi)
     cls = np.full(n, NO_HIT, np.int64)
     hit_obj = obj >= 0
