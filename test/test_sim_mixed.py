@@ -17,8 +17,8 @@ from occ_forecast_ros.sim.markers import primitives_to_markers
 from occ_forecast_ros.sim.raycast import NO_HIT, cast_rays
 from occ_forecast_ros.sim.rig import LidarMount, draw_rig, mixture_sensor_names
 from occ_forecast_ros.sim.simulate import simulate
-from occ_forecast_ros.sim.world import (CANOPY, CURB_STONE, CYCLIST, GROUND, HEDGE, SLOPE, Primitives, World,
-                                        EXTINCTION)
+from occ_forecast_ros.sim.world import (CANOPY, CURB_STONE, EXTINCTION, GROUND, HEDGE, PARKED_CAR, SLOPE,
+                                        Primitives, World)
 
 GRIDS = {0.2: GridConfig((-25.0, 25.0), (-25.0, 25.0), (-3.2, 3.2), 0.2),
          0.4: GridConfig((-40.0, 40.0), (-40.0, 40.0), (-4.0, 4.0), 0.4)}
@@ -189,6 +189,25 @@ def test_mixed_world_draws_every_kind_of_place_and_traffic():
     assert {CANOPY, HEDGE, CURB_STONE, SLOPE} <= kinds
     assert cyclists > 0
     assert min(densities) < 0.5 and max(densities) > 1.0  # sparse and dense traffic
+
+
+def test_wide_intersections_are_clear_of_buildings_and_trees():
+    from occ_forecast_ros.sim.mixed_world import WIDE_INTERSECTION_RADIUS, mixed_scene
+
+    nodes = [(i, j) for i in range(-2, 3) for j in range(-2, 3)]
+    blocks = [(i, j) for i in range(-3, 3) for j in range(-3, 3)]
+    scene = mixed_scene(4, blocks, nodes)
+    assert 3 <= len(scene.wide_intersections) <= 15  # p = 0.3 of 25
+    centres = np.array(scene.wide_intersections, float) * 64.0
+    xy = np.concatenate([scene.static.boxes[:, :2], scene.static.cylinders[:, :2]])
+    cls = np.concatenate([scene.static.box_class, scene.static.cyl_class])
+    near = np.min(np.linalg.norm(xy[:, None] - centres[None], axis=2), axis=1) <= WIDE_INTERSECTION_RADIUS
+    assert near.any()  # curbs and parked cars stay at the crossing
+    assert set(cls[near]) <= {CURB_STONE, PARKED_CAR}
+    # Narrow crossings keep their corner buildings somewhere.
+    narrow = np.array([n for n in nodes if n not in scene.wide_intersections], float) * 64.0
+    d_narrow = np.min(np.linalg.norm(xy[:, None] - narrow[None], axis=2), axis=1)
+    assert np.any((d_narrow <= WIDE_INTERSECTION_RADIUS) & ~np.isin(cls, [CURB_STONE, PARKED_CAR]))
 
 
 def test_mount_yaw_tilt_and_height_go_on_tf_static(tmp_path):

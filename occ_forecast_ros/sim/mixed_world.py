@@ -31,6 +31,7 @@ class MixedScene:
     water: np.ndarray  # (W, 4) x0, y0, x1, y1
     ground_tiles: np.ndarray  # (T, 4) x0, y0, x1, y1
     land_use: dict  # block -> land use name
+    wide_intersections: list  # grid nodes whose corners were cleared
     traffic_density: float  # multiplier of the street world's traffic counts
     parking_occupancy: float  # share of the street parking lanes taken
 
@@ -114,7 +115,7 @@ def mixed_scene(seed: int, blocks: list[tuple[int, int]], nodes: list[tuple[int,
     static = b.primitives(0)
     static = _clear_corners(static, wide)
     return MixedScene(static, np.array(water, np.float64).reshape(-1, 4), np.array(tiles, np.float64).reshape(-1, 4),
-                      land_use, traffic_density, parking_occupancy)
+                      land_use, sorted(wide), traffic_density, parking_occupancy)
 
 
 def _fill_block(b: _Builder, rng: np.random.Generator, use: str, x0: float, y0: float, inner: float) -> None:
@@ -212,7 +213,9 @@ def _curbs_and_parking(b: _Builder, rng: np.random.Generator, x0: float, y0: flo
             c = (x0, y0)[1 - axis] + (edge if side == 0 else BLOCK - edge)
             start = (x0, y0)[axis] + CURB
             cuts = np.sort(rng.uniform(0, span, int(rng.integers(0, 3))))
-            pieces = np.concatenate([[0.0], np.repeat(cuts, 2) + np.tile([-2.0, 2.0], len(cuts)), [span]]).reshape(-1, 2)
+            # Stone pieces between the 4 m driveway cuts: (start, end) along the edge.
+            bounds = np.repeat(cuts, 2) + np.tile([-2.0, 2.0], len(cuts))
+            pieces = np.concatenate([[0.0], bounds, [span]]).reshape(-1, 2)
             for a, e in pieces:
                 if e - a > 0.5:
                     m = start + (a + e) / 2
@@ -234,12 +237,15 @@ def _curbs_and_parking(b: _Builder, rng: np.random.Generator, x0: float, y0: flo
                     u += float(rng.uniform(3, 8))
 
 
+WIDE_INTERSECTION_RADIUS = 20.0  # metres from the crossing's centre kept clear
+
+
 def _clear_corners(static: Primitives, wide: set) -> Primitives:
-    """Remove buildings, hedges and trees within 12-20 m of a widened intersection's centre."""
+    """Remove buildings, hedges, trees, poles and slopes near a widened intersection's centre."""
     if not wide:
         return static
     centres = np.array(sorted(wide), np.float64) * BLOCK
-    radius = 20.0
+    radius = WIDE_INTERSECTION_RADIUS
 
     def far(xy, cls, keep_cls=(PARKED_CAR, CURB_STONE)):
         d = np.min(np.linalg.norm(xy[:, None, :] - centres[None], axis=2), axis=1) if len(xy) else np.zeros(0)
