@@ -280,3 +280,25 @@ def test_mixed_world_simulation_is_fast(tmp_path):
     summary = simulate(tmp_path / "fast.mcap", seed=2, duration_s=2.0, sensor="vlp32c", progress=False, world="mixed")
     assert summary["frames"] == 20
     assert summary["seconds_per_frame"] < 1.0  # a 40 s drive at 10 Hz in well under 7 minutes
+
+
+def test_far_ground_returns_of_a_long_range_sensor_lie_in_ground_tiles():
+    """The mixed world's ground is tiles, not a slab: a VLS-128 (245 m) tilted nose up at
+    2.5 m meets the ground far out, and every such point is on a tile (water excepted)."""
+    world = World.generate(1, 20.0, 10.0, layout="mixed")
+    sensor = get_sensor("vls128")
+    far = 0
+    for k in (0, world.n_frames - 1):
+        T = world.T_odom_base(k) @ LidarMount(2.5, 0.0, -5.0).T_base_lidar()
+        origins, dirs, _ = sensor.ray_pattern(T)
+        keys = np.random.default_rng(k).integers(0, 2 ** 63, len(dirs), dtype=np.uint64)
+        dist, cls, _ = cast_rays(origins, dirs, world.primitives_at(k).near(T[:2, 3], 246.0), 245.0,
+                                 water=world.water, ray_keys=keys)
+        ground = cls == GROUND
+        p = origins[ground] + dirs[ground] * dist[ground, None]
+        t = world.ground_tiles
+        on_tile = ((t[None, :, 0] <= p[:, None, 0]) & (p[:, None, 0] <= t[None, :, 2])
+                   & (t[None, :, 1] <= p[:, None, 1]) & (p[:, None, 1] <= t[None, :, 3])).any(axis=1)
+        assert on_tile.all(), f"frame {k}: {int((~on_tile).sum())} ground returns off the tiles"
+        far += int(np.sum(dist[ground] > 150.0))
+    assert far > 100

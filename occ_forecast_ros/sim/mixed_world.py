@@ -22,7 +22,7 @@ LAND_USE_WEIGHTS = np.array([0.34, 0.16, 0.14, 0.14, 0.08, 0.08, 0.06])
 P_RIVER = 0.5  # a river along the right of the ego's first street (the block row y in [-BLOCK, 0])
 P_WIDE_INTERSECTION = 0.3
 CURB_STONE_SIZE = (0.3, 0.15)  # width, height (m)
-BANK = 2.0  # ground between the road edge and the water (m)
+BANK = SIDEWALK + 0.5  # ground between the road edge and the water: the sidewalk and a verge (m)
 
 
 @dataclass
@@ -112,6 +112,13 @@ def mixed_scene(seed: int, blocks: list[tuple[int, int]], nodes: list[tuple[int,
             tiles.append((x0, y0, x0 + BLOCK, y0 + BLOCK))
             _fill_block(b, brng, use, x0, y0, inner)
         _curbs_and_parking(b, brng, x0, y0, parking_occupancy)
+    # Bare ground two blocks beyond the furnished ones, so that far ground returns of the
+    # longest-range sensors (245 m) still lie in a ground tile.
+    bi, bj = np.array(blocks).T
+    for i in range(bi.min() - 2, bi.max() + 3):
+        for j in range(bj.min() - 2, bj.max() + 3):
+            if (i, j) not in land_use:
+                tiles.append((i * BLOCK, j * BLOCK, (i + 1) * BLOCK, (j + 1) * BLOCK))
     static = b.primitives(0)
     static = _clear_corners(static, wide)
     return MixedScene(static, np.array(water, np.float64).reshape(-1, 4), np.array(tiles, np.float64).reshape(-1, 4),
