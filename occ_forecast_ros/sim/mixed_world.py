@@ -144,20 +144,23 @@ def _fill_block(b: _Builder, rng: np.random.Generator, use: str, x0: float, y0: 
         occupancy = float(rng.uniform(0.3, 0.95))
         along_x = rng.random() < 0.5
         yaw = 0.0 if along_x else np.pi / 2
+        # With p 0.5 a ramp up to a deck along the block's low edge; no spaces under it.
+        ramp = rng.random() < 0.5
+        ramp_lo, ramp_hi = np.array([hi[0] - 20.0, lo[1]]), np.array([hi[0], lo[1] + 8.0])
+        if ramp:
+            b.slope(hi[0] - 10.0, lo[1] + 4.0, 16.0, 4.0, float(rng.uniform(1.0, 2.5)), float(rng.choice([0, np.pi])))
         n_rows = int(size[1 if along_x else 0] // 7.0)
         for r in range(n_rows):
             row = (lo if along_x else lo[::-1])[1] + 3.0 + 7.0 * r
             u = (lo if along_x else lo[::-1])[0] + 1.5
             end = (hi if along_x else hi[::-1])[0] - 1.5
             while u < end - 2.5:
-                if rng.random() < occupancy:
+                p = np.array((u + 1.25, row) if along_x else (row, u + 1.25))
+                if rng.random() < occupancy and not (ramp and np.all((p >= ramp_lo) & (p <= ramp_hi))):
                     # Nose-in spaces: the car's long axis across the row.
                     length, width, height = rng.uniform(3.9, 5.0), rng.uniform(1.7, 2.0), rng.uniform(1.4, 1.9)
-                    p = (u + 1.25, row) if along_x else (row, u + 1.25)
                     b.box(p[0], p[1], 0.0, length, width, height, yaw + np.pi / 2 + rng.normal(0, 0.04), PARKED_CAR)
                 u += 2.6
-        if rng.random() < 0.5:  # a ramp up to a deck, at one end
-            b.slope(hi[0] - 10.0, lo[1] + 4.0, 16.0, 4.0, float(rng.uniform(1.0, 2.5)), float(rng.choice([0, np.pi])))
     elif use == "park":
         for _ in range(int(rng.integers(6, 18))):
             b.tree(rng, *(lo + 3 + rng.random(2) * (size - 6)))
