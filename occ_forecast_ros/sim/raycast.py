@@ -1,45 +1,56 @@
 """Analytic ray casting against the world's primitives (numba, parallel over rays).
 
-Exact intersections: the ground plane z = 0, oriented boxes (slab test in the box frame)
-and vertical capped cylinders. A ray that starts inside a solid reports no hit on it
-(the ego vehicle is not a primitive, but agents may brush past the sensor).
+Exact intersections: the ground plane z = 0 (except over water), oriented boxes (slab
+test in the box frame), tilted boxes (slopes and ramps: yaw, then pitch) and vertical
+capped cylinders. A ray that starts inside a solid reports no hit on it (the ego vehicle
+is not a primitive, but agents may brush past the sensor).
+
+Porous primitives (classes with a positive EXTINCTION, vegetation) are not solid: a ray
+entering one stops inside it after an exponentially distributed optical depth, so it
+passes a chord of length L with probability exp(-extinction * L). The depth is drawn from
+a hash of the ray's seed and the primitive, so a sweep is deterministic from its seed.
 """
 from __future__ import annotations
 
 import numba
 import numpy as np
 
-from .world import GROUND, Primitives
+from .world import EXTINCTION, GROUND, Primitives, slope_rotations
 
 NO_HIT = -1
 N_SECTORS = 720  # azimuth sectors of the ray/primitive culling
+# |cos| of the incidence angle reported inside foliage: leaves face every way, so a
+# canopy return is neither head-on nor grazing.
+FOLIAGE_COS = 0.6
 
 
-@numba.njit(cache=True, fastmath=False)
-def _box_hit(ox, oy, oz, dx, dy, dz, b):
-    """Entry distance of a ray into box b = (cx, cy, cz, lx, ly, lz, yaw, cos, sin); inf if none.
+@numba.njit(cache=True)
+def _unit_hash(key, j):
+    """A uniform number in (0, 1) from the ray key and primitive index j (splitmix64)."""
+    z = (key + np.uint64(j + 1) * np.uint64(0x9E3779B97F4A7C15)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = ((z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = ((z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = z ^ (z >> np.uint64(31))
+    return (np.float64(z >> np.uint64(11)) + 0.5) / 9007199254740992.0
 
-    Also returns the axis (0, 1, 2) of the face entered, for the surface normal.
-    """
-    c, s = b[7], b[8]
-    # Into the box frame (rotation by -yaw about z).
+
+@numba.njit(cache=True)
+def _box_slabs(ox, oy, oz, dx, dy, dz, b):
+    """Slab test of a ray against box b = (cx, cy, cz, lx, ly, lz, R row-major (9)): the
+    distances (t0, t1) where it enters and leaves the box's three slabs (a miss when
+    t0 > t1) and the axis (0, 1, 2) of the face entered."""
     px, py, pz = ox - b[0], oy - b[1], oz - b[2]
-    lx = c * px + s * py
-    ly = -s * px + c * py
-    ldx = c * dx + s * dy
-    ldy = -s * dx + c * dy
     t0, t1 = -np.inf, np.inf
     axis = -1
     for k in range(3):
-        if k == 0:
-            p, d, h = lx, ldx, b[3] * 0.5
-        elif k == 1:
-            p, d, h = ly, ldy, b[4] * 0.5
-        else:
-            p, d, h = pz, dz, b[5] * 0.5
+        # Box axis k is column k of R: the local coordinate is R[:, k] . p.
+        ax, ay, az = b[6 + k], b[9 + k], b[12 + k]
+        p = ax * px + ay * py + az * pz
+        d = ax * dx + ay * dy + az * dz
+        h = b[3 + k] * 0.5
         if abs(d) < 1e-12:
             if p < -h or p > h:
-                return np.inf, -1
+                return np.inf, -np.inf, -1
             continue
         ta = (-h - p) / d
         tb = (h - p) / d
@@ -51,10 +62,48 @@ def _box_hit(ox, oy, oz, dx, dy, dz, b):
         if tb < t1:
             t1 = tb
         if t0 > t1:
-            return np.inf, -1
-    if t0 <= 0.0:  # origin inside (or box behind)
-        return np.inf, -1
-    return t0, axis
+            return np.inf, -np.inf, -1
+    return t0, t1, axis
+
+
+@numba.njit(cache=True)
+def _box_hit(ox, oy, oz, dx, dy, dz, b):
+    """Entry distance of a ray into box b (inf if none or if it starts inside) and the |cos|
+    of its incidence on the face entered."""
+    t0, t1, axis = _box_slabs(ox, oy, oz, dx, dy, dz, b)
+    if t0 > t1 or t0 <= 0.0:  # missed, or origin inside (or box behind)
+        return np.inf, 0.0
+    return t0, abs(b[6 + axis] * dx + b[9 + axis] * dy + b[12 + axis] * dz)
+
+
+@numba.njit(cache=True)
+def _cylinder_span(ox, oy, oz, dx, dy, dz, cyl):
+    """(entry, exit) distances of a ray through a vertical cylinder (entry clipped at 0); entry > exit if missed."""
+    px, py = ox - cyl[0], oy - cyl[1]
+    r = cyl[4]
+    a = dx * dx + dy * dy
+    t0, t1 = 0.0, np.inf
+    if a > 1e-14:
+        bq = px * dx + py * dy
+        cq = px * px + py * py - r * r
+        disc = bq * bq - a * cq
+        if disc < 0.0:
+            return 1.0, 0.0
+        sq = np.sqrt(disc)
+        t0 = max(t0, (-bq - sq) / a)
+        t1 = min(t1, (-bq + sq) / a)
+    elif px * px + py * py > r * r:
+        return 1.0, 0.0
+    if abs(dz) > 1e-12:
+        ta = (cyl[2] - oz) / dz
+        tb = (cyl[3] - oz) / dz
+        if ta > tb:
+            ta, tb = tb, ta
+        t0 = max(t0, ta)
+        t1 = min(t1, tb)
+    elif oz < cyl[2] or oz > cyl[3]:
+        return 1.0, 0.0
+    return t0, t1
 
 
 @numba.njit(cache=True)
@@ -92,8 +141,8 @@ def _cylinder_hit(ox, oy, oz, dx, dy, dz, cyl):
 
 
 @numba.njit(parallel=True, cache=True)
-def _cast(origins, dirs, boxes, cylinders, sector_start, sector_items, n_sectors, max_range,
-          out_t, out_obj, out_cos):
+def _cast(origins, dirs, boxes, cylinders, extinction, water, keys, sector_start, sector_items,
+          n_sectors, max_range, out_t, out_obj, out_cos):
     n = origins.shape[0]
     nb = boxes.shape[0]
     for i in numba.prange(n):
@@ -105,24 +154,34 @@ def _cast(origins, dirs, boxes, cylinders, sector_start, sector_items, n_sectors
         if dz < -1e-9:  # ground plane z = 0
             t = -oz / dz
             if 0.0 < t < best:
-                best, obj, cosi = t, -2, -dz
+                hx, hy = ox + t * dx, oy + t * dy
+                wet = False
+                for w in range(water.shape[0]):
+                    if water[w, 0] <= hx <= water[w, 2] and water[w, 1] <= hy <= water[w, 3]:
+                        wet = True
+                        break
+                if not wet:  # water gives no return: the ray goes on (it is open space)
+                    best, obj, cosi = t, -2, -dz
         az = np.arctan2(dy, dx)
         sec = int((az + np.pi) / (2 * np.pi) * n_sectors)
         if sec >= n_sectors:
             sec = n_sectors - 1
         for q in range(sector_start[sec], sector_start[sec + 1]):
             j = sector_items[q]
-            if j < nb:
-                t, axis = _box_hit(ox, oy, oz, dx, dy, dz, boxes[j])
+            if extinction[j] > 0.0:  # porous: stop after an exponential optical depth, if inside
+                if j < nb:
+                    ta, tb, _ = _box_slabs(ox, oy, oz, dx, dy, dz, boxes[j])
+                    ta = max(ta, 0.0)
+                else:
+                    ta, tb = _cylinder_span(ox, oy, oz, dx, dy, dz, cylinders[j - nb])
+                if ta < tb and ta < best:
+                    t = ta - np.log(_unit_hash(keys[i], j)) / extinction[j]
+                    if t < tb and t < best:
+                        best, obj, cosi = t, j, FOLIAGE_COS
+            elif j < nb:
+                t, c_box = _box_hit(ox, oy, oz, dx, dy, dz, boxes[j])
                 if t < best:
-                    best, obj = t, j
-                    c, s = boxes[j, 7], boxes[j, 8]
-                    if axis == 0:
-                        cosi = abs(c * dx + s * dy)
-                    elif axis == 1:
-                        cosi = abs(-s * dx + c * dy)
-                    else:
-                        cosi = abs(dz)
+                    best, obj, cosi = t, j, c_box
             else:
                 cj = j - nb
                 t, cap = _cylinder_hit(ox, oy, oz, dx, dy, dz, cylinders[cj])
@@ -176,15 +235,23 @@ def _azimuth_sectors(centre_xy: np.ndarray, prim_xy: np.ndarray, prim_radius: np
     return np.cumsum(start), items_a[order]
 
 
-def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_range: float
+def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_range: float,
+              water: np.ndarray | None = None, ray_keys: np.ndarray | None = None
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """First hit of every ray (world frame): distance (R,) (inf = none within max_range),
-    class index (R,) (NO_HIT = none) and |cos| of the incidence angle (R,)."""
-    boxes = np.zeros((len(prims.boxes), 9))
-    if len(prims.boxes):
-        boxes[:, :7] = prims.boxes
-        boxes[:, 7] = np.cos(prims.boxes[:, 6])
-        boxes[:, 8] = np.sin(prims.boxes[:, 6])
+    class index (R,) (NO_HIT = none) and |cos| of the incidence angle (R,).
+
+    water: (W, 4) rectangles x0, y0, x1, y1 where the ground gives no return.
+    ray_keys: (R,) uint64 seeds of the rays' depths in porous primitives (needed only
+    when prims holds some; zeros otherwise).
+    """
+    # Yawed boxes and tilted slopes alike as (centre, size, rotation row-major).
+    yawed = np.concatenate([prims.boxes, np.zeros((len(prims.boxes), 1))], axis=1)
+    solid_boxes = np.concatenate([yawed, np.asarray(prims.slopes, np.float64).reshape(-1, 8)])
+    boxes = np.zeros((len(solid_boxes), 15))
+    if len(boxes):
+        boxes[:, :6] = solid_boxes[:, :6]
+        boxes[:, 6:] = slope_rotations(solid_boxes).reshape(-1, 9)
     cyl = np.ascontiguousarray(prims.cylinders, dtype=np.float64).reshape(-1, 5)
     n = len(origins)
     t = np.empty(n)
@@ -193,12 +260,19 @@ def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_rang
     origins = np.ascontiguousarray(origins, np.float64)
     centre = origins[:, :2].mean(axis=0) if n else np.zeros(2)
     spread = float(np.max(np.hypot(*(origins[:, :2] - centre).T))) if n else 0.0
+    # Bounding circles: half the footprint diagonal (a pitch only shortens the length).
     prim_xy = np.concatenate([boxes[:, :2], cyl[:, :2]])
     prim_r = np.concatenate([0.5 * np.hypot(boxes[:, 3], boxes[:, 4]), cyl[:, 4]])
+    classes = np.concatenate([prims.box_class, prims.slope_class, prims.cyl_class]).astype(np.int64)
+    extinction = EXTINCTION[classes] if len(classes) else np.zeros(0)
+    if ray_keys is None:
+        if np.any(extinction > 0):
+            raise ValueError("cast_rays: porous primitives need ray_keys")
+        ray_keys = np.zeros(n, np.uint64)
+    water = np.zeros((0, 4)) if water is None else np.ascontiguousarray(water, np.float64).reshape(-1, 4)
     start, items = _azimuth_sectors(centre, prim_xy, prim_r, N_SECTORS, spread)
-    _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl, start, items, N_SECTORS,
-          float(max_range), t, obj, cosi)
-    classes = np.concatenate([prims.box_class, prims.cyl_class]).astype(np.int64)
+    _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl, np.ascontiguousarray(extinction),
+          water, np.ascontiguousarray(ray_keys, np.uint64), start, items, N_SECTORS, float(max_range), t, obj, cosi)
     cls = np.full(n, NO_HIT, np.int64)
     hit_obj = obj >= 0
     cls[hit_obj] = classes[obj[hit_obj]]
