@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: venv test demo bench train-demo sample-bags clean
+.PHONY: venv test demo bench train-demo train-drives heldout-drives sample-bags clean
 
 venv: $(STAMP)
 
@@ -32,13 +32,44 @@ sample-bags: venv
 	$(PY) -m occ_forecast_ros.cli simulate --seed 0 --duration 40 --out bags/sim_train.mcap $(SIM_BAG_ARGS)
 	$(PY) -m occ_forecast_ros.cli simulate --seed 1 --duration 15 --out bags/sim_heldout.mcap $(SIM_BAG_ARGS)
 
-# Trains the shipped CPU checkpoint on the bundled training bag (about 30 min on 2 cores;
-# the last 10% of the drive is validation), then exports its weights (float16) to
-# models/cpu-1s.pt. Rerunning resumes runs/train-demo/checkpoint.pt if it exists.
-train-demo: venv
-	$(PY) -m occ_forecast_ros.cli train --preset cpu-1s --val-fraction 0.1 --threads 2 \
-		--checkpoint-every 50 --resume --out runs/train-demo bags/sim_train.mcap
-	$(PY) -m occ_forecast_ros.checkpoint export runs/train-demo/model.pt models/cpu-1s.pt
+# Training drives of the shipped CPU checkpoints: mixed-world drives (fields, car parks,
+# parks, water, slopes, sparse to dense traffic; docs/simulator.md), each with its own
+# LiDAR model, mounting height, yaw and tilt drawn from the seed, deterministic by seed.
+TRAIN_SEEDS := 100 101 102 103 104 105 106 107
+DRIVE_ARGS := --world mixed --duration 12 --sensor random --mount-height random \
+	--mount-yaw-deg random --mount-tilt-deg random --azimuth-count 600 --overwrite --quiet
+DRIVES := runs/drives
+
+train-drives: venv
+	@mkdir -p $(DRIVES)/train
+	for s in $(TRAIN_SEEDS); do \
+		$(PY) -m occ_forecast_ros.cli simulate --seed $$s --out $(DRIVES)/train/mixed_$$s.mcap \
+			$(DRIVE_ARGS) || exit 1; \
+	done
+
+# Held-out drives of other seeds and sensors (evaluation only, never trained on).
+heldout-drives: venv
+	@mkdir -p $(DRIVES)/heldout
+	$(PY) -m occ_forecast_ros.cli simulate --seed 900 --world mixed --duration 15 --sensor os1-64 \
+		--mount-height 1.2 --mount-yaw-deg 90 --azimuth-count 600 --overwrite --quiet \
+		--out $(DRIVES)/heldout/mixed_900_os1-64.mcap
+	$(PY) -m occ_forecast_ros.cli simulate --seed 901 --world mixed --duration 15 --sensor hdl32e \
+		--mount-height 2.0 --mount-tilt-deg 5 --azimuth-count 600 --overwrite --quiet \
+		--out $(DRIVES)/heldout/mixed_901_hdl32e.mcap
+
+# Trains the shipped CPU checkpoints (cpu-1s, then cpu-2hz-1s) on the mixed-world drives
+# and the bundled street-world bag, every 4th sample window (about 20 and 10 minutes on
+# 2 cores; the last 10% of each drive is validation), and exports their weights
+# (float16) with their training curves to models/. Rerunning resumes runs/train-*/.
+TRAIN_ARGS := --val-fraction 0.1 --stride 4 --threads 2 --checkpoint-every 50 --resume
+train-demo: train-drives
+	for preset in cpu-1s cpu-2hz-1s; do \
+		$(PY) -m occ_forecast_ros.cli train --preset $$preset $(TRAIN_ARGS) --out runs/train-$$preset \
+			$(DRIVES)/train bags/sim_train.mcap || exit 1; \
+		$(PY) -m occ_forecast_ros.checkpoint export runs/train-$$preset/model.pt models/$$preset.pt \
+			|| exit 1; \
+		cp runs/train-$$preset/training_curves.png models/$$preset.training_curves.png; \
+	done
 
 clean:
 	rm -rf $(VENV) build install log demo_out .pytest_cache

@@ -321,6 +321,10 @@ _SECTIONS = {"grid": GridConfig, "horizon": HorizonConfig, "model": ModelConfig,
 # presets. CPU presets are chosen by measurement (BENCHMARKS.md).
 
 PAPER_GRID = GridConfig()
+CPU_GRID = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-2.4, 2.4), 0.4, frame="level")
+CPU_MODEL = ModelConfig(variant="dynamic", encoder_widths=(16, 32, 64, 128, 128),
+                        decoder_widths=(64, 32))
+CPU_TRAIN = TrainConfig(batch_size=2, epochs=4, lr_decay_epochs=3, rays_per_sample=16384)
 
 
 def _paper(name: str, n_in: int, n_out: int, period: float, tol: float) -> Config:
@@ -337,20 +341,20 @@ PRESETS: dict[str, Config] = {
     "kitti-3s": _paper("kitti-3s", 5, 5, 0.6, 0.03),
     "av2-1s": _paper("av2-1s", 5, 5, 0.2, 0.03),
     "av2-3s": _paper("av2-3s", 5, 5, 0.6, 0.03),
-    # CPU preset: fits the online step into the 2-core budget (see BENCHMARKS.md).
+    # CPU presets: fit the online step into the 2-core budget (see BENCHMARKS.md).
     # Measured choice: +/-40 m at 0.4 m, z from 0.55 m below the road to 4.25 m above it
     # for a LiDAR 1.85 m up (12 levels: the skip conv costs (T*Z)^2), every width of the
-    # paper network halved. Training: 16k rays per sample, the paper's schedule (15
-    # epochs, lr x0.1 every 5) compressed to 4 epochs with the x0.1 decay after 3, to
-    # fit `make train-demo` into ~30 minutes on the shared 2 cores.
-    "cpu-1s": Config(
-        name="cpu-1s",
-        grid=GridConfig((-40.0, 40.0), (-40.0, 40.0), (-2.4, 2.4), 0.4),
-        horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
-        model=ModelConfig(variant="dynamic", encoder_widths=(16, 32, 64, 128, 128),
-                          decoder_widths=(64, 32)),
-        train=TrainConfig(batch_size=2, epochs=4, lr_decay_epochs=3, rays_per_sample=16384),
-    ),
+    # paper network halved, in the level frame (one checkpoint for any LiDAR mounting).
+    # Training: 16k rays per sample, the paper's schedule (15 epochs, lr x0.1 every 5)
+    # compressed to 4 epochs with the x0.1 decay after 3, to fit `make train-demo` into
+    # ~30 minutes per checkpoint on the shared 2 cores.
+    "cpu-1s": Config(name="cpu-1s", grid=CPU_GRID, horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
+                     model=CPU_MODEL, train=CPU_TRAIN),
+    # 2 Hz logs (nuScenes keyframes, slow-rate LiDARs): 2 in / 2 out at 0.5 s, with the
+    # nuScenes presets' 0.1 s tolerance for irregular keyframe spacing.
+    "cpu-2hz-1s": Config(name="cpu-2hz-1s", grid=CPU_GRID,
+                         horizon=HorizonConfig(2, 2, 0.5, 0.5, 0.1), model=CPU_MODEL,
+                         train=CPU_TRAIN),
 }
 
 

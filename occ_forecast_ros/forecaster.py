@@ -32,6 +32,7 @@ from . import render as render_mod
 from . import samples, sensors, transforms
 from .config import Config, GridConfig
 from .frames import Frame
+from .self_check import SelfCheck
 from .voxelize import voxelize
 
 MOTION_MODELS = ("constant_velocity", "stationary")
@@ -158,12 +159,16 @@ class Forecaster:
         azimuths subsampled evenly); 0 = every ray of the sensor model.
     precision: the network's arithmetic: "fp32", "bf16" (torch.autocast; the density is
         handed on in float32) or "auto" (resolve_precision).
+    self_check_rays: > 0 scores past forecasts against each frame a forecast is made at,
+        with that many of its rays, beside the paper's ray tracing (``self_check``,
+        self_check.SelfCheck; ``self_check.summary()`` has the running figures); 0 = off.
     """
 
     def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
                  sensor: "sensors.SensorModel | str | None" = None, *,
                  forecast_period_s: float = 0.0, motion_model: str = "constant_velocity",
-                 max_history_frames: int = 32, max_rays: int = 0, precision: str = "fp32"):
+                 max_history_frames: int = 32, max_rays: int = 0, precision: str = "fp32",
+                 self_check_rays: int = 0):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of {', '.join(MOTION_MODELS)}")
         if max_history_frames < config.horizon.n_input:
@@ -188,6 +193,7 @@ class Forecaster:
         self._last_forecast_stamp: int | None = None
         self.resets = 0
         self.duplicates = 0
+        self.self_check = SelfCheck(config, self_check_rays) if self_check_rays > 0 else None
 
     # ---------------------------------------------------------------- history
     @property
@@ -310,6 +316,10 @@ class Forecaster:
         t_start = time.perf_counter()
         inputs = self.select_inputs(stamp_ns)
         t0 = inputs[-1].stamp_ns
+        if self.self_check is not None:  # the newest sweep is a real future of earlier forecasts
+            t = time.perf_counter()
+            self.self_check.check(inputs[-1])
+            timings["self_check"] = _ms_since(t)
         future_stamps = t0 + np.rint(np.asarray(h.output_times_s) * 1e9).astype(np.int64)
         if future_poses_world is None:
             future_poses_world = self.future_poses(inputs, future_stamps)
@@ -342,6 +352,9 @@ class Forecaster:
 
         sigma_np = sigma[0].float().cpu().numpy()
         prob_np = probability[0].float().cpu().numpy()
+        if self.self_check is not None:
+            self.self_check.remember(t0, h.output_times_s, sigma_np, sample.T_world_ref,
+                                     sample.input_points[:, :3])
         with self._lock:
             if self._last_forecast_stamp is None or t0 > self._last_forecast_stamp:
                 self._last_forecast_stamp = t0

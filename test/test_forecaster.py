@@ -354,3 +354,61 @@ def test_level_frame_outputs_follow_the_vehicle_not_the_lidar_mount():
     pts_ref = out.future_points[0]
     ahead = pts_ref[(np.abs(pts_ref[:, 1]) < 0.5) & (pts_ref[:, 0] > 0)]
     assert len(ahead) > 0 and np.all((ahead[:, 0] > 3.9) & (ahead[:, 0] < 4.6)), ahead[:, 0]
+
+
+# --- the online self-check ------------------------------------------------------------
+
+def wall_scan(x_sensor: float, seed: int, x_wall: float = 6.25, n: int = 3000) -> np.ndarray:
+    """Returns on a wall x = x_wall (world), y in [-4, 4], z in [-1, 1], sensor frame."""
+    rng = np.random.default_rng(seed)
+    pts = np.stack([np.full(n, x_wall), rng.uniform(-4, 4, n), rng.uniform(-1, 1, n)], 1)
+    pts[:, 0] -= x_sensor
+    return pts.astype(np.float32)
+
+
+@pytest.mark.parametrize("model_wall", [6.0, 3.0])
+def test_self_check_scores_past_forecasts_against_the_arriving_sweep(model_wall):
+    """The world is a wall at x = 6.25 m; the stand-in network always forecasts an opaque
+    wall voxel column at [model_wall, model_wall + 0.5) of its reference frame. When the
+    sweep forecast 0.1 s earlier arrives, its rays through that density stop where they
+    leave the column, while the past sweeps, on the same wall, predict it almost exactly:
+    the running ratio says the forecast is worse than the past scans."""
+    config = tiny_config(n_in=2, n_out=1)
+    fc = Forecaster(WallModel(config, model_wall), config, self_check_rays=500)
+    assert Forecaster(WallModel(config, 6.0), config).self_check is None  # off by default
+    speed = 2.0
+    low, high = [], []
+    for k in range(4):
+        x = speed * 0.1 * k
+        fc.add_frame(frame(0.1 * k, x=x, points=wall_scan(x, seed=k)))
+        if k >= 1:
+            fc.forecast()
+        if k >= 2:  # the forecast of the previous frame is checked by this one
+            q = wall_scan(x, seed=k)[np.linspace(0, 2999, 500).round().astype(int)].astype(np.float64)
+            r = np.linalg.norm(q, axis=1)
+            # The column's faces in this sweep's frame: the forecast's reference frame is
+            # the sensor 0.1 s earlier, speed * 0.1 behind. Each ray stops between them.
+            faces = np.array([model_wall, model_wall + 0.5]) - speed * 0.1
+            err = np.abs(r[:, None] * faces[None] / q[:, :1] - r[:, None])  # (rays, 2)
+            inside = (q[:, 0] > faces[0]) & (q[:, 0] < faces[1])
+            low.append(np.mean(np.where(inside, 0.0, err.min(axis=1))))
+            high.append(np.mean(err.max(axis=1)))
+    s = fc.self_check.summary()
+    assert s["checks"] == 2 and s["window"] == 2
+    assert s["horizon_s"] == pytest.approx(0.1)
+    assert np.mean(low) <= s["model_l1"] <= np.mean(high), (s, low, high)
+    assert s["baseline_l1"] < 0.05
+    assert s["ratio"] > 5.0
+
+
+def test_self_check_has_nothing_to_say_before_a_forecast_comes_due():
+    config = tiny_config(n_in=2, n_out=2)
+    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100)
+    for k in range(2):
+        fc.add_frame(frame(0.1 * k, points=wall_scan(0.0, seed=k)))
+    fc.forecast()
+    s = fc.self_check.summary()
+    assert s["checks"] == 0 and np.isnan(s["ratio"]) and np.isnan(s["model_l1"])
+    with pytest.raises(ValueError, match="max_rays = 0"):
+        from occ_forecast_ros.self_check import SelfCheck
+        SelfCheck(config, max_rays=0)
