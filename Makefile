@@ -35,7 +35,7 @@ sample-bags: venv
 # Training drives of the shipped CPU checkpoints: mixed-world drives (fields, car parks,
 # parks, water, slopes, sparse to dense traffic; docs/simulator.md), each with its own
 # LiDAR model, mounting height, yaw and tilt drawn from the seed, deterministic by seed.
-TRAIN_SEEDS := 100 101 102 103 104 105 106 107
+TRAIN_SEEDS := 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115
 DRIVE_ARGS := --world mixed --duration 12 --sensor random --mount-height random \
 	--mount-yaw-deg random --mount-tilt-deg random --azimuth-count 600 --overwrite --quiet
 DRIVES := runs/drives
@@ -58,10 +58,10 @@ heldout-drives: venv
 		--out $(DRIVES)/heldout/mixed_901_hdl32e.mcap
 
 # Trains the shipped CPU checkpoints (cpu-1s, then cpu-2hz-1s) on the mixed-world drives
-# and the bundled street-world bag, every 4th sample window (about 20 and 10 minutes on
+# and the bundled street-world bag, every 2nd sample window (about 25 and 20 minutes on
 # 2 cores; the last 10% of each drive is validation), and exports their weights
 # (float16) with their training curves to models/. Rerunning resumes runs/train-*/.
-TRAIN_ARGS := --val-fraction 0.1 --stride 4 --threads 2 --checkpoint-every 50 --resume
+TRAIN_ARGS := --val-fraction 0.1 --stride 2 --threads 2 --checkpoint-every 50 --resume
 train-demo: train-drives
 	for preset in cpu-1s cpu-2hz-1s; do \
 		$(PY) -m occ_forecast_ros.cli train --preset $$preset $(TRAIN_ARGS) --out runs/train-$$preset \
