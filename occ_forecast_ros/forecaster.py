@@ -208,10 +208,16 @@ class Forecaster:
     def reset(self) -> None:
         """Forget the history (and the observed ray pattern)."""
         with self._lock:
-            self._history.clear()
-            self._last_forecast_stamp = None
-            self._observed_sensor = None
-            self.resets += 1
+            self._clear_history()
+        if self.self_check is not None:  # nothing waiting can match the new history
+            self.self_check.forget()
+
+    def _clear_history(self) -> None:
+        """Under self._lock."""
+        self._history.clear()
+        self._last_forecast_stamp = None
+        self._observed_sensor = None
+        self.resets += 1
 
     def add_frame(self, frame: Frame) -> str:
         """Append a frame; cheap. Returns "added", "duplicate" (same stamp, ignored) or
@@ -224,15 +230,14 @@ class Forecaster:
                     self.duplicates += 1
                     return "duplicate"
                 if frame.stamp_ns < newest:
-                    self._history.clear()
-                    self._last_forecast_stamp = None
-                    self._observed_sensor = None
-                    self.resets += 1
+                    self._clear_history()
                     outcome = "reset"
             self._history.append(frame)
             oldest_wanted = frame.stamp_ns - self.history_span_ns
             while len(self._history) > 1 and self._history[0].stamp_ns < oldest_wanted:
                 self._history.popleft()
+        if outcome == "reset" and self.self_check is not None:
+            self.self_check.forget()
         return outcome
 
     def due(self, stamp_ns: int) -> bool:

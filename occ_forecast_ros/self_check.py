@@ -84,6 +84,11 @@ class SelfCheck:
         with self._lock:
             self._waiting.append(item)
 
+    def forget(self) -> None:
+        """Drop the waiting forecasts (the forecaster's history was reset); keep the figures."""
+        with self._lock:
+            self._waiting.clear()
+
     def check(self, frame: Frame) -> CheckResult | None:
         """Score the oldest waiting forecast that has a step at ``frame``'s stamp."""
         stamp = int(frame.stamp_ns)

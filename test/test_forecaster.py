@@ -412,3 +412,14 @@ def test_self_check_has_nothing_to_say_before_a_forecast_comes_due():
     with pytest.raises(ValueError, match="max_rays = 0"):
         from occ_forecast_ros.self_check import SelfCheck
         SelfCheck(config, max_rays=0)
+
+
+def test_self_check_forgets_waiting_forecasts_when_time_goes_backwards():
+    config = tiny_config(n_in=2, n_out=1)
+    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100)
+    for k in range(2):
+        fc.add_frame(frame(0.1 * k, points=wall_scan(0.0, seed=k)))
+    fc.forecast()  # t0 = 0.1 s, waiting for the sweep at 0.2 s
+    arriving = frame(0.2, points=wall_scan(0.0, seed=2))
+    assert fc.add_frame(frame(0.05, points=wall_scan(0.0, seed=3))) == "reset"  # a bag looped
+    assert fc.self_check.check(arriving) is None and fc.self_check.summary()["checks"] == 0
