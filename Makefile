@@ -4,10 +4,13 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+TF2_STAMP := $(VENV)/.tf2_msgs
+TF2_SRC := interfaces/tf2_msgs
+TF2_BUILD := $(VENV)/build/tf2_msgs
 
 .PHONY: venv test demo bench train-demo sample-bags clean
 
-venv: $(STAMP)
+venv: $(TF2_STAMP)
 
 $(STAMP): requirements.txt setup.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -15,6 +18,23 @@ $(STAMP): requirements.txt setup.py
 	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	@touch $(STAMP)
+
+# tf2_msgs/msg/TFMessage has no wheel: generate it from interfaces/tf2_msgs into the venv
+# (venv as install prefix: the ROS wheels' start-up hook then finds its libraries, so no
+# run-time variables are needed). Skipped where a ROS install already provides tf2_msgs.
+$(TF2_STAMP): $(STAMP) $(TF2_SRC)/CMakeLists.txt $(TF2_SRC)/package.xml $(TF2_SRC)/msg/TFMessage.msg
+	@if $(PY) -c "import sys, tf2_msgs.msg; sys.exit(tf2_msgs.__file__.startswith('$(abspath $(VENV))'))" 2>/dev/null; then \
+		echo "tf2_msgs comes from the ROS install; not building it"; \
+	else \
+		mkdir -p $(TF2_BUILD); export AMENT_PREFIX_PATH="$(abspath $(VENV))" PATH="$(abspath $(VENV))/bin:$$PATH"; \
+		cmake -S $(TF2_SRC) -B $(TF2_BUILD) -DCMAKE_INSTALL_PREFIX="$(abspath $(VENV))" \
+			-DPython3_EXECUTABLE="$(abspath $(PY))" -DBUILD_TESTING=OFF > $(TF2_BUILD).log 2>&1 \
+		&& cmake --build $(TF2_BUILD) -j2 >> $(TF2_BUILD).log 2>&1 \
+		&& cmake --install $(TF2_BUILD) >> $(TF2_BUILD).log 2>&1 \
+		|| { tail -40 $(TF2_BUILD).log; echo "building tf2_msgs failed (log: $(TF2_BUILD).log)"; exit 1; }; \
+		$(PY) -c "from tf2_msgs.msg import TFMessage" || exit 1; \
+	fi
+	@touch $(TF2_STAMP)
 
 test: venv
 	$(PY) -m pytest -q test
