@@ -9,10 +9,16 @@
     device: auto                # auto | cpu | cuda
     num_threads: 2              # torch CPU threads, 0 = torch default (one per core)
     precision: auto             # auto (bf16 where the CPU/GPU has it natively) | fp32 | bf16
-    # frames and extrinsic T_base_lidar
+    # life cycle
+    autostart: true             # false = wait for a lifecycle manager (change_state)
+    # frames, pose and extrinsic T_base_lidar
     forecast_frame: odom
-    lidar_frame: lidar          # clouds in another frame are skipped (no extrinsic for them)
-    lidar_xyz: [1.0, 0.0, 1.85]       # the simulated car of bags/*.mcap; set your mount
+    base_frame: base_link       # the odometry child frame
+    odometry_source: topic      # topic (~/input/odometry) | tf (/tf forecast_frame -> base_frame)
+    extrinsic_source: tf        # tf (/tf_static base_frame -> cloud frame) | parameters (below)
+    tf_timeout_s: 0.2           # a cloud waits this long for its transforms
+    lidar_frame: ""             # empty = any frame_id; else clouds in another frame are skipped
+    lidar_xyz: [1.0, 0.0, 1.85]       # extrinsic_source parameters only: the simulated car of bags/*.mcap
     lidar_rotation: [0.0, 0.0, 0.0]   # roll, pitch, yaw (rad) or quaternion x, y, z, w
     # input
     input_qos: sensor_data      # sensor_data | reliable
@@ -29,9 +35,11 @@
     occupancy_threshold: 0.5
     bev_height_range: [0.3, 3.0]      # BEV columns: voxels this high above base_link (m)
     occupancy_height_range: [0.3, 3.0]  # occupancy cloud: voxels this high above base_link (m)
+    horizon_discount: 1.0       # ~/output/bev/horizon: step k weighted by this ** (k - 1)
     max_occupancy_points: 200000
     publish_occupancy: true
     publish_bev: true
+    publish_horizon: true
     publish_future_points: true
     # diagnostics
     diagnostics_period_s: 1.0

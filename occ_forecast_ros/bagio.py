@@ -32,6 +32,7 @@ CLOUD_TYPE = "sensor_msgs/msg/PointCloud2"
 ODOM_TYPE = "nav_msgs/msg/Odometry"
 TF_TYPE = "tf2_msgs/msg/TFMessage"
 TF_STATIC_TOPIC = "/tf_static"
+TF_TOPIC = "/tf"
 DEFAULT_CLOUD_TOPIC = "/points"
 DEFAULT_ODOM_TOPIC = "/odom"
 POSE_ERROR_POLICIES = ("skip", "error")
@@ -125,12 +126,16 @@ class BagReader:
     max_gap_s: longest odometry gap to interpolate across.
     pose_errors: "skip" (log, count in .stats["skipped_no_pose"]) or "error" (BagError)
         for clouds whose pose cannot be found.
+    require_odometry: False lets a bag without an Odometry topic open (odom_topic is then
+        None; replaying a bag whose poses are only on /tf needs no more); frames() still
+        needs odometry.
     """
 
     def __init__(self, paths: str | Path | Sequence[str | Path], cloud_topic: str | None = None,
                  odom_topic: str | None = None, T_base_lidar: np.ndarray | None = None,
                  extra_fields: Sequence[str] = (), max_extrapolation_s: float = 0.1, *,
-                 max_gap_s: float = 1.0, pose_errors: str = "skip") -> None:
+                 max_gap_s: float = 1.0, pose_errors: str = "skip",
+                 require_odometry: bool = True) -> None:
         self.paths = _normalise_paths(paths)
         self.name = ", ".join(map(str, self.paths))
         if pose_errors not in POSE_ERROR_POLICIES:
@@ -153,7 +158,9 @@ class BagReader:
         finally:
             reader.close()
         self.cloud_topic = self._pick_topic(cloud_topic, CLOUD_TYPE, "cloud_topic", "--cloud-topic")
-        self.odom_topic = self._pick_topic(odom_topic, ODOM_TYPE, "odom_topic", "--odom-topic")
+        has_odometry = any(typ == ODOM_TYPE for typ, _ in self._topics.values())
+        self.odom_topic = (self._pick_topic(odom_topic, ODOM_TYPE, "odom_topic", "--odom-topic")
+                           if require_odometry or odom_topic is not None or has_odometry else None)
         self.frame_count = self._topics[self.cloud_topic][1]
         self._poses: PoseBuffer | None = None
         self._T_base_lidar: np.ndarray | None = None
@@ -216,6 +223,8 @@ class BagReader:
     def _load_poses(self) -> None:
         if self._poses is not None:
             return
+        if self.odom_topic is None:
+            raise BagError(f"{self.name}: no {ODOM_TYPE} topic: poses are needed for frames")
         # Offline all odometry is at hand: keep it all (no age limit).
         poses = PoseBuffer(self.max_extrapolation_s, max_age_s=float("inf"), max_gap_s=self.max_gap_s)
         child_frames: set[str] = set()
@@ -428,6 +437,19 @@ class BagWriter:
     def write_tf_static(self, stamp_ns: int, transforms: Iterable[tuple[str, str, Any]]) -> None:
         """One tf2_msgs/TFMessage on /tf_static with (parent, child, T_parent_child) entries."""
         self.write(TF_STATIC_TOPIC, TF_TYPE, tf_msg(stamp_ns, transforms), stamp_ns)
+
+    def write_tf(self, stamp_ns: int, transforms: Iterable[tuple[str, str, Any]]) -> None:
+        """One tf2_msgs/TFMessage on /tf (e.g. odom -> base_link beside /odom, as a robot's
+        odometry driver broadcasts it)."""
+        self.write(TF_TOPIC, TF_TYPE, tf_msg(stamp_ns, transforms), stamp_ns)
+
+    def write_pose(self, odom_topic: str | None, stamp_ns: int, T_odom_base, frame_id: str = "odom",
+                   child_frame_id: str = "base_link", **twist) -> None:
+        """The vehicle pose both ways a robot publishes it: nav_msgs/Odometry on odom_topic
+        (None = none) and odom -> base_link on /tf."""
+        if odom_topic is not None:
+            self.write_odometry(odom_topic, stamp_ns, T_odom_base, frame_id, child_frame_id, **twist)
+        self.write_tf(stamp_ns, [(frame_id, child_frame_id, T_odom_base)])
 
 
 def odometry_msg(stamp_ns: int, T_odom_base, frame_id: str = "odom", child_frame_id: str = "base_link",

@@ -103,6 +103,18 @@ def bev_values(probability_yx: np.ndarray, observed_yx: np.ndarray | None) -> np
     return values
 
 
+def horizon_probability(fc: Forecast, z_mask: np.ndarray | None = None,
+                        discount: float = 1.0) -> np.ndarray:
+    """(Y, X) max over the future times of the BEV probability (columns limited to z_mask),
+    future step k (0 = the first) weighted by discount ** k: 1 = every step counts in
+    full, smaller values let nearer steps dominate."""
+    if not 0.0 <= discount <= 1.0:
+        raise ValueError(f"discount = {discount!r} must be in [0, 1]")
+    bev = fc.bev_probability(z_mask)
+    weights = np.power(float(discount), np.arange(len(bev)), dtype=np.float64)
+    return (bev * weights[:, None, None].astype(bev.dtype)).max(axis=0)
+
+
 def voxel_centres(grid: GridConfig, iz: np.ndarray, iy: np.ndarray, ix: np.ndarray) -> np.ndarray:
     """(N, 3) float64 centres, reference frame, of voxels given by index arrays."""
     lower = np.asarray(grid.lower, dtype=np.float64)

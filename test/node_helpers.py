@@ -2,10 +2,13 @@
 starting / stopping ROS processes with bounded waits (never leaving one behind)."""
 from __future__ import annotations
 
+import functools
 import json
+import os
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -76,35 +79,83 @@ def T_base_lidar() -> np.ndarray:
 
 
 def write_street_bag(path: Path, n_frames: int = 30, rate_hz: float = 10.0, speed: float = 5.0,
-                     start_ns: int = 1_700_000_000_000_000_000, lidar_frame: str = "lidar") -> list[int]:
-    """A rosbag2 (mcap) of a car driving along the street: /points, /odom (2x the cloud
-    rate), /tf_static. Returns the cloud stamps."""
+                     start_ns: int = 1_700_000_000_000_000_000, lidar_frame: str = "lidar",
+                     mount: list | None = None, odom_topic: str | None = "/odom") -> list[int]:
+    """A rosbag2 (mcap) of a car driving along the street: /points, the pose (2x the cloud
+    rate) on odom_topic and /tf (odom -> base_link), and the mount on /tf_static.
+    mount: the static chain (parent, child, T_parent_child) from base_link to lidar_frame,
+    in order; default one link base_link -> lidar_frame, LIDAR_HEIGHT up. odom_topic None:
+    the pose is on /tf only. Returns the cloud stamps."""
     from occ_forecast_ros.bagio import BagWriter
 
+    mount = mount or [("base_link", lidar_frame, T_base_lidar())]
+    T_mount = functools.reduce(np.matmul, [T for _, _, T in mount], np.eye(4))
     stamps = []
     with BagWriter(path, overwrite=True) as bag:
-        bag.write_tf_static(start_ns, [("base_link", lidar_frame, T_base_lidar())])
+        bag.write_tf_static(start_ns, mount)
         period_ns = int(1e9 / rate_hz)
         for k in range(2 * n_frames):
             stamp = start_ns + k * period_ns // 2
             T = np.eye(4)
             T[0, 3] = speed * (stamp - start_ns) * 1e-9
-            bag.write_odometry("/odom", stamp, T, linear_velocity=(speed, 0, 0))
+            bag.write_pose(odom_topic, stamp, T, linear_velocity=(speed, 0, 0))
             if k % 2 == 0:
-                pts = street_scan(T @ T_base_lidar())
+                pts = street_scan(T @ T_mount)
                 bag.write_cloud("/points", stamp, lidar_frame,
                                 {"x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2]})
                 stamps.append(stamp)
     return stamps
 
 
-def node_command(checkpoint: Path, *ros_args: str, params_file: str | None = None) -> list[str]:
-    """The node with these test settings; a params_file goes first so -p overrides it."""
+def node_command(checkpoint: Path, *ros_args: str, params_file: str | None = None,
+                 extrinsic: str = "parameters") -> list[str]:
+    """The node with these test settings; a params_file goes first so -p overrides it.
+    extrinsic "parameters": the mount given as lidar_xyz for clouds in frame `lidar`
+    (what node_publish.py sends, without TF); "tf": no mount parameters at all."""
     first = ["--params-file", params_file] if params_file else []
+    mount = (["-p", "extrinsic_source:=parameters", "-p", "lidar_frame:=lidar",
+              "-p", f"lidar_xyz:=[0.0, 0.0, {LIDAR_HEIGHT}]"] if extrinsic == "parameters"
+             else ["-p", "extrinsic_source:=tf"])
     return [*FORECASTER, "--ros-args", *first, "-p", f"checkpoint:={checkpoint}", "-p", "device:=cpu",
-            "-p", f"lidar_xyz:=[0.0, 0.0, {LIDAR_HEIGHT}]",
-            "-r", "~/input/pointcloud:=/points", "-r", "~/input/odometry:=/odom",
+            *mount, "-r", "~/input/pointcloud:=/points", "-r", "~/input/odometry:=/odom",
             *ros_args]
+
+
+@contextmanager
+def ros_context(env: dict[str, str], name: str = "test_client"):
+    """An rclpy node (and its executor) in this process on the ROS graph of `env` (the
+    isolated domain of the processes under test)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    keys = ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")
+    saved = {k: os.environ.get(k) for k in keys}
+    os.environ.update({k: env[k] for k in keys})
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node(name, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        yield node, executor
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def wait_until_active(env: dict[str, str], proc: subprocess.Popen, timeout: float) -> bool:
+    """Whether the node reaches the lifecycle state `active` (asked through ~/get_state)."""
+    from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
+
+    with ros_context(env, "wait_active") as (node, executor):
+        return LifecycleClient(node, executor).wait_for_state(
+            "active", timeout, alive=lambda: proc.poll() is None)
 
 
 def start(cmd: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:

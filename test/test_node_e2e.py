@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from conftest import isolated_ros_env
-from node_helpers import (PYTHON, make_checkpoint, node_command, read_json, start, stop,
-                          tiny_config, wait_for_file, wait_for_line, write_street_bag)
+from node_helpers import (PYTHON, make_checkpoint, node_command, read_json, ros_context, start,
+                          stop, tiny_config, wait_for_file, wait_until_active, write_street_bag)
 
 FLOAT32 = 7
 
@@ -22,21 +22,9 @@ def field_names(fields) -> list[str]:
 def check_declared_parameters(env: dict[str, str]) -> None:
     """Ask the running node (parameter services) for descriptors and values: ranges and
     descriptions are declared, the parameter file is loaded and -p overrides it."""
-    import os
-
-    import rclpy
     from rcl_interfaces.srv import DescribeParameters, GetParameters
-    from rclpy.executors import SingleThreadedExecutor
 
-    saved = {k: os.environ.get(k) for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")}
-    os.environ.update({k: env[k] for k in saved})
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    try:
-        node = rclpy.create_node("param_check", context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-
+    with ros_context(env, "param_check") as (node, executor):
         def call(srv_type, name, request):
             client = node.create_client(srv_type, f"/forecaster/{name}")
             assert client.wait_for_service(timeout_sec=30), name
@@ -58,15 +46,6 @@ def check_declared_parameters(env: dict[str, str]) -> None:
         assert got["occupancy_threshold"].double_value == pytest.approx(0.1)  # -p over the file
         assert got["max_rays"].integer_value == 20000  # from the parameter file
         assert list(got["lidar_xyz"].double_array_value) == [0.0, 0.0, 1.7]
-        node.destroy_node()
-        executor.shutdown()
-    finally:
-        rclpy.try_shutdown(context=context)
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def test_replayed_bag_gives_every_output(tmp_path: Path):
@@ -83,7 +62,7 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
         node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1",
                                   params_file="config/forecaster.param.yaml"), env, node_log)
         procs.append(node)
-        assert wait_for_line(node_log, "forecaster ready", node, 90), node_log.read_text()
+        assert wait_until_active(env, node, 90), node_log.read_text()
         check_declared_parameters(env)
         probe = start([PYTHON, "test/node_probe.py", "--out", str(probe_out), "--n-output", "2",
                        "--timeout", "90", "--idle", "4", "--min-forecasts", "5"],
@@ -94,7 +73,8 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
             [PYTHON, "-m", "occ_forecast_ros.cli", "replay", str(bag), "--wait-subscribers", "30"],
             env=env, capture_output=True, text=True, timeout=90, cwd=Path(__file__).parents[1])
         assert replay.returncode == 0, replay.stderr
-        assert "published 90 messages" in replay.stdout  # 30 clouds + 60 odometry
+        # 30 clouds, 60 odometry and as many /tf, 1 /tf_static
+        assert "published 151 messages" in replay.stdout, replay.stdout
         assert probe.wait(timeout=90) == 0, (tmp_path / "probe.log").read_text()
         assert node.poll() is None, node_log.read_text()
     finally:

@@ -1,4 +1,4 @@
-"""Argoverse 2 sensor log -> rosbag2 (mcap): /points, /odom, /tf_static.
+"""Argoverse 2 sensor log -> rosbag2 (mcap): /points, /odom, /tf, /tf_static.
 
 Input, in the AV2 sensor-dataset layout of one log folder:
   sensors/lidar/<timestamp_ns>.feather         x, y, z (ego frame, float16), intensity (uint8),
@@ -14,7 +14,7 @@ published in the `up_lidar` frame (the upright, upper VLP-32C; sensor model
 T_base_up = egovehicle_SE3_sensor[up_lidar] exactly. So the sample's reference frame (the
 LiDAR frame) sits at the sensor height, where the rays start, rather than on the ground
 (the down_lidar's rays start 11 cm lower: the renderer sees them from up_lidar's origin).
-The odometry frame `odom` is the AV2 city frame: /odom carries city_SE3_egovehicle exactly,
+The odometry frame `odom` is the AV2 city frame: /odom (and /tf) carry city_SE3_egovehicle exactly,
 at the sweep stamp (AV2 logs a pose at every sweep stamp).
 
 Fields: x, y, z (float32), intensity (uint8), ring (uint16, = laser_number), offset_ns (int32).
@@ -119,8 +119,8 @@ def convert_argoverse2(log_dir, out_path, start: int = 0, count: int | None = No
         for k, path in enumerate(tqdm(sweeps, desc=f"Argoverse 2 {log.name}", unit="sweep", disable=not progress)):
             cols = read_feather(path, SWEEP_COLUMNS)
             ego_xyz = np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64)
-            bag.write_odometry(DEFAULT_ODOM_TOPIC, stamps[k], city_ego[k], frame_id=ODOM_FRAME,
-                               child_frame_id=BASE_FRAME)
+            bag.write_pose(DEFAULT_ODOM_TOPIC, stamps[k], city_ego[k], frame_id=ODOM_FRAME,
+                           child_frame_id=BASE_FRAME)
             bag.write_cloud(DEFAULT_CLOUD_TOPIC, stamps[k], LIDAR_FRAME, {
                 "xyz": transform_points(T_up_ego, ego_xyz).astype(np.float32),
                 "intensity": cols["intensity"].astype(np.uint8),

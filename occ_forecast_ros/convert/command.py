@@ -1,6 +1,6 @@
 """`occ-forecast convert kitti|nuscenes|argoverse2 SOURCE --out BAG`: dataset logs to rosbag2.
 
-Every converter writes the simulator's topics (/points, /odom, /tf_static) in ROS axes
+Every converter writes the simulator's topics (/points, /odom, /tf, /tf_static) in ROS axes
 (x forward, y left, z up); see each module's docstring for its frames.
 """
 from __future__ import annotations

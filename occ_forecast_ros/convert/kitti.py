@@ -1,4 +1,4 @@
-"""KITTI odometry sequence -> rosbag2 (mcap): /points, /odom, /tf_static.
+"""KITTI odometry sequence -> rosbag2 (mcap): /points, /odom, /tf, /tf_static.
 
 Input, in the KITTI odometry layout of one sequence folder:
   velodyne/NNNNNN.bin  float32 x, y, z, reflectance per point (Velodyne frame)
@@ -11,7 +11,8 @@ scan i is T_odom_velodyne = inv(Tr) @ P_i @ Tr: the odom frame is the Velodyne f
 scan 0 of the sequence (whatever `start` is), so poses of different excerpts agree.
 
 Frames written:
-  odom -> base_link   /odom (nav_msgs/Odometry), one message per scan at the scan stamp
+  odom -> base_link   /odom (nav_msgs/Odometry) and /tf, one message each per scan at
+      the scan stamp
   base_link -> velodyne   /tf_static: base_link lies on the ground straight below the
       Velodyne, which KITTI mounts 1.73 m above the road (Geiger et al., 2013), so
       T_base_velodyne is a pure translation (0, 0, 1.73).
@@ -147,8 +148,8 @@ def convert_kitti(sequence_dir, out_path, start: int = 0, count: int | None = No
         for k, i in enumerate(tqdm(wanted, desc=f"KITTI {seq.name}", unit="scan",
                                    disable=not progress)):
             scan = read_scan(by_index[i])
-            bag.write_odometry(DEFAULT_ODOM_TOPIC, stamps[k], T_odom_velo[k] @ T_velo_base,
-                               frame_id=ODOM_FRAME, child_frame_id=BASE_FRAME)
+            bag.write_pose(DEFAULT_ODOM_TOPIC, stamps[k], T_odom_velo[k] @ T_velo_base,
+                           frame_id=ODOM_FRAME, child_frame_id=BASE_FRAME)
             bag.write_cloud(DEFAULT_CLOUD_TOPIC, stamps[k], LIDAR_FRAME,
                             {"xyz": scan[:, :3], "intensity": scan[:, 3]})
     return len(wanted)

@@ -1,4 +1,4 @@
-"""nuScenes LIDAR_TOP of one scene -> rosbag2 (mcap): /points, /odom, /tf_static.
+"""nuScenes LIDAR_TOP of one scene -> rosbag2 (mcap): /points, /odom, /tf, /tf_static.
 
 Input: a nuScenes data root with
   samples/LIDAR_TOP/*.pcd.bin and sweeps/LIDAR_TOP/*.pcd.bin   float32 x, y, z, intensity, ring
@@ -12,7 +12,7 @@ publishes it in the frame `lidar_top` whose mount is T_base_lidar = T_ego_lidarN
 R = [[0, -1, 0], [1, 0, 0], [0, 0, 1]] (the ROS-axes frame expressed in the nuScenes one),
 so the points land on the same place in the ego and global frames. The ego frame
 (x forward, y left, z up) is `base_link`; the odometry frame `odom` is nuScenes' global
-(map) frame itself: /odom carries ego_pose exactly, at each sample_data timestamp.
+(map) frame itself: /odom (and /tf) carry ego_pose exactly, at each sample_data timestamp.
 
 Fields: x, y, z, intensity (float32, 0-255) and ring (uint16, 0 = lowest beam).
 Stamps: sample_data timestamp (microseconds) * 1000.
@@ -166,7 +166,7 @@ def convert_nuscenes(dataroot, out_path, scene: str | None = None, version: str 
                                   disable=not progress), stamps):
             pts = read_pcd_bin(root / sd["filename"])
             ego = nuscenes_pose(record("ego_pose", sd["ego_pose_token"], sd), f"ego_pose {sd['ego_pose_token']}")
-            bag.write_odometry(DEFAULT_ODOM_TOPIC, stamp, ego, frame_id=ODOM_FRAME, child_frame_id=BASE_FRAME)
+            bag.write_pose(DEFAULT_ODOM_TOPIC, stamp, ego, frame_id=ODOM_FRAME, child_frame_id=BASE_FRAME)
             bag.write_cloud(DEFAULT_CLOUD_TOPIC, stamp, LIDAR_FRAME,
                             {"xyz": to_ros_axes(pts[:, :3]).astype(np.float32), "intensity": pts[:, 3].copy(),
                              "ring": pts[:, 4].astype(np.uint16)})

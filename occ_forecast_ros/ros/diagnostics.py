@@ -19,7 +19,7 @@ import numpy as np
 # Bad-input kinds counted separately (the README lists them).
 BAD_INPUT_KINDS = ("malformed_cloud", "unknown_frame", "no_odometry", "odometry_late",
                    "stamp_backwards", "duplicate_stamp", "odometry_frame_mismatch",
-                   "forecast_failed")
+                   "transform_missing", "forecast_failed")
 
 
 @dataclass(frozen=True)
@@ -53,6 +53,12 @@ class PipelineStats:
         self._forecast_times: deque[float] = deque(maxlen=window)
         self._callback_ms: deque[float] = deque(maxlen=window)
         self.last_timings_ms: dict[str, float] = {}
+        # Where the pose and the extrinsic come from (reported with the input status).
+        self.sources: dict[str, str] = {}
+
+    def set_sources(self, **sources: str) -> None:
+        with self._lock:
+            self.sources.update(sources)
 
     def cloud_received(self) -> None:
         with self._lock:
@@ -112,7 +118,7 @@ class PipelineStats:
                 "forecasts": self.forecasts, "dropped": self.dropped,
                 "bad": dict(self.bad), "occupancy_truncated": self.occupancy_truncated,
                 "history_frames": self.history_frames, "history_resets": self.history_resets,
-                "waiting_reason": self.waiting_reason,
+                "waiting_reason": self.waiting_reason, "sources": dict(self.sources),
                 "since_last_cloud_s": (None if self.last_cloud_monotonic is None
                                        else time.monotonic() - self.last_cloud_monotonic),
             }
@@ -185,7 +191,7 @@ def diagnostic_array(snap: dict, th: Thresholds, stamp, hardware_id: str):
         "input": kv(clouds=snap["clouds"], forecasts=snap["forecasts"],
                     dropped_frames=snap["dropped"], drop_ratio=snap["drop_ratio"],
                     since_last_cloud_s=snap["since_last_cloud_s"],
-                    occupancy_truncated=snap["occupancy_truncated"],
+                    occupancy_truncated=snap["occupancy_truncated"], **snap["sources"],
                     **{f"bad_{k}": snap["bad"].get(k, 0) for k in BAD_INPUT_KINDS}),
         "buffer": kv(history_frames=snap["history_frames"], history_resets=snap["history_resets"],
                      frames_buffered=snap["frames_buffered"], waiting=snap["waiting_reason"]),

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
@@ -35,6 +36,7 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityP
 from . import params as params_mod
 from .diagnostics import PipelineStats, Thresholds, diagnostic_array
 from .mailbox import LatestMailbox
+from .tf_listener import TransformSource
 
 NODE_NAME = "forecaster"
 OUTPUT_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -45,6 +47,8 @@ RELIABLE_INPUT_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
 # beyond it the oldest is skipped, so memory stays bounded whatever the odometry does.
 MAX_PENDING_CLOUDS = 16
 THROTTLE_S = 5.0
+TF_CACHE_S = 10.0  # dynamic transforms kept, as tf2's default buffer
+PENDING_CHECK_S = 0.05  # how often waiting clouds are checked for their time-out
 
 
 class StartupError(RuntimeError):
@@ -80,47 +84,139 @@ def declare_parameters(node: Node) -> params_mod.NodeParams:
         raise StartupError(str(exc)) from None
 
 
-class ForecasterNode(Node):
-    """See the module docstring. Raises StartupError when it cannot start."""
+class ForecasterNode(LifecycleNode):
+    """See the module docstring. Raises StartupError for a bad parameter; with autostart a
+    failed configure is a StartupError too (main exits non-zero)."""
 
     def __init__(self, **node_kwargs) -> None:
         super().__init__(NODE_NAME, **node_kwargs)
         self.p = declare_parameters(self)
-        self._load_model()
-        from .. import transforms
-
-        self.T_base_lidar = params_mod.lidar_extrinsic(self.p)
-        lidar_height = float(self.T_base_lidar[2, 3])
-        self.bev_z_mask = self._height_layers("bev_height_range", lidar_height)
-        self.occupancy_z_mask = self._height_layers("occupancy_height_range", lidar_height)
-        self.poses = transforms.PoseBuffer(max_extrapolation_s=self.p.odom_max_extrapolation_s,
-                                           max_age_s=self.p.odom_max_age_s)
-        self._poses_lock = threading.Lock()
-        self._newest_odom_ns: int | None = None
-        self._pending: deque = deque()
         self.stats = PipelineStats()
         self.thresholds = Thresholds(self.p.latency_warn_ms, self.p.latency_error_ms,
                                      self.p.drop_warn_ratio, self.p.drop_error_ratio,
                                      self.p.stale_input_s)
-        self._make_interfaces()
+        self.T_base_lidar = (params_mod.lidar_extrinsic(self.p)
+                             if self.p.extrinsic_source == "parameters" else None)
+        self.stats.set_sources(
+            extrinsic_source=("parameters lidar_xyz, lidar_rotation" if self.T_base_lidar is not None
+                              else f"tf {self.p.base_frame} -> cloud frame_id"),
+            pose_source=(f"tf {self.p.forecast_frame} -> {self.p.base_frame}"
+                         if self.p.odometry_source == "tf" else "topic ~/input/odometry"))
+        self.forecaster = None
+        self.config_error = ""
+        self._active: list = []  # what activate creates and deactivate destroys
+        self._worker: threading.Thread | None = None
         self.mailbox: LatestMailbox = LatestMailbox()
+        self.mailbox.close()
+        self.tf = None
+        self._poses_lock = threading.Lock()
+        self._pending: deque = deque()
+        self._mount_height: dict[str, float] = {}  # cloud frame_id -> lidar height above base
+        self._unresolved_mount_logged: set[str] = set()
+        from .. import transforms
+
+        self.poses = transforms.PoseBuffer(max_extrapolation_s=self.p.odom_max_extrapolation_s,
+                                           max_age_s=self.p.odom_max_age_s)
+        self._newest_odom_ns: int | None = None
+
+    # ------------------------------------------------------------------ life cycle
+    def on_configure(self, state: State) -> TransitionCallbackReturn:
+        """Load and warm up the model, create the publishers. A failure goes to
+        ErrorProcessing (then back to unconfigured) with the reason logged."""
+        try:
+            self._load_model()
+            if self.T_base_lidar is not None:
+                height = float(self.T_base_lidar[2, 3])
+                self._check_height_bands(height)
+            self._warm_up()
+        except StartupError as exc:
+            self.config_error = str(exc)
+            self.get_logger().error(f"configure failed: {exc}")
+            self._release_model()
+            return TransitionCallbackReturn.ERROR
+        self._make_publishers()
+        self.config_error = ""
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: State) -> TransitionCallbackReturn:
+        """Subscribe to the inputs (and TF), start the inference worker and the timers."""
+        self._make_subscriptions()
+        self.mailbox = LatestMailbox()
         self._worker = threading.Thread(target=self._worker_loop, name="forecaster-inference",
                                         daemon=True)
         self._worker.start()
+        self.get_logger().info("forecaster active")
+        return super().on_activate(state)  # activates the lifecycle publishers
+
+    def on_deactivate(self, state: State) -> TransitionCallbackReturn:
+        """Stop input and output: subscriptions and timers gone, the worker joined, the
+        history and waiting clouds dropped (a later activate starts afresh)."""
+        self._stop_active()
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: State) -> TransitionCallbackReturn:
+        """Destroy the publishers and free the model."""
+        self._destroy_publishers()
+        self._release_model()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: State) -> TransitionCallbackReturn:
+        self._stop_active()
+        self._destroy_publishers()
+        self._release_model()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_error(self, state: State) -> TransitionCallbackReturn:
+        self.get_logger().error(f"error processing from {state.label}: releasing everything "
+                                f"({self.config_error or 'see the log above'})")
+        self._stop_active()
+        self._destroy_publishers()
+        self._release_model()
+        return TransitionCallbackReturn.SUCCESS  # back to unconfigured: configure may be retried
+
+    def _stop_active(self) -> None:
+        self.mailbox.close()
+        if self._worker is not None:
+            self._worker.join(timeout=30.0)
+            self._worker = None
+        for entity in self._active:
+            if isinstance(entity, TransformSource):
+                entity.destroy()
+            elif hasattr(entity, "cancel"):  # a timer
+                self.destroy_timer(entity)
+            else:
+                self.destroy_subscription(entity)
+        self._active.clear()
+        self.tf = None
+        self._pending.clear()
+        with self._poses_lock:
+            self.poses.clear()
+            self._newest_odom_ns = None
+        if self.forecaster is not None:
+            self.forecaster.reset()
+
+    def _release_model(self) -> None:
+        import gc
+
+        self.forecaster = None
+        gc.collect()
 
     # ------------------------------------------------------------------ set-up
+    def _check_height_bands(self, lidar_height: float) -> None:
+        """StartupError when a height band selects no grid layer for this mount."""
+        for name in ("bev_height_range", "occupancy_height_range"):
+            if not self._height_layers(name, lidar_height).any():
+                band = list(getattr(self.p, name))
+                raise StartupError(
+                    f"parameter {name} = {band} selects no layer of the grid (z "
+                    f"{list(self.config.grid.z_range)} m in the lidar frame, lidar "
+                    f"{lidar_height:g} m above the base frame)")
+
     def _height_layers(self, name: str, lidar_height: float) -> np.ndarray:
-        """(Z,) bool grid layers of the height band parameter `name` (StartupError if none)."""
+        """(Z,) bool grid layers of the height band parameter `name`."""
         from .outputs import bev_layers
 
-        band = tuple(getattr(self.p, name))
-        mask = bev_layers(self.config.grid, lidar_height, band)
-        if not mask.any():
-            raise StartupError(
-                f"parameter {name} = {list(band)} selects no layer of the grid (z "
-                f"{list(self.config.grid.z_range)} m in the lidar frame, lidar {lidar_height:g} m "
-                "above the base frame)")
-        return mask
+        return bev_layers(self.config.grid, lidar_height, tuple(getattr(self.p, name)))
 
     def _load_model(self) -> None:
         import torch
@@ -166,25 +262,50 @@ class ForecasterNode(Node):
             f"{h.n_input} in / {h.n_output} out every {h.output_period_s} s, device {device}, "
             f"{self.forecaster.precision}")
 
-    def _make_interfaces(self) -> None:
+    def _make_publishers(self) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
-        from nav_msgs.msg import OccupancyGrid, Odometry
+        from nav_msgs.msg import OccupancyGrid
         from sensor_msgs.msg import PointCloud2
         from std_msgs.msg import Float64
 
-        in_qos = qos_profile_sensor_data if self.p.input_qos == "sensor_data" else RELIABLE_INPUT_QOS
-        odom_qos = QoSProfile(depth=50, reliability=in_qos.reliability,
-                              history=HistoryPolicy.KEEP_LAST)
-        self.create_subscription(PointCloud2, "~/input/pointcloud", self.on_cloud, in_qos)
-        self.create_subscription(Odometry, "~/input/odometry", self.on_odometry, odom_qos)
-        self.pub_occupancy = self.create_publisher(PointCloud2, "~/output/occupancy", OUTPUT_QOS)
-        self.pub_points = self.create_publisher(PointCloud2, "~/output/future_points", OUTPUT_QOS)
-        self.pub_bev = [self.create_publisher(OccupancyGrid, f"~/output/bev/t_{k + 1}", OUTPUT_QOS)
+        lifecycle = self.create_lifecycle_publisher
+        self.pub_occupancy = lifecycle(PointCloud2, "~/output/occupancy", OUTPUT_QOS)
+        self.pub_points = lifecycle(PointCloud2, "~/output/future_points", OUTPUT_QOS)
+        self.pub_bev = [lifecycle(OccupancyGrid, f"~/output/bev/t_{k + 1}", OUTPUT_QOS)
                         for k in range(self.config.horizon.n_output)]
-        self.pub_processing = self.create_publisher(Float64, "~/debug/processing_time_ms", OUTPUT_QOS)
-        self.pub_latency = self.create_publisher(Float64, "~/debug/pipeline_latency_ms", OUTPUT_QOS)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_timer(self.p.diagnostics_period_s, self.publish_diagnostics)
+        self.pub_horizon = lifecycle(OccupancyGrid, "~/output/bev/horizon", OUTPUT_QOS)
+        self.pub_processing = lifecycle(Float64, "~/debug/processing_time_ms", OUTPUT_QOS)
+        self.pub_latency = lifecycle(Float64, "~/debug/pipeline_latency_ms", OUTPUT_QOS)
+        self.pub_diag = lifecycle(DiagnosticArray, "/diagnostics", 10)
+        self._publishers_made = [self.pub_occupancy, self.pub_points, *self.pub_bev,
+                                 self.pub_horizon, self.pub_processing, self.pub_latency,
+                                 self.pub_diag]
+
+    def _destroy_publishers(self) -> None:
+        for pub in getattr(self, "_publishers_made", []):
+            self.destroy_lifecycle_publisher(pub)
+        self._publishers_made = []
+
+    def _make_subscriptions(self) -> None:
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import PointCloud2
+
+        in_qos = qos_profile_sensor_data if self.p.input_qos == "sensor_data" else RELIABLE_INPUT_QOS
+        self._active.append(self.create_subscription(PointCloud2, "~/input/pointcloud",
+                                                     self.on_cloud, in_qos))
+        if self.p.odometry_source == "topic":
+            odom_qos = QoSProfile(depth=50, reliability=in_qos.reliability,
+                                  history=HistoryPolicy.KEEP_LAST)
+            self._active.append(self.create_subscription(Odometry, "~/input/odometry",
+                                                         self.on_odometry, odom_qos))
+        if self.p.odometry_source == "tf" or self.p.extrinsic_source == "tf":
+            self.tf = TransformSource(self, self._retry_pending, cache_s=TF_CACHE_S,
+                                      max_extrapolation_s=self.p.odom_max_extrapolation_s)
+            self.stats.set_sources(tf_backend=self.tf.backend)
+            self._active.append(self.tf)
+        self._active.append(self.create_timer(self.p.diagnostics_period_s, self.publish_diagnostics))
+        # Clouds waiting for a transform or odometry time out even when nothing else arrives.
+        self._active.append(self.create_timer(PENDING_CHECK_S, self._retry_pending))
 
     # ------------------------------------------------------------------ callbacks
     def on_odometry(self, msg) -> None:
@@ -232,8 +353,8 @@ class ForecasterNode(Node):
         if self.p.lidar_frame and msg.header.frame_id != self.p.lidar_frame:
             self.stats.bad_input("unknown_frame")
             self.get_logger().warning(
-                f"cloud in frame {msg.header.frame_id!r} skipped: the extrinsic is for "
-                f"lidar_frame {self.p.lidar_frame!r}", throttle_duration_sec=THROTTLE_S)
+                f"cloud in frame {msg.header.frame_id!r} skipped: parameter lidar_frame "
+                f"accepts only {self.p.lidar_frame!r}", throttle_duration_sec=THROTTLE_S)
             return
         extra = ("ring",) if any(f.name == "ring" for f in msg.fields) else ()
         try:
@@ -246,40 +367,75 @@ class ForecasterNode(Node):
         self._pending.append((stamp, points, fields, msg.header.frame_id, received))
         while len(self._pending) > MAX_PENDING_CLOUDS:
             self._pending.popleft()
-            self.stats.bad_input("odometry_late")
+            self.stats.bad_input("transform_missing" if self.tf is not None else "odometry_late")
         self._retry_pending()
 
-    def _retry_pending(self) -> None:
-        """Give clouds waiting for odometry their pose; skip those that waited too long."""
+    def _sensor_pose(self, stamp: int, frame_id: str, waited_s: float):
+        """(T_world_sensor, "") once the cloud's pose and mount are known; else (None, kind,
+        reason, whether to wait for it longer)."""
+        from ..tf_buffer import TransformLookupError
         from .. import transforms
+
+        # The mount: parameters, or the TF chain base_frame -> the cloud's frame.
+        T_base_lidar = self.T_base_lidar
+        if T_base_lidar is None:
+            try:
+                T_base_lidar = self.tf.lookup(self.p.base_frame, frame_id, stamp)
+            except TransformLookupError as exc:
+                return (None, "transform_missing", f"no mount {self.p.base_frame} -> {frame_id}: {exc}",
+                        waited_s < self.p.tf_timeout_s)
+            self._note_mount(frame_id, float(T_base_lidar[2, 3]))
+        # The pose: /tf, or ~/input/odometry.
+        if self.p.odometry_source == "tf":
+            try:
+                T_world_base = self.tf.lookup(self.p.forecast_frame, self.p.base_frame, stamp)
+            except TransformLookupError as exc:
+                return (None, "transform_missing",
+                        f"no pose {self.p.forecast_frame} -> {self.p.base_frame}: {exc}",
+                        waited_s < self.p.tf_timeout_s)
+            return T_world_base @ T_base_lidar, "", "", False
+        with self._poses_lock:
+            newest = self._newest_odom_ns
+            if newest is None:
+                return None, "no_odometry", "no odometry received yet", False
+            try:
+                T_world_base = self.poses.lookup(stamp)
+            except transforms.PoseLookupError as exc:
+                wait = stamp > newest and waited_s < self.p.odom_wait_s
+                return None, "odometry_late", str(exc), wait
+        return T_world_base @ T_base_lidar, "", "", False
+
+    def _note_mount(self, frame_id: str, height: float) -> None:
+        """Remember the mount height of a cloud frame (for the height bands), and say once
+        when a mount leaves no layer of the grid in a band."""
+        if self._mount_height.get(frame_id) == height:
+            return
+        self._mount_height[frame_id] = height
+        try:
+            self._check_height_bands(height)
+        except StartupError as exc:
+            self.get_logger().error(f"cloud frame {frame_id!r}: {exc}")
+
+    def _retry_pending(self) -> None:
+        """Give waiting clouds their pose; skip those whose transform or odometry did not
+        come in time (counted by kind, logged throttled, in /diagnostics)."""
         from ..frames import Frame
 
-        while self._pending:
+        while self._pending and self.forecaster is not None:
             stamp, points, fields, frame_id, received = self._pending[0]
-            with self._poses_lock:
-                newest = self._newest_odom_ns
-                T_odom_base = None
-                reason = ""
-                if newest is None:
-                    reason = "no odometry received yet"
-                else:
-                    try:
-                        T_odom_base = self.poses.lookup(stamp)
-                    except transforms.PoseLookupError as exc:
-                        reason = str(exc)
-            if T_odom_base is None:
-                waiting_for_newer = newest is not None and stamp > newest
-                if waiting_for_newer and time.monotonic() - received < self.p.odom_wait_s:
-                    return  # odometry may still come: try again on the next one
+            T_world_sensor, kind, reason, wait = self._sensor_pose(
+                stamp, frame_id, time.monotonic() - received)
+            if T_world_sensor is None:
+                if wait:
+                    return  # it may still come: try again on the next input or tick
                 self._pending.popleft()
-                kind = "no_odometry" if newest is None else "odometry_late"
                 self.stats.bad_input(kind)
                 self.stats.waiting(f"cloud skipped: {reason}")
                 self.get_logger().warning(f"cloud at {stamp} ns skipped: {reason}",
                                           throttle_duration_sec=THROTTLE_S)
                 continue
             self._pending.popleft()
-            frame = Frame(stamp_ns=stamp, points=points, T_world_sensor=T_odom_base @ self.T_base_lidar,
+            frame = Frame(stamp_ns=stamp, points=points, T_world_sensor=T_world_sensor,
                           fields=fields, frame_id=frame_id)
             self._buffer(frame, received)
 
@@ -294,6 +450,8 @@ class ForecasterNode(Node):
             self.stats.bad_input("stamp_backwards")
             self.get_logger().warning(f"cloud stamp {frame.stamp_ns} ns went backwards: history reset",
                                       throttle_duration_sec=THROTTLE_S)
+            if self.tf is not None:
+                self.tf.clear_dynamic()  # a replayed bag looped: its /tf starts over too
         self.stats.frame_buffered(self.forecaster.history_length, self.forecaster.resets)
         if self.forecaster.due(frame.stamp_ns):
             if self.mailbox.put((frame.stamp_ns, received)) is not None:
@@ -301,16 +459,16 @@ class ForecasterNode(Node):
 
     # ------------------------------------------------------------------ inference
     def _worker_loop(self) -> None:
-        self._warm_up()
         from ..forecaster import ForecastUnavailable
 
-        while not self.mailbox.closed:
-            item = self.mailbox.take(timeout=0.5)
+        mailbox, forecaster = self.mailbox, self.forecaster
+        while not mailbox.closed:
+            item = mailbox.take(timeout=0.5)
             if item is None:
                 continue
             stamp, received = item
             try:
-                fc = self.forecaster.forecast(stamp)
+                fc = forecaster.forecast(stamp)
             except ForecastUnavailable as exc:
                 self.stats.waiting(str(exc))
                 self.get_logger().info(f"no forecast yet: {exc}", throttle_duration_sec=THROTTLE_S)
@@ -323,8 +481,8 @@ class ForecasterNode(Node):
             try:
                 self.publish_forecast(fc, received)
             except Exception as exc:
-                if self.mailbox.closed:
-                    return  # shutting down: the context is gone
+                if mailbox.closed:
+                    return  # deactivating or shutting down: the publishers may be gone
                 self.stats.bad_input("forecast_failed")
                 self.get_logger().error(f"publishing the forecast at {stamp} ns failed: {exc}",
                                         throttle_duration_sec=THROTTLE_S)
@@ -351,22 +509,34 @@ class ForecasterNode(Node):
             self.get_logger().warning(f"warm-up failed ({type(exc).__name__}: {exc}); "
                                       "the first forecast will be slower")
 
+    def _z_masks(self, frame_id: str) -> tuple[np.ndarray, np.ndarray]:
+        """(BEV, occupancy) height-band layer masks for a cloud frame's mount."""
+        if self.T_base_lidar is not None:
+            height = float(self.T_base_lidar[2, 3])
+        else:
+            height = self._mount_height.get(frame_id, 0.0)
+        return (self._height_layers("bev_height_range", height),
+                self._height_layers("occupancy_height_range", height))
+
     def publish_forecast(self, fc, received: float) -> None:
         from std_msgs.msg import Float64
 
         from . import outputs
 
         frame, grid = self.p.forecast_frame, self.config.grid
+        bev_mask, occupancy_mask = self._z_masks(fc.frame_id)
         if self.p.publish_occupancy:
             msg, truncated = outputs.occupancy_cloud_msg(fc, grid, frame, self.p.occupancy_threshold,
-                                                         self.p.max_occupancy_points,
-                                                         self.occupancy_z_mask)
+                                                         self.p.max_occupancy_points, occupancy_mask)
             if truncated:
                 self.stats.occupancy_was_truncated()
             self.pub_occupancy.publish(msg)
         if self.p.publish_bev:
-            for pub, msg in zip(self.pub_bev, outputs.bev_msgs(fc, grid, frame, self.bev_z_mask)):
+            for pub, msg in zip(self.pub_bev, outputs.bev_msgs(fc, grid, frame, bev_mask)):
                 pub.publish(msg)
+        if self.p.publish_horizon:
+            self.pub_horizon.publish(outputs.horizon_msg(fc, grid, frame, bev_mask,
+                                                         self.p.horizon_discount))
         if self.p.publish_future_points:
             self.pub_points.publish(outputs.future_points_msg(fc, frame))
         processing_ms = (time.monotonic() - received) * 1e3
@@ -380,9 +550,17 @@ class ForecasterNode(Node):
         self.pub_diag.publish(diagnostic_array(snap, self.thresholds, self.get_clock().now().to_msg(),
                                                self.get_fully_qualified_name()))
 
+    def start(self) -> None:
+        """autostart: configure and activate now; StartupError if configure fails."""
+        from lifecycle_msgs.msg import State as StateMsg
+
+        self.trigger_configure()
+        if self._state_machine.current_state[0] != StateMsg.PRIMARY_STATE_INACTIVE:
+            raise StartupError(self.config_error or "configure failed (see the log)")
+        self.trigger_activate()
+
     def destroy_node(self) -> None:
-        self.mailbox.close()
-        self._worker.join(timeout=5.0)
+        self._stop_active()
         super().destroy_node()
 
 
@@ -428,6 +606,8 @@ def main(argv: list[str] | None = None) -> int:
     node = None
     try:
         node = ForecasterNode()
+        if node.p.autostart:
+            node.start()
         rclpy.spin(node)
     except StartupError as exc:
         print(f"forecaster: error: {exc}", file=sys.stderr, flush=True)

@@ -13,6 +13,9 @@ stamped with the input cloud's stamp (Forecast.stamp_ns).
   The grid is the model grid's x-y plane; its origin pose is the grid's lower corner
   under the reference frame's position and yaw (roll and pitch dropped, so a 2D planner
   reads it directly); row-major, row = y index, column = x index.
+- horizon: one nav_msgs/OccupancyGrid per forecast on the same plane: cell = the maximum
+  over the future times of the BEV cell probability, step k (1 = the first) weighted by
+  horizon_discount ** (k - 1); -1 where unobserved. What a costmap layer consumes.
 - future points: sensor_msgs/PointCloud2, float32 x, y, z, t: every future time's
   rendered scan in one cloud.
 """
@@ -23,7 +26,7 @@ import array
 import numpy as np
 
 from ..config import GridConfig
-from ..forecaster import Forecast, bev_values, yaw_only
+from ..forecaster import Forecast, bev_values, horizon_probability, yaw_only
 from . import conversions
 
 
@@ -94,25 +97,34 @@ def bev_layers(grid: GridConfig, lidar_height: float, height_range: tuple[float,
     return (height >= height_range[0]) & (height <= height_range[1])
 
 
-def bev_msgs(fc: Forecast, grid: GridConfig, frame_id: str, z_mask: np.ndarray | None = None) -> list:
-    """One nav_msgs/OccupancyGrid per future time (columns limited to z_mask layers)."""
+def _grid_msg(fc: Forecast, grid: GridConfig, frame_id: str, values_yx: np.ndarray):
+    """nav_msgs/OccupancyGrid of int8 cell values [Y, X] on the BEV plane of the forecast."""
     from nav_msgs.msg import OccupancyGrid
 
     _, ny, nx = grid.shape_zyx
     stamp = conversions.ns_to_stamp(fc.stamp_ns)
-    origin = conversions.matrix_to_pose(bev_origin(fc, grid))
+    msg = OccupancyGrid()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.info.map_load_time = stamp
+    msg.info.resolution = float(grid.voxel_size)
+    msg.info.width = nx
+    msg.info.height = ny
+    msg.info.origin = conversions.matrix_to_pose(bev_origin(fc, grid))
+    # array('b') straight from the buffer: rclpy checks a plain sequence element-wise.
+    msg.data = array.array("b", np.ascontiguousarray(values_yx, np.int8).tobytes())
+    return msg
+
+
+def bev_msgs(fc: Forecast, grid: GridConfig, frame_id: str, z_mask: np.ndarray | None = None) -> list:
+    """One nav_msgs/OccupancyGrid per future time (columns limited to z_mask layers)."""
     bev = fc.bev_probability(z_mask)
-    out = []
-    for k in range(len(fc.times_s)):
-        msg = OccupancyGrid()
-        msg.header.stamp = stamp
-        msg.header.frame_id = frame_id
-        msg.info.map_load_time = stamp
-        msg.info.resolution = float(grid.voxel_size)
-        msg.info.width = nx
-        msg.info.height = ny
-        msg.info.origin = origin
-        # array('b') straight from the buffer: rclpy checks a plain sequence element-wise.
-        msg.data = array.array("b", bev_values(bev[k], fc.observed_columns).tobytes())
-        out.append(msg)
-    return out
+    return [_grid_msg(fc, grid, frame_id, bev_values(bev[k], fc.observed_columns))
+            for k in range(len(fc.times_s))]
+
+
+def horizon_msg(fc: Forecast, grid: GridConfig, frame_id: str, z_mask: np.ndarray | None = None,
+                discount: float = 1.0):
+    """nav_msgs/OccupancyGrid over the whole horizon (see horizon_probability)."""
+    return _grid_msg(fc, grid, frame_id,
+                     bev_values(horizon_probability(fc, z_mask, discount), fc.observed_columns))

@@ -37,11 +37,26 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "natively (AVX512-BF16/AMX, recent GPUs), else fp32; fp32; bf16",
               choices=("auto", "fp32", "bf16")),
     ParamSpec("forecast_frame", "odom", "frame of every output (the odometry frame the poses are in)"),
-    ParamSpec("lidar_frame", "lidar", "frame_id the input clouds must carry (the extrinsic below "
-              "is for it); empty = accept any frame_id"),
-    ParamSpec("lidar_xyz", [0.0, 0.0, 0.0], "T_base_lidar translation x, y, z (m)"),
-    ParamSpec("lidar_rotation", [0.0, 0.0, 0.0], "T_base_lidar rotation: 3 values = roll, pitch, "
-              "yaw (rad, fixed axes as in URDF), 4 values = quaternion x, y, z, w"),
+    ParamSpec("autostart", True, "configure and activate at start-up (a lifecycle manager is "
+              "not needed); false = stay unconfigured until a manager calls change_state"),
+    ParamSpec("base_frame", "base_link", "the odometry child frame (the vehicle): poses are "
+              "forecast_frame -> base_frame, the LiDAR mount base_frame -> the cloud's frame_id"),
+    ParamSpec("extrinsic_source", "tf", "where the LiDAR mount comes from: tf = the chain "
+              "base_frame -> cloud frame_id from /tf_static (and /tf), looked up per cloud; "
+              "parameters = lidar_xyz and lidar_rotation (an explicit override)",
+              choices=("tf", "parameters")),
+    ParamSpec("odometry_source", "topic", "where the pose comes from: topic = ~/input/odometry "
+              "(nav_msgs/Odometry); tf = /tf forecast_frame -> base_frame, interpolated at the "
+              "cloud stamp", choices=("topic", "tf")),
+    ParamSpec("tf_timeout_s", 0.2, "how long a cloud waits for a transform it needs before it "
+              "is skipped (counted as transform_missing)", range=(0.0, 10.0)),
+    ParamSpec("lidar_frame", "", "frame_id the input clouds must carry; empty = accept any "
+              "frame_id (with extrinsic_source tf each frame's own chain is looked up)"),
+    ParamSpec("lidar_xyz", [0.0, 0.0, 0.0], "extrinsic_source parameters: T_base_lidar "
+              "translation x, y, z (m)"),
+    ParamSpec("lidar_rotation", [0.0, 0.0, 0.0], "extrinsic_source parameters: T_base_lidar "
+              "rotation: 3 values = roll, pitch, yaw (rad, fixed axes as in URDF), 4 values = "
+              "quaternion x, y, z, w"),
     ParamSpec("input_qos", "sensor_data", "QoS of ~/input/pointcloud: sensor_data (best effort, "
               "depth 5) or reliable (depth 5)", choices=("sensor_data", "reliable")),
     ParamSpec("occupancy_threshold", 0.5, "~/output/occupancy keeps voxels with probability above this",
@@ -53,6 +68,9 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "centre is this high above the base frame (m; min, max; as bev_height_range): the "
               "obstacle band a planner needs, without the ground layer that otherwise fills the "
               "cloud; [-100.0, 100.0] = every layer"),
+    ParamSpec("horizon_discount", 1.0, "~/output/bev/horizon cell = max over future steps k "
+              "(1 = the first) of the BEV probability times horizon_discount ** (k - 1); 1 = "
+              "every step in full", range=(0.0, 1.0)),
     ParamSpec("max_occupancy_points", 200000, "cap on ~/output/occupancy points (the most probable "
               "are kept)", range=(1, 50_000_000)),
     ParamSpec("forecast_period_s", 0.0, "cadence: at most one forecast per this much input time; "
@@ -82,6 +100,7 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "(after the first)", range=(0.0, 3600.0)),
     ParamSpec("publish_occupancy", True, "publish ~/output/occupancy"),
     ParamSpec("publish_bev", True, "publish ~/output/bev/t_<k>"),
+    ParamSpec("publish_horizon", True, "publish ~/output/bev/horizon"),
     ParamSpec("publish_future_points", True, "publish ~/output/future_points"),
 )
 
@@ -95,6 +114,11 @@ class NodeParams:
     num_threads: int
     precision: str
     forecast_frame: str
+    autostart: bool
+    base_frame: str
+    extrinsic_source: str
+    odometry_source: str
+    tf_timeout_s: float
     lidar_frame: str
     lidar_xyz: tuple[float, ...]
     lidar_rotation: tuple[float, ...]
@@ -102,6 +126,7 @@ class NodeParams:
     occupancy_threshold: float
     bev_height_range: tuple[float, ...]
     occupancy_height_range: tuple[float, ...]
+    horizon_discount: float
     max_occupancy_points: int
     forecast_period_s: float
     motion_model: str
@@ -119,6 +144,7 @@ class NodeParams:
     stale_input_s: float
     publish_occupancy: bool
     publish_bev: bool
+    publish_horizon: bool
     publish_future_points: bool
 
 
@@ -143,6 +169,9 @@ def check_values(values: dict[str, Any]) -> NodeParams:
                          "or 4 (quaternion x, y, z, w) elements")
     if len(rot) == 4 and sum(c * c for c in rot) < 1e-12:
         raise ValueError(f"parameter lidar_rotation = {list(rot)} is not a rotation (zero norm)")
+    if not values["base_frame"] or values["base_frame"] == values["forecast_frame"]:
+        raise ValueError(f"parameter base_frame = {values['base_frame']!r} must name the vehicle "
+                         f"frame, not be empty or forecast_frame")
     if values["latency_error_ms"] < values["latency_warn_ms"]:
         raise ValueError("parameter latency_error_ms is below latency_warn_ms")
     if values["drop_error_ratio"] < values["drop_warn_ratio"]:

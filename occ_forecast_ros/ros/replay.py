@@ -1,9 +1,12 @@
-"""`occ-forecast replay BAG`: publish a bag's clouds and odometry on live ROS 2 topics.
+"""`occ-forecast replay BAG`: publish a bag's clouds, odometry and TF on live ROS 2 topics.
 
 For machines without `ros2 bag play`. Messages are read with bagio.BagReader (rosbag2
 mcap / sqlite3 or ROS1 bags), re-serialized to CDR with the rosbags typestore and
 deserialized into the rclpy message class of the same type, so every field travels
 unchanged; then published in bag-time order at the bag's rate (or --rate times it).
+The bag's /tf_static goes out reliable and transient local, as robot_state_publisher
+latches it (a node started later still gets the mounts), and its /tf as recorded; a bag
+whose poses are only on /tf (no Odometry topic) replays too.
 
   --remap /points:=/lidar   publish a bag topic under another name (repeatable)
   --loop                    start again at the end (header stamps then go backwards,
@@ -50,7 +53,7 @@ def rclpy_message_class(msgtype: str):
 
 
 class BagReplayer:
-    """Publishes a bag's cloud and odometry topics through an rclpy node.
+    """Publishes a bag's cloud, odometry, /tf and /tf_static topics through an rclpy node.
 
     node: any rclpy node (publishers are created on it).
     rate: playback speed factor (1 = real time).
@@ -67,23 +70,28 @@ class BagReplayer:
                  odom_topic: str | None = None, clock_hz: float = DEFAULT_CLOCK_HZ):
         from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
-        from ..bagio import BagReader
+        from ..bagio import TF_STATIC_TOPIC, TF_TOPIC, TF_TYPE, BagReader
         from ..pointcloud2 import jazzy_typestore
+        from .tf_listener import TF_QOS, TF_STATIC_QOS
 
         if not rate > 0:
             raise ValueError(f"--rate {rate} must be > 0")
         self.node = node
-        self.reader = BagReader(bag, cloud_topic=cloud_topic, odom_topic=odom_topic)
-        self.topics = [self.reader.cloud_topic, self.reader.odom_topic]
+        self.reader = BagReader(bag, cloud_topic=cloud_topic, odom_topic=odom_topic,
+                                require_odometry=False)
+        all_topics = self.reader.topics()
+        tf_topics = [t for t in (TF_STATIC_TOPIC, TF_TOPIC) if all_topics.get(t, ("",))[0] == TF_TYPE]
+        self.topics = [t for t in (self.reader.cloud_topic, self.reader.odom_topic) if t] + tf_topics
         self.rate, self.loop, self.restamp = float(rate), loop, restamp
         self.remaps = dict(remaps or {})
         self.typestore = jazzy_typestore()
-        all_topics = self.reader.topics()
         self.msgtypes = {t: all_topics[t][0] for t in self.topics}
         qos_profile = (qos_profile_sensor_data if qos == "sensor_data"
                        else QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        topic_qos = {TF_STATIC_TOPIC: TF_STATIC_QOS, TF_TOPIC: TF_QOS}
         self.classes = {t: rclpy_message_class(self.msgtypes[t]) for t in self.topics}
-        self.publishers = {t: node.create_publisher(self.classes[t], self.remaps.get(t, t), qos_profile)
+        self.publishers = {t: node.create_publisher(self.classes[t], self.remaps.get(t, t),
+                                                    topic_qos.get(t, qos_profile))
                            for t in self.topics}
         self.clock_pub = None
         self.clock_period = 1.0 / clock_hz if clock_hz > 0 else None
@@ -129,9 +137,13 @@ class BagReplayer:
 
         raw = self.typestore.serialize_cdr(msg, self.msgtypes[topic])
         out = deserialize_message(bytes(raw), self.classes[topic])
-        if self.stamp_offset_ns and hasattr(out, "header"):
+        if self.stamp_offset_ns:
             from .conversions import ns_to_stamp, stamp_to_ns
-            out.header.stamp = ns_to_stamp(stamp_to_ns(out.header.stamp) + self.stamp_offset_ns)
+            # A TFMessage has no header of its own: each transform carries its stamp.
+            for stamped in getattr(out, "transforms", [out]):
+                if hasattr(stamped, "header"):
+                    stamped.header.stamp = ns_to_stamp(stamp_to_ns(stamped.header.stamp)
+                                                       + self.stamp_offset_ns)
         return out
 
     def _publish_clock(self, ns: int) -> None:

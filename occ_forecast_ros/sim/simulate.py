@@ -1,4 +1,4 @@
-"""Write a simulated drive as a rosbag2: clouds, odometry, the LiDAR mount and ground truth."""
+"""Write a simulated drive as a rosbag2: clouds, odometry (/odom and /tf), the LiDAR mount and ground truth."""
 from __future__ import annotations
 
 import dataclasses
@@ -59,8 +59,9 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0, sensor: S
         for k in tqdm(frames, desc=f"simulate {Path(out).name}", unit="frame", disable=not progress):
             stamp = int(stamps[k])
             yaw_rate = float(np.gradient(np.unwrap(world.ego_yaw), world.times_s)[k]) if world.n_frames > 1 else 0.0
-            bag.write_odometry("/odom", stamp, world.T_odom_base(k), linear_velocity=(world.ego_speed[k], 0.0, 0.0),
-                               angular_velocity=(0.0, 0.0, yaw_rate))
+            bag.write_pose("/odom", stamp, world.T_odom_base(k), child_frame_id=BASE_FRAME,
+                           linear_velocity=(world.ego_speed[k], 0.0, 0.0),
+                           angular_velocity=(0.0, 0.0, yaw_rate))
             rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x1DA7, k]))
             cols = simulate_sweep(world, k, model, T_BASE_LIDAR, rng, max_range=max_range)
             n_points += len(cols["x"])
