@@ -45,6 +45,7 @@ def grid_summary(g) -> dict:
     return {"stamp_ns": g.stamp_ns, "frame_id": g.frame_id, "width": g.width, "height": g.height,
             "resolution": g.resolution, "n": int(d.size), "min": int(d.min()), "max": int(d.max()),
             "unknown": int((d == -1).sum()), "origin_xyz": list(g.origin_xyz),
+            "values": d.ravel().tolist() if d.size <= 10000 else None,
             "origin_quat_xyzw": list(g.origin_quat_xyzw)}
 
 
@@ -69,7 +70,8 @@ def main() -> int:
     # other side of discovery), so the first forecast is not missed.
     base = args.node.rstrip("/")
     topics = [f"{base}/output/occupancy", f"{base}/output/future_points",
-              *[f"{base}/output/bev/t_{k}" for k in range(1, args.n_output + 1)]]
+              *[f"{base}/output/bev/t_{k}" for k in range(1, args.n_output + 1)],
+              f"{base}/output/bev/horizon"]
     wait_end = time.monotonic() + 30
     while time.monotonic() < wait_end and not all(node.count_publishers(t) for t in topics):
         rclpy.spin_once(node, timeout_sec=0.05)
@@ -91,6 +93,7 @@ def main() -> int:
         "occupancy": [cloud_summary(r) for r in rec.occupancy],
         "future_points": [cloud_summary(r) for r in rec.future_points],
         "bev": {str(k): [grid_summary(g) for g in v] for k, v in rec.bev.items()},
+        "horizon": [grid_summary(g) for g in rec.horizon],
         "processing_ms": rec.processing_ms, "latency_ms": rec.latency_ms,
         "diagnostics": rec.diagnostics[-3:], "n_diagnostics": len(rec.diagnostics),
         "diagnostics_all": [d.get("forecaster: input", {}) for d in rec.diagnostics],

@@ -384,7 +384,7 @@ class ForecasterNode(LifecycleNode):
             except TransformLookupError as exc:
                 return (None, "transform_missing", f"no mount {self.p.base_frame} -> {frame_id}: {exc}",
                         waited_s < self.p.tf_timeout_s)
-            self._note_mount(frame_id, float(T_base_lidar[2, 3]))
+            self._note_mount(frame_id, T_base_lidar)
         # The pose: /tf, or ~/input/odometry.
         if self.p.odometry_source == "tf":
             try:
@@ -405,12 +405,18 @@ class ForecasterNode(LifecycleNode):
                 return None, "odometry_late", str(exc), wait
         return T_world_base @ T_base_lidar, "", "", False
 
-    def _note_mount(self, frame_id: str, height: float) -> None:
-        """Remember the mount height of a cloud frame (for the height bands), and say once
-        when a mount leaves no layer of the grid in a band."""
+    def _note_mount(self, frame_id: str, T_base_lidar: np.ndarray) -> None:
+        """Remember the mount of a cloud frame (its height sets the height bands; /diagnostics
+        shows it), and say when a mount leaves no layer of the grid in a band."""
+        from ..transforms import matrix_to_quat
+
+        height = float(T_base_lidar[2, 3])
         if self._mount_height.get(frame_id) == height:
             return
         self._mount_height[frame_id] = height
+        xyz = " ".join(f"{v:.4f}" for v in T_base_lidar[:3, 3])
+        quat = " ".join(f"{v:.4f}" for v in matrix_to_quat(T_base_lidar[:3, :3]))
+        self.stats.set_sources(**{f"mount_{frame_id}": f"xyz {xyz} quat_xyzw {quat}"})
         try:
             self._check_height_bands(height)
         except StartupError as exc:

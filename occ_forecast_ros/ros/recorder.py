@@ -46,6 +46,7 @@ class Recording:
     latency_ms: list[float] = field(default_factory=list)
     diagnostics: list[dict] = field(default_factory=list)
     input_stamps_ns: list[int] = field(default_factory=list)
+    horizon: list[GridRecord] = field(default_factory=list)  # ~/output/bev/horizon
 
 
 class ForecastRecorder:
@@ -75,7 +76,9 @@ class ForecastRecorder:
                                  lambda m: self._cloud(m, self.rec.future_points, ("t",)), qos)
         for k in range(1, n_output + 1):
             node.create_subscription(OccupancyGrid, f"{base}/output/bev/t_{k}",
-                                     lambda m, k=k: self._grid(m, k), qos)
+                                     lambda m, k=k: self._grid(m, self.rec.bev[k]), qos)
+        node.create_subscription(OccupancyGrid, f"{base}/output/bev/horizon",
+                                 lambda m: self._grid(m, self.rec.horizon), qos)
         node.create_subscription(Float64, f"{base}/debug/processing_time_ms",
                                  lambda m: self._append(self.rec.processing_ms, m.data), qos)
         node.create_subscription(Float64, f"{base}/debug/pipeline_latency_ms",
@@ -116,7 +119,7 @@ class ForecastRecorder:
                                       fields, columns))
         self._touch()
 
-    def _grid(self, msg, k: int) -> None:
+    def _grid(self, msg, target: list) -> None:
         from .conversions import stamp_to_ns
 
         arrival = time.time_ns()
@@ -127,7 +130,7 @@ class ForecastRecorder:
             data = np.array([data.min(initial=0), data.max(initial=0), data.size], dtype=np.int64)
         p, q = msg.info.origin.position, msg.info.origin.orientation
         with self._lock:
-            self.rec.bev[k].append(GridRecord(
+            target.append(GridRecord(
                 stamp_to_ns(msg.header.stamp), arrival, msg.header.frame_id, msg.info.width,
                 msg.info.height, msg.info.resolution, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), data))
         self._touch()
@@ -144,7 +147,8 @@ class ForecastRecorder:
             r = self.rec
             return Recording(list(r.occupancy), list(r.future_points),
                              {k: list(v) for k, v in r.bev.items()}, list(r.processing_ms),
-                             list(r.latency_ms), list(r.diagnostics), list(r.input_stamps_ns))
+                             list(r.latency_ms), list(r.diagnostics), list(r.input_stamps_ns),
+                             list(r.horizon))
 
 
 def spin_until(node, done, timeout_s: float, period_s: float = 0.05) -> bool:
