@@ -199,6 +199,15 @@ class BagReplayer:
                 self.stamp_offset_ns += duration_ns
         return sent
 
+    def flush(self, timeout_s: float = 10.0) -> bool:
+        """Wait until reliable subscribers acknowledged everything published: a process
+        that exits right after the last publish loses what is still in flight (a large
+        cloud is many fragments)."""
+        from rclpy.duration import Duration
+
+        return all(pub.wait_for_all_acked(Duration(seconds=timeout_s))
+                   for pub in self.publishers.values())
+
     def _sleep_until(self, wall_target: float, stop: threading.Event, clock_ns: int) -> None:
         while not stop.is_set():
             now = time.monotonic()
@@ -263,6 +272,7 @@ def run(args: argparse.Namespace) -> int:
         replayer.wait_for_subscribers(args.wait_subscribers)
     try:
         sent = replayer.run()
+        replayer.flush()
     except (KeyboardInterrupt, ExternalShutdownException):
         sent = sum(replayer.published.values())
     except BagError as exc:

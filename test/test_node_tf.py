@@ -1,0 +1,230 @@
+"""The node takes its LiDAR mount from /tf_static and (optionally) its pose from /tf, over
+real DDS: `occ-forecast replay` publishes a bag's TF into a node started with no
+extrinsic parameters, and this process records what comes out."""
+from __future__ import annotations
+
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import isolated_ros_env
+from node_helpers import (LIDAR_HEIGHT, PYTHON, REPO, make_checkpoint, node_command, ros_context, start, stop,
+                          tiny_config, wait_until_active, write_street_bag)
+
+from occ_forecast_ros.forecaster import yaw_only
+from occ_forecast_ros.ros.recorder import ForecastRecorder
+from occ_forecast_ros.transforms import make_transform, matrix_to_quat, rotation_exp
+
+SPEED = 5.0  # m/s along x in odom, as write_street_bag drives
+START_NS = 1_700_000_000_000_000_000
+# A mount reached through two static links, neither the default lidar frame: base_link
+# -> roof_rack (forward, up, turned left) -> os_sensor (a little further up, turned back).
+MOUNT = [("base_link", "roof_rack", make_transform(rotation_exp([0, 0, 0.3]), (0.8, 0.1, 1.2))),
+         ("roof_rack", "os_sensor", make_transform(rotation_exp([0, 0, -0.1]), (0.1, -0.05, 0.45)))]
+T_BASE_SENSOR = MOUNT[0][2] @ MOUNT[1][2]
+
+
+def replay(env: dict[str, str], bag: Path, executor, timeout: float = 120.0) -> str:
+    """`occ-forecast replay BAG` in its own process while this process spins `executor`;
+    returns its output (asserting it ended well)."""
+    proc = subprocess.Popen([PYTHON, "-m", "occ_forecast_ros.cli", "replay", str(bag),
+                             "--wait-subscribers", "30"], env=env, cwd=REPO, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    end = time.monotonic() + timeout
+    try:
+        while proc.poll() is None and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        stop(proc)
+    out = proc.stdout.read()
+    assert proc.returncode == 0, out
+    return out
+
+
+def spin_until(executor, done, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not done():
+        executor.spin_once(timeout_sec=0.05)
+    return bool(done())
+
+
+def last_input_status(recorder: ForecastRecorder) -> dict:
+    diags = recorder.snapshot().diagnostics
+    return diags[-1]["forecaster: input"] if diags else {}
+
+
+def buffer_status(recorder: ForecastRecorder) -> dict:
+    diags = recorder.snapshot().diagnostics
+    return diags[-1]["forecaster: buffer"] if diags else {}
+
+
+def all_forecasts_in(recorder: ForecastRecorder, n_clouds: int) -> bool:
+    """Every cloud buffered and every forecast the node counted received here."""
+    rec = recorder.snapshot()
+    if not rec.diagnostics:
+        return False
+    d = rec.diagnostics[-1]
+    return (int(d["forecaster: buffer"]["frames_buffered"]) >= n_clouds
+            and int(d["forecaster: input"]["forecasts"]) == len(rec.horizon) > 0)
+
+
+def mount_values(text: str) -> tuple[np.ndarray, np.ndarray]:
+    """'xyz X Y Z quat_xyzw QX QY QZ QW' (the node's mount_<frame> diagnostic) -> (xyz, q)."""
+    words = text.split()
+    assert words[0] == "xyz" and words[4] == "quat_xyzw", text
+    return np.array(words[1:4], float), np.array(words[5:9], float)
+
+
+def check_grids_placed(grids, stamps: list[int], T_base_lidar: np.ndarray, grid) -> None:
+    """Each grid's origin = the level pose of odometry x mount at its stamp, times the
+    grid's lower corner."""
+    assert grids
+    for g in grids:
+        assert g.stamp_ns in stamps and g.frame_id == "odom"
+        T_odom_base = make_transform(t=(SPEED * (g.stamp_ns - START_NS) * 1e-9, 0.0, 0.0))
+        expected = yaw_only(T_odom_base @ T_base_lidar) @ make_transform(
+            t=(grid.x_range[0], grid.y_range[0], 0.0))
+        np.testing.assert_allclose(g.origin_xyz, expected[:3, 3], atol=1e-4)
+        q = matrix_to_quat(expected[:3, :3])
+        assert np.allclose(g.origin_quat_xyzw, q, atol=1e-5) or np.allclose(g.origin_quat_xyzw, -q, atol=1e-5)
+
+
+def test_mount_through_a_static_chain_from_the_replayed_tf_static(tmp_path: Path):
+    config = tiny_config()
+    ckpt = make_checkpoint(tmp_path / "tiny.pt", config)
+    bag = tmp_path / "chain"
+    stamps = write_street_bag(bag, n_frames=20, lidar_frame="os_sensor", mount=MOUNT)
+    env = isolated_ros_env()
+    node_log = tmp_path / "node.log"
+    node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1", "-p", "input_qos:=reliable",
+                              extrinsic="tf"), env, node_log)
+    try:
+        assert wait_until_active(env, node, 90), node_log.read_text()
+        with ros_context(env) as (client, executor):
+            recorder = ForecastRecorder(client, "/forecaster", config.horizon.n_output)
+            spin_until(executor, lambda: client.count_publishers("/forecaster/output/bev/horizon"), 30)
+            out = replay(env, bag, executor)
+            assert "/tf_static" in out and "/tf" in out
+            spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60)
+            rec = recorder.snapshot()
+        assert node.poll() is None, node_log.read_text()
+    finally:
+        code = stop(node)
+    assert code == 0, node_log.read_text()
+    assert len(rec.horizon) >= 5, node_log.read_text()
+    for k in (1, 2):
+        check_grids_placed(rec.bev[k], stamps, T_BASE_SENSOR, config.grid)
+    check_grids_placed(rec.horizon, stamps, T_BASE_SENSOR, config.grid)
+    # The horizon grid is the cell-wise maximum of the per-step grids (no discount), -1
+    # where nothing was observed, on the same level plane.
+    per_step = {k: {g.stamp_ns: g.data for g in rec.bev[k]} for k in (1, 2)}
+    compared = 0
+    for h in rec.horizon:
+        if h.stamp_ns in per_step[1] and h.stamp_ns in per_step[2]:
+            np.testing.assert_array_equal(h.data, np.maximum(per_step[1][h.stamp_ns],
+                                                             per_step[2][h.stamp_ns]))
+            compared += 1
+        assert (h.data == -1).any() and (h.data > 0).any()
+    assert compared >= 4
+    inp = rec.diagnostics[-1]["forecaster: input"]
+    assert inp["extrinsic_source"] == "tf base_link -> cloud frame_id"
+    assert inp["pose_source"] == "topic ~/input/odometry"
+    assert int(inp["bad_transform_missing"]) == 0 and int(inp["bad_unknown_frame"]) == 0
+    xyz, _ = mount_values(inp["mount_os_sensor"])
+    np.testing.assert_allclose(xyz, T_BASE_SENSOR[:3, 3], atol=1e-4)
+
+
+def test_pose_from_tf_only_and_a_mount_that_never_comes(tmp_path: Path):
+    config = tiny_config()
+    ckpt = make_checkpoint(tmp_path / "tiny.pt", config)
+    tf_only = tmp_path / "tf_only"
+    stamps = write_street_bag(tf_only, n_frames=20, odom_topic=None)
+    # Later on the same road: clouds in a frame that no transform ever names.
+    ghost = tmp_path / "ghost"
+    write_street_bag(ghost, n_frames=10, odom_topic=None, lidar_frame="ghost_lidar",
+                     mount=MOUNT, start_ns=START_NS + 10_000_000_000)
+    env = isolated_ros_env()
+    node_log = tmp_path / "node.log"
+    node = start(node_command(ckpt, "-p", "odometry_source:=tf", "-p", "occupancy_threshold:=0.1",
+                              "-p", "input_qos:=reliable", extrinsic="tf"), env, node_log)
+    try:
+        assert wait_until_active(env, node, 90), node_log.read_text()
+        with ros_context(env) as (client, executor):
+            recorder = ForecastRecorder(client, "/forecaster", config.horizon.n_output)
+            spin_until(executor, lambda: client.count_publishers("/forecaster/output/bev/horizon"), 30)
+            out = replay(env, tf_only, executor)
+            assert "/odom" not in out  # the bag has none
+            spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60)
+            forecasts = len(recorder.snapshot().horizon)
+            replay(env, ghost, executor)
+            assert spin_until(executor, lambda: int(last_input_status(recorder).get(
+                "bad_transform_missing", 0)) >= 10, 30), last_input_status(recorder)
+            rec = recorder.snapshot()
+        assert node.poll() is None, "the node died:\n" + node_log.read_text()
+        with ros_context(env) as (client, executor):
+            from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
+            assert LifecycleClient(client, executor).get_state() == "active"
+    finally:
+        code = stop(node)
+    log = node_log.read_text()
+    assert code == 0, log
+    assert forecasts >= 5, log
+    check_grids_placed(rec.horizon, stamps, make_transform(t=(0.0, 0.0, LIDAR_HEIGHT)), config.grid)
+    inp = rec.diagnostics[-1]["forecaster: input"]
+    assert inp["pose_source"] == "tf odom -> base_link"
+    assert int(inp["bad_transform_missing"]) == 10  # every ghost cloud, none of the others
+    assert int(inp["bad_no_odometry"]) == 0
+    assert len(rec.horizon) == forecasts  # nothing came of the ghost clouds
+    # Throttled: ten skipped clouds within a second, one or two lines.
+    assert 1 <= log.count("no mount base_link -> ghost_lidar") <= 3, log
+
+
+@pytest.fixture(scope="module")
+def converted_bags(tmp_path_factory, shared_data) -> dict[str, Path]:
+    from occ_forecast_ros.convert.argoverse2 import convert_argoverse2
+    from occ_forecast_ros.convert.kitti import convert_kitti
+
+    out = tmp_path_factory.mktemp("converted")
+    convert_kitti(shared_data / "kitti_odometry_seq00", out / "kitti.mcap", progress=False)
+    convert_argoverse2(shared_data / "argoverse2_sensor_log", out / "av2.mcap", progress=False)
+    return {"velodyne": out / "kitti.mcap", "up_lidar": out / "av2.mcap"}
+
+
+def test_converted_kitti_and_argoverse2_mounts_resolve_from_tf_static(tmp_path, converted_bags):
+    from occ_forecast_ros.bagio import BagReader
+
+    ckpt = make_checkpoint(tmp_path / "tiny.pt")
+    env = isolated_ros_env()
+    node_log = tmp_path / "node.log"
+    node = start(node_command(ckpt, "-p", "input_qos:=reliable", extrinsic="tf"), env, node_log)
+    try:
+        assert wait_until_active(env, node, 90), node_log.read_text()
+        with ros_context(env) as (client, executor):
+            recorder = ForecastRecorder(client, "/forecaster", 2)
+            mounts = {}
+            for frame, bag in converted_bags.items():
+                replay(env, bag, executor)
+                key = f"mount_{frame}"
+                assert spin_until(executor, lambda: key in last_input_status(recorder), 30), \
+                    node_log.read_text()
+                mounts[frame] = last_input_status(recorder)[key]
+            spin_until(executor, lambda: int(buffer_status(recorder)["frames_buffered"]) >= 8, 30)
+            rec = recorder.snapshot()
+        assert node.poll() is None, node_log.read_text()
+    finally:
+        code = stop(node)
+    assert code == 0, node_log.read_text()
+    buffered = int(rec.diagnostics[-1]["forecaster: buffer"]["frames_buffered"])
+    assert buffered == 6 + 2, (rec.diagnostics[-1]["forecaster: input"], rec.diagnostics[-1]["forecaster: buffer"])  # every KITTI scan and AV2 sweep: pose and mount
+    assert int(rec.diagnostics[-1]["forecaster: input"]["bad_transform_missing"]) == 0
+    for frame, bag in converted_bags.items():
+        # The node's look-up of the replayed /tf_static against bagio's reading of the bag.
+        T = BagReader(bag).T_base_lidar
+        xyz, q_got = mount_values(mounts[frame])
+        np.testing.assert_allclose(xyz, T[:3, 3], atol=1e-4)
+        q = matrix_to_quat(T[:3, :3])
+        assert np.allclose(q_got, q, atol=1e-4) or np.allclose(q_got, -q, atol=1e-4)
+    assert mounts["velodyne"].startswith("xyz 0.0000 0.0000 1.7300")
