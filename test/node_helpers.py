@@ -170,17 +170,6 @@ def stop(proc: subprocess.Popen, timeout: float = 10.0) -> int | None:
     return stop_process(proc, timeout)
 
 
-def wait_for_line(log: Path, text: str, proc: subprocess.Popen, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if log.exists() and text in log.read_text(errors="replace"):
-            return True
-        if proc.poll() is not None:
-            return False
-        time.sleep(0.2)
-    return False
-
-
 def wait_for_file(path: Path, proc: subprocess.Popen, timeout: float) -> bool:
     end = time.monotonic() + timeout
     while time.monotonic() < end:

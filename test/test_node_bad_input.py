@@ -8,7 +8,7 @@ import yaml
 
 from conftest import isolated_ros_env
 from node_helpers import (FORECASTER, PYTHON, REPO, make_checkpoint, node_command, read_json,
-                          start, stop, wait_for_file, wait_for_line)
+                          start, stop, wait_for_file, wait_until_active)
 
 from occ_forecast_ros.ros import params as params_mod
 from occ_forecast_ros.ros.node import with_default_params_file
@@ -23,7 +23,7 @@ def test_malformed_input_between_good_clouds(tmp_path: Path):
     try:
         node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1"), env, node_log)
         procs.append(node)
-        assert wait_for_line(node_log, "forecaster ready", node, 90), node_log.read_text()
+        assert wait_until_active(env, node, 90), node_log.read_text()
         probe = start([PYTHON, "test/node_probe.py", "--out", str(probe_out), "--n-output", "2",
                        "--timeout", "120", "--idle", "4", "--min-forecasts", "5"],
                       env, tmp_path / "probe.log")

@@ -15,7 +15,7 @@ import numpy as np
 
 from conftest import isolated_ros_env
 from node_helpers import (PYTHON, make_checkpoint, node_command, read_json, rss_mb, start,
-                          stop, wait_for_line)
+                          stop, wait_until_active)
 
 from occ_forecast_ros.config import preset
 
@@ -34,7 +34,7 @@ def test_120k_points_at_20hz_bounded_memory_and_drops(tmp_path: Path):
         node = start(node_command(ckpt, "-p", "input_qos:=reliable", "-p", "odom_wait_s:=1.0"),
                      env, node_log)
         procs.append(node)
-        assert wait_for_line(node_log, "forecaster ready", node, 120), node_log.read_text()
+        assert wait_until_active(env, node, 120), node_log.read_text()
         probe = start([PYTHON, "test/node_probe.py", "--out", str(probe_out), "--n-output",
                        str(config.horizon.n_output), "--timeout", str(DURATION_S + 60),
                        "--idle", "5", "--min-forecasts", "1", "--light", "--input-topic", ""],

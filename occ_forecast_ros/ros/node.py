@@ -90,6 +90,7 @@ class ForecasterNode(LifecycleNode):
 
     def __init__(self, **node_kwargs) -> None:
         super().__init__(NODE_NAME, **node_kwargs)
+        self._guard_change_state()
         self.p = declare_parameters(self)
         self.stats = PipelineStats()
         self.thresholds = Thresholds(self.p.latency_warn_ms, self.p.latency_error_ms,
@@ -120,6 +121,25 @@ class ForecasterNode(LifecycleNode):
         self._newest_odom_ns: int | None = None
 
     # ------------------------------------------------------------------ life cycle
+    def _guard_change_state(self) -> None:
+        """rclpy (7.1) lets the RCLError of a transition the current state does not have
+        (e.g. cleanup while active) escape the ~/change_state service, which ends spin and
+        with it the node. Answer success = false instead, as rclcpp's lifecycle node does."""
+        from rclpy._rclpy_pybind11 import RCLError
+
+        service = self._service_change_state
+        serve = service.callback
+
+        def guarded(request, response):
+            try:
+                return serve(request, response)
+            except RCLError as exc:
+                self.get_logger().warning(f"transition {request.transition.id} refused: {exc}")
+                response.success = False
+                return response
+
+        service.callback = guarded
+
     def on_configure(self, state: State) -> TransitionCallbackReturn:
         """Load and warm up the model, create the publishers. A failure goes to
         ErrorProcessing (then back to unconfigured) with the reason logged."""

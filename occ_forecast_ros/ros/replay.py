@@ -81,7 +81,8 @@ class BagReplayer:
                                 require_odometry=False)
         all_topics = self.reader.topics()
         tf_topics = [t for t in (TF_STATIC_TOPIC, TF_TOPIC) if all_topics.get(t, ("",))[0] == TF_TYPE]
-        self.topics = [t for t in (self.reader.cloud_topic, self.reader.odom_topic) if t] + tf_topics
+        # Poses and mounts before clouds: at equal stamps they then go out first (_merged).
+        self.topics = tf_topics + [t for t in (self.reader.odom_topic, self.reader.cloud_topic) if t]
         self.rate, self.loop, self.restamp = float(rate), loop, restamp
         self.remaps = dict(remaps or {})
         self.typestore = jazzy_typestore()
@@ -112,8 +113,8 @@ class BagReplayer:
                 yield ts, topic, msg
 
         streams = [tagged(topic) for topic in self.topics]
-        # Tie-break equal stamps by topic order (odometry before the cloud it poses would
-        # be nicer, but bag order among equal stamps is all a bag promises).
+        # heapq.merge keeps the order of the streams among equal stamps: TF and odometry
+        # go out before the cloud they pose, so a node never sees that cloud first.
         return heapq.merge(*streams, key=lambda item: item[0])
 
     def wait_for_subscribers(self, timeout_s: float, settle_s: float = 3.0) -> bool:

@@ -18,8 +18,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 
 def isolated_ros_env(base: dict[str, str] | None = None) -> dict[str, str]:
     """Environment for ROS processes: loopback-only discovery and a random domain id
@@ -30,19 +28,6 @@ def isolated_ros_env(base: dict[str, str] | None = None) -> dict[str, str]:
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
     env["PYTHONUNBUFFERED"] = "1"
     return env
-
-
-def _fmt_list(values) -> str:
-    return "[" + ", ".join(repr(float(v)) for v in values) + "]"
-
-
-def extrinsic_params(T_base_lidar: np.ndarray) -> list[str]:
-    """-p arguments lidar_xyz / lidar_rotation (quaternion) for a 4x4 T_base_lidar."""
-    from ..transforms import matrix_to_quat
-
-    T = np.asarray(T_base_lidar, dtype=np.float64)
-    return ["-p", f"lidar_xyz:={_fmt_list(T[:3, 3])}",
-            "-p", f"lidar_rotation:={_fmt_list(matrix_to_quat(T[:3, :3]))}"]
 
 
 @dataclass
@@ -105,6 +90,7 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
     from ..bagio import BagReader
     from ..checkpoint import read_checkpoint
     from ..config import Config
+    from .lifecycle_client import LifecycleClient
     from .recorder import ForecastRecorder
     from .replay import BagReplayer
 
@@ -112,15 +98,13 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
     out_dir.mkdir(parents=True, exist_ok=True)
     config = Config.from_dict(read_checkpoint(checkpoint)["config"])
     reader = BagReader(bag)
-    T_base_lidar = reader.T_base_lidar  # resolves reader.lidar_frame too
     env = isolated_ros_env()
     os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID",
                                            "RMW_IMPLEMENTATION")})
-    params = {"checkpoint": str(Path(checkpoint).resolve()), "lidar_frame": reader.lidar_frame,
-              **(extra_params or {})}
+    # The mount comes from the bag's /tf_static, which the replay publishes (latched).
+    params = {"checkpoint": str(Path(checkpoint).resolve()), **(extra_params or {})}
     cmd = [sys.executable, "-m", "occ_forecast_ros.ros.node", "--ros-args",
            *[a for k, v in params.items() for a in ("-p", f"{k}:={v}")],
-           *extrinsic_params(T_base_lidar),
            "-r", f"~/input/pointcloud:={reader.cloud_topic}",
            "-r", f"~/input/odometry:={reader.odom_topic}"]
     node_log = out_dir / "node.log"
@@ -139,12 +123,10 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
         recorder = ForecastRecorder(node, "/forecaster", config.horizon.n_output,
                                     keep_points=keep_points)
         replayer = BagReplayer(node, bag, rate=rate, restamp=True)
-        end = time.monotonic() + ready_timeout_s
-        while "forecaster ready" not in node_log.read_text(errors="replace"):
-            if proc.poll() is not None or time.monotonic() > end:
-                raise RuntimeError("the forecaster node did not start:\n"
-                                   + node_log.read_text(errors="replace")[-3000:])
-            executor.spin_once(timeout_sec=0.2)
+        lifecycle = LifecycleClient(node, executor)
+        if not lifecycle.wait_for_state("active", ready_timeout_s, alive=lambda: proc.poll() is None):
+            raise RuntimeError("the forecaster node did not become active:\n"
+                               + node_log.read_text(errors="replace")[-3000:])
         if not replayer.wait_for_subscribers(30.0):
             raise RuntimeError("the forecaster node did not subscribe to "
                                f"{reader.cloud_topic} within 30 s")

@@ -1,0 +1,103 @@
+"""The forecaster as a managed node: a second process drives its transitions through the
+~/change_state and ~/get_state services (lifecycle_msgs), as a lifecycle manager does."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from conftest import isolated_ros_env
+from node_helpers import (make_checkpoint, node_command, ros_context, start, stop, tiny_config,
+                          write_street_bag)
+from test_node_tf import all_forecasts_in, replay, spin_until
+
+from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
+from occ_forecast_ros.ros.recorder import ForecastRecorder
+
+OCCUPANCY = "/forecaster/output/occupancy"
+
+
+def process_status(pid: int) -> tuple[int, float]:
+    """(threads, resident MB) of a process, from /proc/<pid>/status."""
+    fields = dict(line.split(":", 1) for line in Path(f"/proc/{pid}/status").read_text().splitlines())
+    return int(fields["Threads"]), int(fields["VmRSS"].split()[0]) / 1024.0
+
+
+def test_lifecycle_round_trip_from_another_process(tmp_path: Path):
+    config = tiny_config()
+    ckpt = make_checkpoint(tmp_path / "tiny.pt", config)
+    bag = tmp_path / "street"
+    stamps = write_street_bag(bag, n_frames=10)
+    env = isolated_ros_env()
+    node_log = tmp_path / "node.log"
+    node = start(node_command(ckpt, "-p", "autostart:=false", "-p", "input_qos:=reliable",
+                              "-p", "occupancy_threshold:=0.1"), env, node_log)
+    states, usage = [], []
+    try:
+        with ros_context(env) as (client, executor):
+            lc = LifecycleClient(client, executor)
+            assert lc.wait_for_state("unconfigured", 60, alive=lambda: node.poll() is None), \
+                node_log.read_text()
+
+            def step(transition: str, expect: str) -> None:
+                assert lc.change_state(transition), (transition, node_log.read_text())
+                states.append(lc.get_state())
+                assert states[-1] == expect, (transition, states)
+
+            # Unconfigured: no model, no outputs, no inputs.
+            assert client.count_publishers(OCCUPANCY) == 0 and client.count_subscribers("/points") == 0
+            step("configure", "inactive")
+            assert client.count_publishers(OCCUPANCY) == 1  # outputs exist, inputs not yet
+            assert client.count_subscribers("/points") == 0
+            step("activate", "active")
+            assert spin_until(executor, lambda: client.count_subscribers("/points") == 1, 10)
+            step("deactivate", "inactive")
+            assert spin_until(executor, lambda: client.count_subscribers("/points") == 0, 10)
+            step("activate", "active")
+            # Active again after a deactivation: input and inference run afresh.
+            recorder = ForecastRecorder(client, "/forecaster", config.horizon.n_output)
+            replay(env, bag, executor)
+            assert spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60), \
+                node_log.read_text()
+            assert not lc.change_state("cleanup")  # only from inactive
+            assert lc.get_state() == "active"
+            step("deactivate", "inactive")
+            step("cleanup", "unconfigured")
+            assert spin_until(executor, lambda: client.count_publishers(OCCUPANCY) == 0, 10)
+            # Configure / activate / deactivate / cleanup cycles leave no thread or memory behind.
+            for _ in range(4):
+                for transition, expect in (("configure", "inactive"), ("activate", "active"),
+                                           ("deactivate", "inactive"), ("cleanup", "unconfigured")):
+                    step(transition, expect)
+                usage.append(process_status(node.pid))
+            step("shutdown", "finalized")
+        assert node.poll() is None, node_log.read_text()  # finalized, still answering
+    finally:
+        code = stop(node)
+    assert code == 0, node_log.read_text()
+    assert len(recorder.snapshot().occupancy) >= 1
+    threads = [t for t, _ in usage]
+    rss = [m for _, m in usage]
+    # The first cycle may start thread pools (torch, numba, DDS) for good; after it none
+    # may be added, and memory must not grow cycle over cycle.
+    assert threads[1:] == [threads[1]] * 3, threads
+    assert rss[-1] - rss[1] < 20.0, rss
+
+
+def test_configure_failure_is_reported_and_the_node_stays_up(tmp_path: Path):
+    env = isolated_ros_env()
+    node_log = tmp_path / "node.log"
+    missing = tmp_path / "missing.pt"
+    node = start(node_command(missing, "-p", "autostart:=false"), env, node_log)
+    try:
+        with ros_context(env) as (client, executor):
+            lc = LifecycleClient(client, executor)
+            assert lc.wait_for_state("unconfigured", 60, alive=lambda: node.poll() is None), \
+                node_log.read_text()
+            for _ in range(2):  # ErrorProcessing returns it to unconfigured: it may be retried
+                assert not lc.change_state("configure")
+                assert lc.get_state() == "unconfigured"
+        assert node.poll() is None, node_log.read_text()
+    finally:
+        code = stop(node)
+    log = node_log.read_text()
+    assert code == 0, log
+    assert log.count(f"configure failed: checkpoint {missing} does not exist") == 2, log
