@@ -1,5 +1,8 @@
 """`colcon build` of the package in a fresh workspace, as a ROS 2 user would build it.
 
+The workspace has no tf2_msgs (no ROS install here), so it also builds the package's own
+interfaces/tf2_msgs (an ament_cmake interface package) beside it, as the README says.
+
 ROS is not installed here: colcon-core + colcon-ros from the virtual env build the
 ament_python package with setuptools, and the executables must land where
 `ros2 run occ_forecast_ros <exe>` looks for them (<prefix>/lib/occ_forecast_ros/, the
@@ -20,7 +23,7 @@ REPO = Path(__file__).resolve().parents[1]
 VENV_BIN = Path(sys.executable).parent
 # What setup.py installs (data_files) plus the package itself.
 PACKAGE_ITEMS = ("setup.py", "setup.cfg", "package.xml", "resource", "occ_forecast_ros", "config",
-                 "launch", "models")
+                 "launch", "models", "interfaces")
 
 
 def _clean_env() -> dict[str, str]:
@@ -48,9 +51,11 @@ def workspace(tmp_path_factory) -> Path:
             shutil.copytree(src, pkg / item, ignore=ignore)
         elif src.exists():
             shutil.copy2(src, pkg / item)
-    result = subprocess.run([str(VENV_BIN / "colcon"), "build", "--base-paths", "src"], cwd=ws,
-                            env=_clean_env(), capture_output=True, text=True, timeout=120)
+    result = subprocess.run([str(VENV_BIN / "colcon"), "build", "--base-paths", "src",
+                             "src/occ_forecast_ros/interfaces"], cwd=ws,
+                            env=_clean_env(), capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, f"colcon build failed:\n{result.stdout}\n{result.stderr}"
+    assert "Finished <<< tf2_msgs" in result.stdout
     assert "Finished <<< occ_forecast_ros" in result.stdout
     return ws
 
@@ -69,6 +74,19 @@ def test_executables_land_where_ros2_run_looks(workspace):
                                 "print(get_package_prefix('occ_forecast_ros'))\"", env)
     assert found.returncode == 0, found.stderr
     assert Path(found.stdout.strip()) == workspace / "install" / "occ_forecast_ros"
+
+
+def test_tf2_msgs_from_the_workspace_serializes(workspace):
+    """The generated type support is the workspace's own (install/setup.sh puts it first)."""
+    code = ("import tf2_msgs; from rclpy.serialization import deserialize_message, serialize_message; "
+            "from tf2_msgs.msg import TFMessage; from geometry_msgs.msg import TransformStamped; "
+            "m = TFMessage(transforms=[TransformStamped(child_frame_id='velodyne')]); "
+            "print(tf2_msgs.__file__); "
+            "print(deserialize_message(serialize_message(m), TFMessage).transforms[0].child_frame_id)")
+    result = _sourced(workspace, f'python -c "{code}"', _clean_env())
+    assert result.returncode == 0, result.stderr
+    where, child = result.stdout.split()
+    assert where.startswith(str(workspace / "install" / "tf2_msgs")) and child == "velodyne"
 
 
 def test_occ_forecast_runs_from_the_install_space(workspace):
