@@ -63,7 +63,7 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               range=(0.0, 1.0)),
     ParamSpec("bev_height_range", [0.3, 3.0], "~/output/bev/t_<k> cell = max probability of the "
               "column's voxels whose centre is this high above the base frame (m; min, max; a "
-              "level lidar lidar_xyz[2] above it); [-100.0, 100.0] = the whole grid column"),
+              "level lidar at its mount's height above it); [-100.0, 100.0] = the whole grid column"),
     ParamSpec("occupancy_height_range", [0.3, 3.0], "~/output/occupancy keeps only voxels whose "
               "centre is this high above the base frame (m; min, max; as bev_height_range): the "
               "obstacle band a planner needs, without the ground layer that otherwise fills the "
