@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ from node_helpers import (LIDAR_HEIGHT, PYTHON, REPO, make_checkpoint, node_comm
                           tiny_config, wait_until_active, write_street_bag)
 
 from occ_forecast_ros.forecaster import yaw_only
+from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
 from occ_forecast_ros.ros.recorder import ForecastRecorder
 from occ_forecast_ros.transforms import make_transform, matrix_to_quat, rotation_exp
 
@@ -42,6 +44,17 @@ def replay(env: dict[str, str], bag: Path, executor, timeout: float = 120.0) -> 
     out = proc.stdout.read()
     assert proc.returncode == 0, out
     return out
+
+
+@contextmanager
+def recording(env: dict[str, str], node: subprocess.Popen, node_log: Path, n_output: int):
+    """Once the node is active: (client node, executor, recorder of its outputs), the
+    outputs matched."""
+    assert wait_until_active(env, node, 90), node_log.read_text()
+    with ros_context(env) as (client, executor):
+        recorder = ForecastRecorder(client, "/forecaster", n_output)
+        spin_until(executor, lambda: client.count_publishers("/forecaster/output/bev/horizon"), 30)
+        yield client, executor, recorder
 
 
 def spin_until(executor, done, timeout: float) -> bool:
@@ -102,10 +115,7 @@ def test_mount_through_a_static_chain_from_the_replayed_tf_static(tmp_path: Path
     node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1", "-p", "input_qos:=reliable",
                               extrinsic="tf"), env, node_log)
     try:
-        assert wait_until_active(env, node, 90), node_log.read_text()
-        with ros_context(env) as (client, executor):
-            recorder = ForecastRecorder(client, "/forecaster", config.horizon.n_output)
-            spin_until(executor, lambda: client.count_publishers("/forecaster/output/bev/horizon"), 30)
+        with recording(env, node, node_log, config.horizon.n_output) as (_, executor, recorder):
             out = replay(env, bag, executor)
             assert "/tf_static" in out and "/tf" in out
             spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60)
@@ -151,10 +161,7 @@ def test_pose_from_tf_only_and_a_mount_that_never_comes(tmp_path: Path):
     node = start(node_command(ckpt, "-p", "odometry_source:=tf", "-p", "occupancy_threshold:=0.1",
                               "-p", "input_qos:=reliable", extrinsic="tf"), env, node_log)
     try:
-        assert wait_until_active(env, node, 90), node_log.read_text()
-        with ros_context(env) as (client, executor):
-            recorder = ForecastRecorder(client, "/forecaster", config.horizon.n_output)
-            spin_until(executor, lambda: client.count_publishers("/forecaster/output/bev/horizon"), 30)
+        with recording(env, node, node_log, config.horizon.n_output) as (_, executor, recorder):
             out = replay(env, tf_only, executor)
             assert "/odom" not in out  # the bag has none
             spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60)
@@ -165,7 +172,6 @@ def test_pose_from_tf_only_and_a_mount_that_never_comes(tmp_path: Path):
             rec = recorder.snapshot()
         assert node.poll() is None, "the node died:\n" + node_log.read_text()
         with ros_context(env) as (client, executor):
-            from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
             assert LifecycleClient(client, executor).get_state() == "active"
     finally:
         code = stop(node)
@@ -199,11 +205,12 @@ def test_converted_kitti_and_argoverse2_mounts_resolve_from_tf_static(tmp_path, 
     ckpt = make_checkpoint(tmp_path / "tiny.pt")
     env = isolated_ros_env()
     node_log = tmp_path / "node.log"
-    node = start(node_command(ckpt, "-p", "input_qos:=reliable", extrinsic="tf"), env, node_log)
+    # 2 MB KITTI clouds: on a loaded 2-core machine decoding them can hold the odometry
+    # callbacks back longer than the default waits (this test is about the mounts).
+    node = start(node_command(ckpt, "-p", "input_qos:=reliable", "-p", "odom_wait_s:=2.0",
+                              "-p", "tf_timeout_s:=2.0", extrinsic="tf"), env, node_log)
     try:
-        assert wait_until_active(env, node, 90), node_log.read_text()
-        with ros_context(env) as (client, executor):
-            recorder = ForecastRecorder(client, "/forecaster", 2)
+        with recording(env, node, node_log, 2) as (_, executor, recorder):
             mounts = {}
             for frame, bag in converted_bags.items():
                 replay(env, bag, executor)
@@ -218,7 +225,8 @@ def test_converted_kitti_and_argoverse2_mounts_resolve_from_tf_static(tmp_path, 
         code = stop(node)
     assert code == 0, node_log.read_text()
     buffered = int(rec.diagnostics[-1]["forecaster: buffer"]["frames_buffered"])
-    assert buffered == 6 + 2, (rec.diagnostics[-1]["forecaster: input"], rec.diagnostics[-1]["forecaster: buffer"])  # every KITTI scan and AV2 sweep: pose and mount
+    bad = {k: v for k, v in rec.diagnostics[-1]["forecaster: input"].items() if k.startswith("bad_")}
+    assert buffered == 6 + 2, bad  # every KITTI scan and AV2 sweep got its pose and mount
     assert int(rec.diagnostics[-1]["forecaster: input"]["bad_transform_missing"]) == 0
     for frame, bag in converted_bags.items():
         # The node's look-up of the replayed /tf_static against bagio's reading of the bag.

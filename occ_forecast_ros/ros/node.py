@@ -1,15 +1,23 @@
-"""The `forecaster` rclpy node: live LiDAR + odometry in, 4D occupancy forecasts out.
+"""The `forecaster` rclpy lifecycle node: live LiDAR + pose in, 4D occupancy forecasts out.
 
 A thin shell around forecaster.Forecaster. The executor thread only decodes clouds,
-looks up their pose and appends them to the history (cheap); inference runs on a worker
-thread fed through a one-slot mailbox, so callbacks stay responsive and, when inference
-is slower than the input, the newest cloud wins and the skipped ones are counted.
+looks up their pose and mount and appends them to the history (cheap); inference runs on
+a worker thread fed through a one-slot mailbox, so callbacks stay responsive and, when
+inference is slower than the input, the newest cloud wins and the skipped ones are counted.
+
+Life cycle (rclpy.lifecycle): configure loads and warms the model and creates the
+publishers; activate subscribes and starts the worker; deactivate stops them; cleanup
+frees the model. autostart (default) runs configure + activate at start-up.
 
 Topics (node-relative, remap them in a launch file):
   in   ~/input/pointcloud   sensor_msgs/PointCloud2   (QoS: input_qos)
-  in   ~/input/odometry     nav_msgs/Odometry         (QoS: input_qos)
+  in   ~/input/odometry     nav_msgs/Odometry         (odometry_source topic)
+  in   /tf, /tf_static      tf2_msgs/TFMessage        mount base_frame -> cloud frame
+                                                      (extrinsic_source tf), pose
+                                                      (odometry_source tf)
   out  ~/output/occupancy   sensor_msgs/PointCloud2   x y z t probability (float32)
   out  ~/output/bev/t_<k>   nav_msgs/OccupancyGrid    k = 1 .. n_output (t = k * period)
+  out  ~/output/bev/horizon nav_msgs/OccupancyGrid    max over the future steps
   out  ~/output/future_points sensor_msgs/PointCloud2 x y z t (float32)
   out  ~/debug/processing_time_ms, ~/debug/pipeline_latency_ms   std_msgs/Float64
   out  /diagnostics         diagnostic_msgs/DiagnosticArray
@@ -416,8 +424,8 @@ class ForecasterNode(LifecycleNode):
             return T_world_base @ T_base_lidar, "", "", False
         with self._poses_lock:
             newest = self._newest_odom_ns
-            if newest is None:
-                return None, "no_odometry", "no odometry received yet", False
+            if newest is None:  # the first odometry may still be on its way (another topic)
+                return None, "no_odometry", "no odometry received yet", waited_s < self.p.odom_wait_s
             try:
                 T_world_base = self.poses.lookup(stamp)
             except transforms.PoseLookupError as exc:

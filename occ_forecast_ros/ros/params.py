@@ -84,8 +84,8 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("max_history_frames", 32, "hard cap on the history buffer length", range=(1, 1000)),
     ParamSpec("odom_max_extrapolation_s", 0.1, "how far past the newest odometry a cloud stamp "
               "may be extrapolated", range=(0.0, 5.0)),
-    ParamSpec("odom_wait_s", 0.2, "how long a cloud newer than the newest odometry waits for it "
-              "before it is skipped", range=(0.0, 5.0)),
+    ParamSpec("odom_wait_s", 0.2, "how long a cloud newer than the newest odometry (or before "
+              "the first) waits for it before it is skipped", range=(0.0, 5.0)),
     ParamSpec("odom_max_age_s", 30.0, "odometry kept for interpolation (s)", range=(0.1, 3600.0)),
     ParamSpec("diagnostics_period_s", 1.0, "period of /diagnostics", range=(0.05, 60.0)),
     ParamSpec("latency_warn_ms", 300.0, "diagnostics WARN when p95 pipeline latency is above",

@@ -28,11 +28,9 @@ TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
 
 
 def tf2_ros_available() -> bool:
-    try:
-        import tf2_ros  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    import importlib.util
+
+    return importlib.util.find_spec("tf2_ros") is not None
 
 
 class TransformSource:
