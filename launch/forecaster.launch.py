@@ -1,8 +1,10 @@
 """ros2 launch occ_forecast_ros forecaster.launch.py [params_file:=...] [cloud_topic:=...]
-[odom_topic:=...] [use_sim_time:=true]
+[odom_topic:=...] [use_sim_time:=true] [autostart:=false]
 
 Starts the forecaster node with the installed config/forecaster.param.yaml (or the one
-given; set the checkpoint there) and remaps its inputs to the vehicle's topics.
+given; set the checkpoint there) and remaps its inputs to the vehicle's topics. It is a
+lifecycle node: autostart:=false leaves it unconfigured for a lifecycle manager (e.g.
+Nav2's lifecycle_manager with "forecaster" in node_names).
 """
 import os
 
@@ -24,6 +26,9 @@ def generate_launch_description() -> LaunchDescription:
                               description="nav_msgs/Odometry input"),
         DeclareLaunchArgument("use_sim_time", default_value="false",
                               description="use /clock (e.g. with occ-forecast replay --clock)"),
+        DeclareLaunchArgument("autostart", default_value="true",
+                              description="configure and activate at start-up (false: wait "
+                                          "for a lifecycle manager)"),
     ]
     node = Node(
         package="occ_forecast_ros",
@@ -31,7 +36,8 @@ def generate_launch_description() -> LaunchDescription:
         name="forecaster",
         output="screen",
         parameters=[LaunchConfiguration("params_file"),
-                    {"use_sim_time": LaunchConfiguration("use_sim_time")}],
+                    {"use_sim_time": LaunchConfiguration("use_sim_time"),
+                     "autostart": LaunchConfiguration("autostart")}],
         remappings=[("~/input/pointcloud", LaunchConfiguration("cloud_topic")),
                     ("~/input/odometry", LaunchConfiguration("odom_topic"))],
     )

@@ -1,11 +1,13 @@
 """Shared fixtures: the real dataset samples beside the checkout, and isolated DDS."""
 from __future__ import annotations
 
-import os
-import random
 from pathlib import Path
 
 import pytest
+
+# Loopback-only discovery and a random domain per call: one recipe for the package's
+# session runner and the tests (which import it from here).
+from occ_forecast_ros.ros.session import isolated_ros_env
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO.parent / "shared" / "data"
@@ -22,16 +24,6 @@ def shared_data() -> Path:
 @pytest.fixture(scope="session")
 def kitti_dir(shared_data: Path) -> Path:
     return shared_data / "kitti_odometry_seq00"
-
-
-def isolated_ros_env() -> dict[str, str]:
-    """Environment for a ROS process: loopback-only discovery, a random domain per call."""
-    env = dict(os.environ)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 101))
-    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-    env["PYTHONUNBUFFERED"] = "1"
-    return env
 
 
 @pytest.fixture

@@ -8,6 +8,8 @@ import numpy as np
 import pyarrow.feather as feather
 import pytest
 
+from bag_checks import assert_tf_carries_odometry
+
 from occ_forecast_ros.bagio import BagReader
 from occ_forecast_ros.cli import main
 from occ_forecast_ros.convert.argoverse2 import Argoverse2Error, convert_argoverse2
@@ -33,7 +35,8 @@ def av2_bag(av2_log, tmp_path_factory) -> Path:
 
 def test_points_poses_and_extrinsics_match_the_log(av2_log, av2_bag):
     reader = BagReader(av2_bag, extra_fields=("intensity", "ring", "offset_ns"))
-    assert set(reader.topics()) == {"/points", "/odom", "/tf_static"}
+    assert set(reader.topics()) == {"/points", "/odom", "/tf", "/tf_static"}
+    assert_tf_carries_odometry(reader)
     calib = {r["sensor_name"]: r for r in
              feather.read_table(av2_log / "calibration" / "egovehicle_SE3_sensor.feather").to_pylist()}
     T_ego_up = pose_row(calib["up_lidar"])

@@ -6,6 +6,8 @@ import shutil
 import numpy as np
 import pytest
 
+from bag_checks import assert_tf_carries_odometry
+
 from occ_forecast_ros.bagio import BagReader
 from occ_forecast_ros.convert.kitti import (DEFAULT_START_STAMP_NS, T_BASE_VELODYNE, KittiError,
                                             convert_kitti, read_calib_tr, read_poses, read_scan,
@@ -29,7 +31,9 @@ def test_convert_and_read_back(kitti_dir, tmp_path):
     reader = BagReader(out, extra_fields=("intensity",))
     assert reader.topics() == {"/points": ("sensor_msgs/msg/PointCloud2", 6),
                                "/odom": ("nav_msgs/msg/Odometry", 6),
+                               "/tf": ("tf2_msgs/msg/TFMessage", 6),
                                "/tf_static": ("tf2_msgs/msg/TFMessage", 1)}
+    assert_tf_carries_odometry(reader)
     np.testing.assert_allclose(reader.T_base_lidar, T_BASE_VELODYNE)
     assert (reader.base_frame, reader.lidar_frame) == ("base_link", "velodyne")
     frames = list(reader.frames())

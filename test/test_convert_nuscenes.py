@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from bag_checks import assert_tf_carries_odometry
+
 from occ_forecast_ros.bagio import BagReader
 from occ_forecast_ros.cli import main
 from occ_forecast_ros.convert.nuscenes import R_NU_ROS, NuScenesError, convert_nuscenes
@@ -75,7 +77,8 @@ def test_converts_the_lidar_stream_exactly(nuscenes_root, tmp_path):
     out = tmp_path / "nus.mcap"
     assert main(["convert", "nuscenes", str(root), "--out", str(out), "--quiet"]) == 0
     reader = BagReader(out, extra_fields=("intensity", "ring"))
-    assert set(reader.topics()) == {"/points", "/odom", "/tf_static"}
+    assert set(reader.topics()) == {"/points", "/odom", "/tf", "/tf_static"}
+    assert_tf_carries_odometry(reader)
     frames = list(reader.frames())
     assert [f.stamp_ns for f in frames] == [STAMP_US * 1000, (STAMP_US + 50_000) * 1000, (STAMP_US + 100_000) * 1000]
     scan = src["scan"]

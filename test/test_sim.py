@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bag_checks import assert_tf_carries_odometry
+
 from occ_forecast_ros.bagio import BagReader
 from occ_forecast_ros.cli import main
 from occ_forecast_ros.sim.world import CAR, PEDESTRIAN, T_BASE_LIDAR, World
@@ -33,6 +35,8 @@ def test_bag_topics_fields_and_extrinsics(tmp_path):
     topics = reader.topics()
     assert topics["/points"] == ("sensor_msgs/msg/PointCloud2", 20)
     assert topics["/odom"] == ("nav_msgs/msg/Odometry", 20)
+    assert topics["/tf"] == ("tf2_msgs/msg/TFMessage", 20)
+    assert_tf_carries_odometry(reader)
     assert topics["/tf_static"] == ("tf2_msgs/msg/TFMessage", 1)
     assert topics["/ground_truth/objects"] == ("visualization_msgs/msg/MarkerArray", 20)
     assert topics["/ground_truth/static"] == ("visualization_msgs/msg/MarkerArray", 1)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 def isolated_ros_env(base: dict[str, str] | None = None) -> dict[str, str]:
     """Environment for ROS processes: loopback-only discovery and a random domain id
-    (the same recipe as test/conftest.py, which package code cannot import)."""
+    (the tests use it too, through test/conftest.py)."""
     env = dict(os.environ if base is None else base)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 101))
