@@ -116,12 +116,11 @@ class ForecasterNode(LifecycleNode):
         self._active: list = []  # what activate creates and deactivate destroys
         self._worker: threading.Thread | None = None
         self.mailbox: LatestMailbox = LatestMailbox()
-        self.mailbox.close()
-        self.tf = None
+        self.mailbox.close()  # activate opens a fresh one with its worker
+        self.tf: TransformSource | None = None
         self._poses_lock = threading.Lock()
         self._pending: deque = deque()
         self._mount_height: dict[str, float] = {}  # cloud frame_id -> lidar height above base
-        self._unresolved_mount_logged: set[str] = set()
         from .. import transforms
 
         self.poses = transforms.PoseBuffer(max_extrapolation_s=self.p.odom_max_extrapolation_s,
