@@ -21,6 +21,10 @@ PYTHON = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "py
 FORECASTER = [PYTHON, "-m", "occ_forecast_ros.ros.node"]
 # The lidar sits 1.7 m above base_link; the street's ground is z = 0 in odom.
 LIDAR_HEIGHT = 1.7
+# On a loaded machine big clouds over UDP loopback can push a reliable odometry or TF
+# sample out of the socket buffer; Fast DDS repairs it at its next heartbeat (up to 3 s).
+# Tests that count every cloud let a cloud wait that long for its pose and mount.
+PATIENT_WAITS = ("-p", "odom_wait_s:=5.0", "-p", "tf_timeout_s:=5.0")
 
 
 def tiny_config():

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from conftest import isolated_ros_env
-from node_helpers import (make_checkpoint, node_command, ros_context, start, stop, tiny_config,
-                          write_street_bag)
+from node_helpers import (PATIENT_WAITS, make_checkpoint, node_command, ros_context, start,
+                          stop, tiny_config, write_street_bag)
 from test_node_tf import all_forecasts_in, replay, spin_until
 
 from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
@@ -29,7 +29,7 @@ def test_lifecycle_round_trip_from_another_process(tmp_path: Path):
     env = isolated_ros_env()
     node_log = tmp_path / "node.log"
     node = start(node_command(ckpt, "-p", "autostart:=false", "-p", "input_qos:=reliable",
-                              "-p", "occupancy_threshold:=0.1"), env, node_log)
+                              "-p", "occupancy_threshold:=0.1", *PATIENT_WAITS), env, node_log)
     states, usage = [], []
     try:
         with ros_context(env) as (client, executor):

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from conftest import isolated_ros_env
-from node_helpers import (LIDAR_HEIGHT, PYTHON, REPO, make_checkpoint, node_command, ros_context, start, stop,
-                          tiny_config, wait_until_active, write_street_bag)
+from node_helpers import (LIDAR_HEIGHT, PATIENT_WAITS, PYTHON, REPO, make_checkpoint,
+                          node_command, ros_context, start, stop, tiny_config, wait_until_active,
+                          write_street_bag)
 
 from occ_forecast_ros.forecaster import yaw_only
 from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
@@ -113,7 +114,7 @@ def test_mount_through_a_static_chain_from_the_replayed_tf_static(tmp_path: Path
     env = isolated_ros_env()
     node_log = tmp_path / "node.log"
     node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1", "-p", "input_qos:=reliable",
-                              extrinsic="tf"), env, node_log)
+                              *PATIENT_WAITS, extrinsic="tf"), env, node_log)
     try:
         with recording(env, node, node_log, config.horizon.n_output) as (_, executor, recorder):
             out = replay(env, bag, executor)
@@ -159,7 +160,8 @@ def test_pose_from_tf_only_and_a_mount_that_never_comes(tmp_path: Path):
     env = isolated_ros_env()
     node_log = tmp_path / "node.log"
     node = start(node_command(ckpt, "-p", "odometry_source:=tf", "-p", "occupancy_threshold:=0.1",
-                              "-p", "input_qos:=reliable", extrinsic="tf"), env, node_log)
+                              "-p", "input_qos:=reliable", *PATIENT_WAITS, extrinsic="tf"),
+                 env, node_log)
     try:
         with recording(env, node, node_log, config.horizon.n_output) as (_, executor, recorder):
             out = replay(env, tf_only, executor)
@@ -168,7 +170,7 @@ def test_pose_from_tf_only_and_a_mount_that_never_comes(tmp_path: Path):
             forecasts = len(recorder.snapshot().horizon)
             replay(env, ghost, executor)
             assert spin_until(executor, lambda: int(last_input_status(recorder).get(
-                "bad_transform_missing", 0)) >= 10, 30), last_input_status(recorder)
+                "bad_transform_missing", 0)) >= 10, 60), last_input_status(recorder)
             rec = recorder.snapshot()
         assert node.poll() is None, "the node died:\n" + node_log.read_text()
         with ros_context(env) as (client, executor):
@@ -205,10 +207,8 @@ def test_converted_kitti_and_argoverse2_mounts_resolve_from_tf_static(tmp_path, 
     ckpt = make_checkpoint(tmp_path / "tiny.pt")
     env = isolated_ros_env()
     node_log = tmp_path / "node.log"
-    # 2 MB KITTI clouds: on a loaded 2-core machine decoding them can hold the odometry
-    # callbacks back longer than the default waits (this test is about the mounts).
-    node = start(node_command(ckpt, "-p", "input_qos:=reliable", "-p", "odom_wait_s:=2.0",
-                              "-p", "tf_timeout_s:=2.0", extrinsic="tf"), env, node_log)
+    node = start(node_command(ckpt, "-p", "input_qos:=reliable", *PATIENT_WAITS, extrinsic="tf"),
+                 env, node_log)
     try:
         with recording(env, node, node_log, 2) as (_, executor, recorder):
             mounts = {}
