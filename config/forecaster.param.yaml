@@ -31,6 +31,7 @@
     motion_model: constant_velocity   # constant_velocity | stationary
     sensor: ""                  # empty = the observed ray pattern of the last scan
     max_rays: 20000             # per future step; 0 = every ray of the sensor model
+    self_check_rays: 1024       # online self-check against the paper's ray tracing; 0 = off
     # outputs
     occupancy_threshold: 0.5
     bev_height_range: [0.3, 3.0]      # BEV columns: voxels this high above base_link (m)

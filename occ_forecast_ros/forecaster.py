@@ -171,9 +171,10 @@ class Forecaster:
         azimuths subsampled evenly); 0 = every ray of the sensor model.
     precision: the network's arithmetic: "fp32", "bf16" (torch.autocast; the density is
         handed on in float32) or "auto" (resolve_precision).
-    self_check_rays: > 0 scores past forecasts against each frame a forecast is made at,
-        with that many of its rays, beside the paper's ray tracing (``self_check``,
-        self_check.SelfCheck; ``self_check.summary()`` has the running figures); 0 = off.
+    self_check_rays: > 0 remembers each forecast so that ``run_self_check`` can score it
+        against the sweep that arrives at its time, with that many of the sweep's rays,
+        beside the paper's ray tracing (self_check.SelfCheck; ``self_check.summary()`` has
+        the running figures); 0 = off.
     """
 
     def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
@@ -251,6 +252,16 @@ class Forecaster:
         if outcome == "reset" and self.self_check is not None:
             self.self_check.forget()
         return outcome
+
+    def run_self_check(self):
+        """Score the oldest waiting forecast that has a step at the newest frame's stamp
+        (self_check.SelfCheck.check); None when off or nothing matches. Call it after a
+        forecast is out, so that its cost stays off the forecast's latency."""
+        if self.self_check is None:
+            return None
+        with self._lock:
+            newest = self._history[-1] if self._history else None
+        return None if newest is None else self.self_check.check(newest)
 
     def due(self, stamp_ns: int) -> bool:
         """Whether a forecast at this stamp keeps to the cadence (forecast_period_s)."""
@@ -333,10 +344,7 @@ class Forecaster:
         t_start = time.perf_counter()
         inputs = self.select_inputs(stamp_ns)
         t0 = inputs[-1].stamp_ns
-        if self.self_check is not None:  # the newest sweep is a real future of earlier forecasts
-            t = time.perf_counter()
-            self.self_check.check(inputs[-1])
-            timings["self_check"] = _ms_since(t)
+
         future_stamps = t0 + np.rint(np.asarray(h.output_times_s) * 1e9).astype(np.int64)
         if future_poses_world is None:
             future_poses_world = self.future_poses(inputs, future_stamps)

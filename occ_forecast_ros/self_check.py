@@ -11,12 +11,14 @@ whether the forecast is doing worse than the past scans would (ratio > 1).
 
 Cost per check is bounded: the sweep is thinned evenly to ``max_rays`` query rays, one
 time slice is rendered (early stop), and one k-d tree is built over the forecast's past
-returns. Each arriving sweep scores at most one forecast: the oldest one still waiting
-for it (the longest horizon it can check), so the figure is the error at the horizon.
+returns (about 15-25 ms with 1024 rays on the 2-core CPU, BENCHMARKS.md). Each sweep
+scores at most one forecast, the oldest one still waiting for it (the longest horizon it
+can check), and each forecast is scored once, so the figure is the error near the horizon.
 """
 from __future__ import annotations
 
 import threading
+import time
 from collections import deque
 from dataclasses import dataclass
 
@@ -73,6 +75,7 @@ class SelfCheck:
         self._waiting: deque[_Waiting] = deque(maxlen=config.horizon.n_output + 2)
         self._results: deque[CheckResult] = deque(maxlen=window)
         self._checks = 0
+        self._last_ms = float("nan")
         self._lock = threading.Lock()
 
     def remember(self, stamp_ns: int, times_s, sigma: np.ndarray, T_world_ref: np.ndarray,
@@ -105,11 +108,15 @@ class SelfCheck:
         if match is None:
             return None
         item, k = match
+        t_start = time.perf_counter()
         result = self._score(item, k, frame)
-        if result is not None:
-            with self._lock:
+        with self._lock:
+            if item in self._waiting:  # scored once, at the longest horizon it met
+                self._waiting.remove(item)
+            if result is not None:
                 self._results.append(result)
                 self._checks += 1
+                self._last_ms = (time.perf_counter() - t_start) * 1e3
         return result
 
     def _score(self, item: _Waiting, k: int, frame: Frame) -> CheckResult | None:
@@ -147,17 +154,17 @@ class SelfCheck:
 
     def summary(self) -> dict[str, float]:
         """Running means over the window: checks (in all), window, horizon_s (mean),
-        model_l1, baseline_l1 (metres) and ratio = model_l1 / baseline_l1 (NaN before
-        the first check)."""
+        model_l1, baseline_l1 (metres), ratio = model_l1 / baseline_l1 (NaN before the
+        first check) and last_check_ms (the newest check's cost)."""
         with self._lock:
             results = list(self._results)
-            checks = self._checks
+            checks, last_ms = self._checks, self._last_ms
         if not results:
             return {"checks": checks, "window": 0, "horizon_s": np.nan, "model_l1": np.nan,
-                    "baseline_l1": np.nan, "ratio": np.nan}
+                    "baseline_l1": np.nan, "ratio": np.nan, "last_check_ms": last_ms}
         model = float(np.mean([r.model_l1 for r in results]))
         baseline = float(np.mean([r.baseline_l1 for r in results]))
         return {"checks": checks, "window": len(results),
                 "horizon_s": float(np.mean([r.horizon_s for r in results])),
                 "model_l1": model, "baseline_l1": baseline,
-                "ratio": model / baseline if baseline > 0 else np.nan}
+                "ratio": model / baseline if baseline > 0 else np.nan, "last_check_ms": last_ms}

@@ -381,6 +381,8 @@ def test_self_check_scores_past_forecasts_against_the_arriving_sweep(model_wall)
     for k in range(4):
         x = speed * 0.1 * k
         fc.add_frame(frame(0.1 * k, x=x, points=wall_scan(x, seed=k)))
+        fc.run_self_check()
+        fc.run_self_check()  # a forecast is scored once, however often this is called
         if k >= 1:
             fc.forecast()
         if k >= 2:  # the forecast of the previous frame is checked by this one
@@ -398,7 +400,7 @@ def test_self_check_scores_past_forecasts_against_the_arriving_sweep(model_wall)
     assert s["horizon_s"] == pytest.approx(0.1)
     assert np.mean(low) <= s["model_l1"] <= np.mean(high), (s, low, high)
     assert s["baseline_l1"] < 0.05
-    assert s["ratio"] > 5.0
+    assert s["ratio"] > 5.0 and s["last_check_ms"] > 0
 
 
 def test_self_check_has_nothing_to_say_before_a_forecast_comes_due():
@@ -407,6 +409,7 @@ def test_self_check_has_nothing_to_say_before_a_forecast_comes_due():
     for k in range(2):
         fc.add_frame(frame(0.1 * k, points=wall_scan(0.0, seed=k)))
     fc.forecast()
+    assert fc.run_self_check() is None  # the forecast waits for a sweep at 0.2 s
     s = fc.self_check.summary()
     assert s["checks"] == 0 and np.isnan(s["ratio"]) and np.isnan(s["model_l1"])
     with pytest.raises(ValueError, match="max_rays = 0"):

@@ -133,7 +133,15 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     assert all(np.isfinite(rec["processing_ms"])) and min(rec["processing_ms"]) > 0
     assert rec["n_diagnostics"] >= 2
     diag = rec["diagnostics"][-1]
-    assert set(diag) == {"forecaster: latency", "forecaster: input", "forecaster: buffer"}
+    assert set(diag) == {"forecaster: latency", "forecaster: input", "forecaster: buffer",
+                         "forecaster: self-check"}
+    # Each arriving sweep scored the forecast made for its time (0.1 or 0.2 s before) on
+    # its own rays, beside the paper's ray tracing over that forecast's past sweeps.
+    check = diag["forecaster: self-check"]
+    assert int(check["checks"]) >= 5 and 0.1 <= float(check["horizon_s"]) <= 0.2
+    assert np.isfinite(float(check["model_l1_m"])) and np.isfinite(float(check["ratio"]))
+    assert 0.0 <= float(check["ray_tracing_l1_m"]) < 2.0  # a static street, 0.5 m per sweep
+    assert ("worse than the past scans" in check["_message"]) == (float(check["ratio"]) > 1)
     # Best-effort input (the default sensor-data QoS) may lose a few clouds of ~90 kB
     # (two UDP fragments each) on a busy machine; the probe's reliable copy saw all 30.
     assert 24 <= int(diag["forecaster: input"]["clouds"]) <= 30

@@ -172,7 +172,8 @@ def levels(snap: dict, th: Thresholds) -> dict[str, tuple[int, str]]:
 
 
 def diagnostic_array(snap: dict, th: Thresholds, stamp, hardware_id: str):
-    """diagnostic_msgs/DiagnosticArray of the three statuses, key-values from `snap`."""
+    """diagnostic_msgs/DiagnosticArray of the latency, input and buffer statuses, and the
+    self-check's when ``snap["self_check"]`` holds its summary; key-values from `snap`."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
     def kv(**items) -> list:
@@ -196,14 +197,35 @@ def diagnostic_array(snap: dict, th: Thresholds, stamp, hardware_id: str):
         "buffer": kv(history_frames=snap["history_frames"], history_resets=snap["history_resets"],
                      frames_buffered=snap["frames_buffered"], waiting=snap["waiting_reason"]),
     }
+    statuses = ["latency", "input", "buffer"]
+    check = snap.get("self_check")
+    if check is not None:
+        statuses.append("self-check")
+        lv["self-check"] = self_check_level(check)
+        values["self-check"] = kv(checks=check["checks"], window=check["window"],
+                                  horizon_s=check["horizon_s"], model_l1_m=check["model_l1"],
+                                  ray_tracing_l1_m=check["baseline_l1"], ratio=check["ratio"],
+                                  last_check_ms=check["last_check_ms"])
     msg = DiagnosticArray()
     msg.header.stamp = stamp
-    for key in ("latency", "input", "buffer"):
+    for key in statuses:
         level, text = lv[key]
         msg.status.append(DiagnosticStatus(level=bytes([level]), name=f"forecaster: {key}",
                                            message=text, hardware_id=hardware_id,
                                            values=values[key]))
     return msg
+
+
+def self_check_level(check: dict) -> tuple[int, str]:
+    """WARN when the forecast does worse than the past scans (the paper's ray tracing)."""
+    if not check["window"]:
+        return 0, "no forecast checked against its sweep yet"
+    text = (f"near-field L1 at {check['horizon_s']:.1f} s: forecast {check['model_l1']:.2f} m, "
+            f"past scans (ray tracing) {check['baseline_l1']:.2f} m over the last "
+            f"{check['window']} checks")
+    if check["ratio"] > 1.0:
+        return 1, "forecast worse than the past scans: " + text
+    return 0, text
 
 
 def _fmt(v) -> str:

@@ -280,7 +280,8 @@ class ForecasterNode(LifecycleNode):
                 net.to(device), self.config, device, sensor,
                 forecast_period_s=self.p.forecast_period_s, motion_model=self.p.motion_model,
                 max_history_frames=max(self.p.max_history_frames, self.config.horizon.n_input),
-                max_rays=self.p.max_rays, precision=self.p.precision)
+                max_rays=self.p.max_rays, precision=self.p.precision,
+                self_check_rays=self.p.self_check_rays)
         except (KeyError, ValueError) as exc:
             raise StartupError(f"parameter sensor / motion_model / precision: {exc}") from None
         g, h = self.config.grid, self.config.horizon
@@ -520,6 +521,11 @@ class ForecasterNode(LifecycleNode):
                 self.stats.bad_input("forecast_failed")
                 self.get_logger().error(f"publishing the forecast at {stamp} ns failed: {exc}",
                                         throttle_duration_sec=THROTTLE_S)
+            try:  # after publishing: the self-check's cost stays off the latency
+                forecaster.run_self_check()
+            except Exception as exc:  # a diagnostic must never stop the forecasts
+                self.get_logger().error(f"self-check at {stamp} ns failed: {exc}",
+                                        throttle_duration_sec=THROTTLE_S)
 
     def _warm_up(self) -> None:
         """Compile the renderer and touch the network once, before the first real frame."""
@@ -581,6 +587,8 @@ class ForecasterNode(LifecycleNode):
 
     def publish_diagnostics(self) -> None:
         snap = self.stats.snapshot()
+        check = self.forecaster.self_check if self.forecaster is not None else None
+        snap["self_check"] = check.summary() if check is not None else None
         self.pub_diag.publish(diagnostic_array(snap, self.thresholds, self.get_clock().now().to_msg(),
                                                self.get_fully_qualified_name()))
 

@@ -81,6 +81,9 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               "scan's pattern, or a LiDAR model name (hdl32e, hdl64e, vlp16, vlp32c, os1-64, ...)"),
     ParamSpec("max_rays", 20000, "cap on rendered rays per future step (the pattern is thinned "
               "evenly); 0 = every ray of the sensor model", range=(0, 10_000_000)),
+    ParamSpec("self_check_rays", 1024, "online self-check: rays of each arriving sweep through "
+              "the forecast made for its time, beside the paper's ray tracing on the same rays "
+              "(/diagnostics \"forecaster: self-check\"); 0 = off", range=(0, 1_000_000)),
     ParamSpec("max_history_frames", 32, "hard cap on the history buffer length", range=(1, 1000)),
     ParamSpec("odom_max_extrapolation_s", 0.1, "how far past the newest odometry a cloud stamp "
               "may be extrapolated", range=(0.0, 5.0)),
@@ -132,6 +135,7 @@ class NodeParams:
     motion_model: str
     sensor: str
     max_rays: int
+    self_check_rays: int
     max_history_frames: int
     odom_max_extrapolation_s: float
     odom_wait_s: float
