@@ -171,8 +171,8 @@ class Forecaster:
         azimuths subsampled evenly); 0 = every ray of the sensor model.
     precision: the network's arithmetic: "fp32", "bf16" (torch.autocast; the density is
         handed on in float32) or "auto" (resolve_precision).
-    self_check_rays: > 0 remembers each forecast so that ``run_self_check`` can score it
-        against the sweep that arrives at its time, with that many of the sweep's rays,
+    self_check_rays: > 0 remembers forecasts so that ``run_self_check`` can score each
+        against the sweep that arrives at its horizon, with that many of the sweep's rays,
         beside the paper's ray tracing (self_check.SelfCheck; ``self_check.summary()`` has
         the running figures); 0 = off.
     """
@@ -254,7 +254,7 @@ class Forecaster:
         return outcome
 
     def run_self_check(self):
-        """Score the oldest waiting forecast that has a step at the newest frame's stamp
+        """Score the waiting forecast whose horizon is the newest frame's stamp
         (self_check.SelfCheck.check); None when off or nothing matches. Call it after a
         forecast is out, so that its cost stays off the forecast's latency."""
         if self.self_check is None:
@@ -378,8 +378,7 @@ class Forecaster:
         sigma_np = sigma[0].float().cpu().numpy()
         prob_np = probability[0].float().cpu().numpy()
         if self.self_check is not None:
-            self.self_check.remember(t0, h.output_times_s, sigma_np, sample.T_world_ref,
-                                     sample.input_points[:, :3])
+            self.self_check.remember(t0, sigma_np, sample.T_world_ref, sample.input_points[:, :3])
         with self._lock:
             if self._last_forecast_stamp is None or t0 > self._last_forecast_stamp:
                 self._last_forecast_stamp = t0

@@ -1,19 +1,20 @@
-"""Online self-check: past forecasts scored against the sweeps that arrive at their times.
+"""Online self-check: past forecasts scored against the sweeps that arrive at their horizon.
 
-A forecast made at t0 predicts a density for t0 + t_k. When a real sweep arrives at
-about that time, its returns are query rays from the sweep's real origin: rendered
-through the forecast's density of step k they give the model's depths, and the paper's
-nearest-angle ray tracing over the forecast's own past returns gives the baseline's,
-both scored like a frame of the paper protocol (near-field L1 = sum of the clamped
-errors / the frame's ray count, ``metrics.paper_ray_errors``). Over a window of recent
-checks the running means and their ratio tell a planner, online and without labels,
-whether the forecast is doing worse than the past scans would (ratio > 1).
+A forecast made at t0 predicts a density for t0 + T, T its horizon (the last future
+time). When a real sweep arrives at about that time, its returns are query rays from
+the sweep's real origin: rendered through the forecast's density for T they give the
+model's depths, and the paper's nearest-angle ray tracing over the forecast's own past
+returns gives the baseline's, both scored like a frame of the paper protocol
+(near-field L1 = sum of the clamped errors / the frame's ray count,
+``metrics.paper_ray_errors``). Over a window of recent checks the running means and
+their ratio tell a planner, online and without labels, whether the forecast is doing
+worse than the past scans would (ratio > 1).
 
-Cost per check is bounded: the sweep is thinned evenly to ``max_rays`` query rays, one
-time slice is rendered (early stop), and one k-d tree is built over the forecast's past
-returns (about 15-25 ms with 1024 rays on the 2-core CPU, BENCHMARKS.md). Each sweep
-scores at most one forecast, the oldest one still waiting for it (the longest horizon it
-can check), and each forecast is scored once, so the figure is the error near the horizon.
+Cost is bounded: at most ``max_waiting`` forecasts wait at a time, spread evenly over
+the horizon (a faster forecaster has some of its forecasts skipped), each keeping only
+its density for T; a check thins the sweep evenly to ``max_rays`` query rays, renders one
+time slice (early stop) and builds one k-d tree over the forecast's past returns (about
+15 ms with 1024 rays on the 2-core CPU, BENCHMARKS.md "Node").
 """
 from __future__ import annotations
 
@@ -50,42 +51,58 @@ class CheckResult:
 @dataclass
 class _Waiting:
     stamp_ns: int
-    step_stamps_ns: np.ndarray  # (T,) t0 + t_k
-    sigma: np.ndarray           # (T, Z, Y, X) float32
+    horizon_stamp_ns: int       # t0 + T
+    sigma: np.ndarray           # (Z, Y, X) float32, the density for t0 + T
     T_ref_world: np.ndarray
     past_points: np.ndarray     # (M, 3) float32, reference frame
 
 
 class SelfCheck:
-    """Remembers recent forecasts (``remember``) and scores them against arriving sweeps
-    (``check``); ``summary`` gives the running figures. Thread-safe.
+    """Remembers recent forecasts (``remember``) and scores each against the sweep that
+    arrives at its horizon (``check``); ``summary`` gives the running figures. Thread-safe.
 
     Args:
         config: the forecaster's config (grid, horizon, ego box).
         max_rays: query rays per check (the sweep is thinned evenly to this many).
         window: how many recent checks the running means cover.
+        max_waiting: forecasts waiting at most (memory: one density slice each).
     """
 
-    def __init__(self, config: Config, max_rays: int = 2048, window: int = 50):
-        if max_rays < 1 or window < 1:
-            raise ValueError(f"self-check max_rays = {max_rays} and window = {window} must be >= 1")
+    def __init__(self, config: Config, max_rays: int = 2048, window: int = 50,
+                 max_waiting: int = 6):
+        if max_rays < 1 or window < 1 or max_waiting < 1:
+            raise ValueError(f"self-check max_rays = {max_rays}, window = {window} and "
+                             f"max_waiting = {max_waiting} must be >= 1")
         self.config = config
         self.max_rays = int(max_rays)
-        self.tolerance_ns = int(round(config.horizon.tolerance_s * 1e9))
-        self._waiting: deque[_Waiting] = deque(maxlen=config.horizon.n_output + 2)
+        h = config.horizon
+        self.horizon_s = float(h.output_times_s[-1])
+        self.tolerance_ns = int(round(h.tolerance_s * 1e9))
+        # Forecasts closer together than this share a check: the waiting ones then span
+        # the horizon evenly however fast the forecaster runs.
+        self.spacing_ns = int(self.horizon_s * 1e9 / max_waiting)
+        self._waiting: deque[_Waiting] = deque(maxlen=max_waiting)
         self._results: deque[CheckResult] = deque(maxlen=window)
         self._checks = 0
         self._last_ms = float("nan")
         self._lock = threading.Lock()
 
-    def remember(self, stamp_ns: int, times_s, sigma: np.ndarray, T_world_ref: np.ndarray,
-                 past_points: np.ndarray) -> None:
-        """A new forecast (Forecast fields; past_points = its input returns, ref frame)."""
-        steps = int(stamp_ns) + np.rint(np.asarray(times_s) * 1e9).astype(np.int64)
-        item = _Waiting(int(stamp_ns), steps, sigma, invert(np.asarray(T_world_ref, np.float64)),
-                        np.asarray(past_points, np.float32).reshape(-1, 3))
+    def remember(self, stamp_ns: int, sigma: np.ndarray, T_world_ref: np.ndarray,
+                 past_points: np.ndarray) -> bool:
+        """A new forecast (Forecast fields; sigma (T, Z, Y, X); past_points = its input
+        returns, reference frame). False when it is skipped (too close to the last one)."""
+        stamp_ns = int(stamp_ns)
+        with self._lock:
+            if self._waiting and stamp_ns - self._waiting[-1].stamp_ns < self.spacing_ns \
+                    and stamp_ns >= self._waiting[-1].stamp_ns:
+                return False
+        item = _Waiting(stamp_ns, stamp_ns + int(round(self.horizon_s * 1e9)),
+                        np.array(sigma[-1], dtype=np.float32),  # a copy: the rest can go
+                        invert(np.asarray(T_world_ref, np.float64)),
+                        np.array(past_points, dtype=np.float32).reshape(-1, 3))
         with self._lock:
             self._waiting.append(item)
+        return True
 
     def forget(self) -> None:
         """Drop the waiting forecasts (the forecaster's history was reset); keep the figures."""
@@ -93,33 +110,29 @@ class SelfCheck:
             self._waiting.clear()
 
     def check(self, frame: Frame) -> CheckResult | None:
-        """Score the oldest waiting forecast that has a step at ``frame``'s stamp."""
+        """Score the waiting forecast whose horizon is ``frame``'s stamp (within the
+        horizon's tolerance), once; None when none is."""
         stamp = int(frame.stamp_ns)
         with self._lock:
-            # Forecasts whose last step is already past can no longer be checked.
-            while self._waiting and self._waiting[0].step_stamps_ns[-1] < stamp - self.tolerance_ns:
+            # Forecasts whose horizon is already past can no longer be checked.
+            while self._waiting and self._waiting[0].horizon_stamp_ns < stamp - self.tolerance_ns:
                 self._waiting.popleft()
-            match = None
-            for item in self._waiting:
-                near = np.flatnonzero(np.abs(item.step_stamps_ns - stamp) <= self.tolerance_ns)
-                if len(near):
-                    match = (item, int(near[-1]))
-                    break
-        if match is None:
+            item = next((w for w in self._waiting
+                         if abs(w.horizon_stamp_ns - stamp) <= self.tolerance_ns), None)
+            if item is not None:
+                self._waiting.remove(item)  # scored once
+        if item is None:
             return None
-        item, k = match
         t_start = time.perf_counter()
-        result = self._score(item, k, frame)
-        with self._lock:
-            if item in self._waiting:  # scored once, at the longest horizon it met
-                self._waiting.remove(item)
-            if result is not None:
+        result = self._score(item, frame)
+        if result is not None:
+            with self._lock:
                 self._results.append(result)
                 self._checks += 1
                 self._last_ms = (time.perf_counter() - t_start) * 1e3
         return result
 
-    def _score(self, item: _Waiting, k: int, frame: Frame) -> CheckResult | None:
+    def _score(self, item: _Waiting, frame: Frame) -> CheckResult | None:
         from .render import render
 
         grid = self.config.grid
@@ -134,7 +147,7 @@ class SelfCheck:
         origin = T_ref_sensor[:3, 3]
         origins = np.broadcast_to(origin, ends.shape)
         n = len(ends)
-        result = render(torch.from_numpy(item.sigma[k][None, None]),
+        result = render(torch.from_numpy(item.sigma[None, None]),
                         torch.from_numpy(origins[None].astype(np.float32)),
                         torch.from_numpy(ends[None].astype(np.float32)),
                         torch.zeros(1, n, dtype=torch.int64), torch.ones(1, n, dtype=torch.bool),
@@ -149,8 +162,7 @@ class SelfCheck:
             figures.append(float(l1[scored].sum() / counted.sum()) if counted.any() else np.nan)
         if not all(np.isfinite(figures)):
             return None
-        return CheckResult(item.stamp_ns, int(frame.stamp_ns),
-                           (int(item.step_stamps_ns[k]) - item.stamp_ns) * 1e-9, n, *figures)
+        return CheckResult(item.stamp_ns, int(frame.stamp_ns), self.horizon_s, n, *figures)
 
     def summary(self) -> dict[str, float]:
         """Running means over the window: checks (in all), window, horizon_s (mean),

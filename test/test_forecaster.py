@@ -426,3 +426,24 @@ def test_self_check_forgets_waiting_forecasts_when_time_goes_backwards():
     arriving = frame(0.2, points=wall_scan(0.0, seed=2))
     assert fc.add_frame(frame(0.05, points=wall_scan(0.0, seed=3))) == "reset"  # a bag looped
     assert fc.self_check.check(arriving) is None and fc.self_check.summary()["checks"] == 0
+
+
+def test_self_check_scores_each_forecast_at_its_horizon_and_spaces_them():
+    config = tiny_config(n_in=2, n_out=2)  # horizon 0.2 s
+    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100)
+    for k in range(6):
+        fc.add_frame(frame(0.1 * k, points=wall_scan(0.0, seed=k)))
+        if k >= 1:
+            fc.forecast()
+        fc.run_self_check()
+    # Forecasts at t0 = 0.1 .. 0.5 s; the sweeps at t0 + 0.2 s came for 0.1, 0.2 and 0.3.
+    s = fc.self_check.summary()
+    assert s["checks"] == 3 and s["horizon_s"] == pytest.approx(0.2)
+    # At most max_waiting forecasts wait, spread over the horizon: one per 0.2 s here.
+    from occ_forecast_ros.self_check import SelfCheck
+
+    check = SelfCheck(config, max_rays=10, max_waiting=1)
+    sigma = np.zeros((2, *config.grid.shape_zyx), np.float32)
+    kept = [check.remember(int(t * 1e9), sigma, np.eye(4), np.zeros((1, 3)))
+            for t in (0.1, 0.2, 0.3, 0.35, 0.5)]
+    assert kept == [True, False, True, False, True]
