@@ -167,19 +167,10 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
 
 
 def _progress_bar(enabled: bool, total: int):
-    if not enabled:
-        return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(desc="evaluate", unit="sample", total=total or None, file=sys.stderr)
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
+    return tqdm(desc="evaluate", unit="sample", total=total or None, file=sys.stderr,
+                disable=not enabled)
 
 
 def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> str:
