@@ -27,7 +27,7 @@ from .metrics import MetricAccumulator, points_along_rays
 
 __all__ = ["Prediction", "Predictor", "ModelPredictor", "RayTracingPredictor",
            "VoxelRayTracingPredictor", "PublishedPointsPredictor", "score_depths",
-           "METHOD_LABELS"]
+           "predictors_for", "labelled", "METHOD_LABELS"]
 
 #: Table labels of the metrics.json method keys.
 METHOD_LABELS = {
