@@ -76,6 +76,9 @@
     #   error, no points in open space from a split distribution); expected = the expectation,
     #   the paper's (one of median, expected)
     depth_estimate: median
+    # forecast density where the newest sweep saw empty space: carve = zeroed at every future
+    #   time, before every output reads it; keep = the network's as it is (one of carve, keep)
+    free_space: carve
     # online self-check: rays of each arriving sweep through the forecast made for its time,
     #   beside the paper's ray tracing on the same rays (/diagnostics "forecaster: self-
     #   check"); 0 = off (range [0, 1e+06])

@@ -21,3 +21,6 @@ INPUT_QOS = ("sensor_data", "reliable")  # the node's input and the replay's out
 DEPTH_ESTIMATES = ("median", "expected")
 # mixed precision of training (occ-forecast train --amp; GPU only)
 AMP_MODES = ("off", "bf16", "fp16")
+# the forecast density in the voxels the newest sweep saw empty: zeroed at every future
+# time (carve, the default) or left as the network gives it (keep; core/free_space.py)
+FREE_SPACE_MODES = ("carve", "keep")

@@ -88,6 +88,29 @@ def test_pooled_protocol_and_a_bad_protocol(small_bag, tmp_path, capsys):
     assert "invalid choice: 'mean'" in capsys.readouterr().err
 
 
+def test_free_space_modes_score_the_same_rays_and_are_recorded(small_bag, small_checkpoint,
+                                                              tmp_path, capsys):
+    args = ["evaluate", "--checkpoint", str(small_checkpoint), "--max-samples", "1",
+            "--plots", "0", "--no-progress", str(small_bag)]
+    reports = {}
+    for mode in ("carve", "keep"):
+        assert cli_main(args + ["--out", str(tmp_path / mode), "--free-space", mode]) == 0
+        reports[mode] = json.loads((tmp_path / mode / "metrics.json").read_text())
+        assert reports[mode]["free_space"] == mode
+        assert f"free space: {mode}" in (tmp_path / mode / "metrics.md").read_text()
+    carved, kept = reports["carve"]["model"]["mean"], reports["keep"]["model"]["mean"]
+    assert carved["rays_total"] == kept["rays_total"]
+    # The untrained network leaves density in the space the newest sweep saw through:
+    # carving it changes the model's depths.
+    assert carved["l1"] != kept["l1"]
+    # The baselines do not depend on it.
+    assert reports["carve"]["ray_tracing"] == reports["keep"]["ray_tracing"]
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        cli_main(args + ["--out", str(tmp_path / "bad"), "--free-space", "cut"])
+    assert "invalid choice: 'cut'" in capsys.readouterr().err
+
+
 def _yaml(tmp_path):
     path = tmp_path / "small.yaml"
     SMALL.save_yaml(path)

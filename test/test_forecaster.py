@@ -12,6 +12,8 @@ from helpers import configs
 from occ_forecast_ros import sensors
 from occ_forecast_ros.io import transforms
 from occ_forecast_ros.config import Config, GridConfig
+from occ_forecast_ros.core import samples
+from occ_forecast_ros.core.free_space import seen_by_newest_sweep
 from occ_forecast_ros.online.forecaster import (Forecast, Forecaster, ForecastUnavailable,
                                                 bev_values, resolve_precision)
 from occ_forecast_ros.io.frames import Frame
@@ -27,7 +29,12 @@ tiny_config = partial(configs.tiny_config, grid=GRID, period=0.1)
 
 
 class WallModel(torch.nn.Module):
-    """A stand-in network: an opaque wall at x in [x_wall, x_wall + voxel) for every time."""
+    """
+    A stand-in network: an opaque wall at x in [x_wall, x_wall + voxel) for every time.
+
+    Forecasters of it keep its density as it is (free_space="keep"): the test scans see
+    through the wall, so carving would remove it.
+    """
 
     def __init__(self, config: Config, x_wall: float):
         super().__init__()
@@ -142,7 +149,7 @@ def test_cadence(config, net):
 def test_constant_velocity_poses_and_rendered_wall(config):
     # The sensor drives +x at 10 m/s; an opaque wall at x = 5 m in the reference frame.
     model = WallModel(config, x_wall=5.0)
-    fc = Forecaster(model, config, sensor="vlp16")
+    fc = Forecaster(model, config, sensor="vlp16", free_space="keep")
     for k in range(3):
         fc.add_frame(frame(1.0 + 0.1 * k, x=1.0 * k))
     out = fc.forecast()
@@ -160,9 +167,37 @@ def test_constant_velocity_poses_and_rendered_wall(config):
     np.testing.assert_allclose(world[0][:, 0], out.future_points[0][:, 0] + 2.0, atol=1e-4)
 
 
+def test_carving_removes_density_the_t0_sweep_saw_through(config):
+    # The scans end on a cylinder of radius 6 m, so their rays cross the wall at x = 5 m
+    # wherever the wall is within the cylinder: carved, the wall is gone there, and the
+    # rendered rays that met it now escape; kept, the wall stops them.
+    frames = [frame(1.0 + 0.1 * k) for k in range(3)]
+    made = {}
+    for mode in ("keep", "carve"):
+        fc = Forecaster(WallModel(config, x_wall=5.0), config, sensor="vlp16", free_space=mode)
+        for f in frames:
+            fc.add_frame(f)
+        made[mode] = fc.forecast()
+    sample = samples.make_sample(frames, None, config,
+                                 output_poses_world=made["carve"].T_world_future)
+    carvable = seen_by_newest_sweep(sample, config.grid).carvable
+    wall = made["keep"].sigma[0] > 0
+    assert (wall & carvable).sum() > 30  # the t0 rays crossed much of the wall
+    assert np.all(made["carve"].sigma[:, carvable] == 0)
+    np.testing.assert_array_equal(made["carve"].sigma[:, ~carvable],
+                                  made["keep"].sigma[:, ~carvable])
+    assert np.all(made["carve"].probability[:, carvable] == 0)
+    # Rays through carved voxels escape (the 2,000 t0 rays leave some wall voxels uncrossed,
+    # which still stop rays).
+    assert len(made["carve"].future_points[0]) < 0.8 * len(made["keep"].future_points[0])
+    with pytest.raises(ValueError, match="free_space = 'cut' is not one of carve, keep"):
+        Forecaster(WallModel(config, x_wall=5.0), config, free_space="cut")
+
+
 def test_given_future_poses_and_stationary_model(config):
     model = WallModel(config, x_wall=5.0)
-    fc = Forecaster(model, config, sensor="vlp16", motion_model="stationary", max_rays=500)
+    fc = Forecaster(model, config, sensor="vlp16", motion_model="stationary", max_rays=500,
+                    free_space="keep")
     for k in range(3):
         fc.add_frame(frame(1.0 + 0.1 * k, x=1.0 * k))
     out = fc.forecast()
@@ -188,7 +223,8 @@ def test_observed_ray_pattern_by_default(config):
     vlp = sensors.get_sensor("vlp16")
     o, d, rings = vlp.ray_pattern()
     pts = (o + d * 6.0).astype(np.float32)
-    fc = Forecaster(WallModel(config, x_wall=5.0), config)  # sensor=None: from the scan
+    # sensor=None: the pattern comes from the scan
+    fc = Forecaster(WallModel(config, x_wall=5.0), config, free_space="keep")
     for k in range(3):
         f = frame(1.0 + 0.1 * k, points=pts)
         f.fields = {"ring": rings}
@@ -353,7 +389,8 @@ def test_level_frame_outputs_follow_the_vehicle_not_the_lidar_mount():
     mount = make_transform(np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]), (0.5, 0.0, 1.2))
     config = tiny_config(n_in=2, n_out=1)
     config = config.replace(grid=replace(config.grid, frame="level"))
-    fc = Forecaster(WallModel(config, 4.0), config, sensor=sensors.get_sensor("vlp16"))
+    fc = Forecaster(WallModel(config, 4.0), config, sensor=sensors.get_sensor("vlp16"),
+                    free_space="keep")
     for k in range(2):
         T_world_base = make_transform(R_heading, (0.3 * k * c, 0.3 * k * s, 0.0))
         fc.add_frame(Frame(stamp_ns=k * 100_000_000, points=scan(seed=k),
@@ -397,7 +434,7 @@ def test_self_check_scores_past_forecasts_against_the_arriving_sweep(model_wall)
     the running ratio says the forecast is worse than the past scans.
     """
     config = tiny_config(n_in=2, n_out=1)
-    fc = Forecaster(WallModel(config, model_wall), config, self_check_rays=500)
+    fc = Forecaster(WallModel(config, model_wall), config, self_check_rays=500, free_space="keep")
     assert Forecaster(WallModel(config, 6.0), config).self_check is None  # off by default
     speed = 2.0
     low, high = [], []
@@ -429,7 +466,7 @@ def test_self_check_scores_past_forecasts_against_the_arriving_sweep(model_wall)
 
 def test_self_check_has_nothing_to_say_before_a_forecast_comes_due():
     config = tiny_config(n_in=2, n_out=2)
-    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100)
+    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100, free_space="keep")
     for k in range(2):
         fc.add_frame(frame(0.1 * k, points=wall_scan(0.0, seed=k)))
     fc.forecast()
@@ -442,7 +479,7 @@ def test_self_check_has_nothing_to_say_before_a_forecast_comes_due():
 
 def test_self_check_forgets_waiting_forecasts_when_time_goes_backwards():
     config = tiny_config(n_in=2, n_out=1)
-    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100)
+    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100, free_space="keep")
     for k in range(2):
         fc.add_frame(frame(0.1 * k, points=wall_scan(0.0, seed=k)))
     fc.forecast()  # t0 = 0.1 s, waiting for the sweep at 0.2 s
@@ -453,7 +490,7 @@ def test_self_check_forgets_waiting_forecasts_when_time_goes_backwards():
 
 def test_self_check_scores_each_forecast_at_its_horizon_and_spaces_them():
     config = tiny_config(n_in=2, n_out=2)  # horizon 0.2 s
-    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100)
+    fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100, free_space="keep")
     for k in range(6):
         fc.add_frame(frame(0.1 * k, points=wall_scan(0.0, seed=k)))
         if k >= 1:
@@ -509,14 +546,16 @@ def test_from_checkpoint_prepares_warms_up_and_names_what_is_wrong(tmp_path, con
             Forecaster.from_checkpoint(path, ForecasterOptions(device="cuda"))
 
 
-def test_skipped_stages_leave_empty_scans_and_every_column_observed(config, net):
-    fc = Forecaster(net, config, sensor="vlp16", max_rays=500)
+@pytest.mark.parametrize("free_space", ["keep", "carve"])
+def test_skipped_stages_leave_empty_scans_and_every_column_observed(config, net, free_space):
+    fc = Forecaster(net, config, sensor="vlp16", max_rays=500, free_space=free_space)
     for k in range(3):
         fc.add_frame(frame(1.0 + 0.1 * k))
     full = fc.forecast()
     lean = fc.forecast(render_future=False, visibility=False)
     assert "render" in full.timings_ms and "render" not in lean.timings_ms
-    assert "visibility" not in lean.timings_ms
+    # Carving needs the t0 sweep traced whether or not the BEV mask is wanted.
+    assert ("visibility" in lean.timings_ms) == (free_space == "carve")
     assert all(len(p) == 0 for p in lean.future_points) and any(len(p) for p in full.future_points)
     assert lean.observed_columns.all() and not full.observed_columns.all()
     np.testing.assert_array_equal(lean.probability, full.probability)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..choices import DEPTH_ESTIMATES
+from ..choices import DEPTH_ESTIMATES, FREE_SPACE_MODES
 from ..evaluation.evaluate import POSE_MODES
 from ..evaluation.metrics import PROTOCOLS
 
@@ -34,6 +34,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the model's depth per ray: the median of its termination "
                              "distribution (least expected L1 error; default) or the "
                              "expectation (the paper's)")
+    parser.add_argument("--free-space", choices=FREE_SPACE_MODES, default="carve",
+                        help="the model's density where the newest input sweep saw empty "
+                             "space: zeroed at every future time (carve; default) or left "
+                             "as the network gives it (keep)")
     parser.add_argument("--stride", type=int, default=1, help="use every N-th sample window")
     parser.add_argument("--max-samples", type=int, default=0, help="stop after N samples")
     parser.add_argument("--plots", type=int, default=3, help="samples to plot (PNG)")
@@ -61,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
     report = evaluate(args.bags, config, args.out, model, protocol=args.protocol,
                       poses=args.poses, stride=args.stride, max_samples=args.max_samples,
                       n_plots=args.plots, device=resolve_device(args.device),
-                      progress=not args.no_progress, depth_estimate=args.depth_estimate)
+                      progress=not args.no_progress, depth_estimate=args.depth_estimate,
+                      free_space=args.free_space)
     print(report["table"])
     print(f"wrote {args.out / 'metrics.json'} and {args.out / 'metrics.md'}")
     return 0

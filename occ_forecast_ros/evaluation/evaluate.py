@@ -125,13 +125,14 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
              stride: int = 1, max_samples: int = 0, n_plots: int = 3,
              device: str | torch.device = "cpu", progress: bool = True,
              methods: Sequence[Predictor] | None = None,
-             depth_estimate: str = "median") -> dict[str, Any]:
+             depth_estimate: str = "median", free_space: str = "carve") -> dict[str, Any]:
     """
     Score `model` (None: baselines only) and both baselines, or the given ``methods``.
 
     ``methods``: predictors.Predictor; writes the DIR files. ``depth_estimate``: the model's
     depth per ray, its median termination distance or its expectation
-    (render.DEPTH_ESTIMATES).
+    (render.DEPTH_ESTIMATES). ``free_space``: "carve" zeroes the model's density where the
+    newest input sweep saw empty space, "keep" does not (core/free_space.py).
     """
     if poses not in POSE_MODES:
         raise ConfigError(f"--poses {poses!r} is not one of {', '.join(POSE_MODES)}")
@@ -141,7 +142,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     out_dir.mkdir(parents=True, exist_ok=True)
     times = config.horizon.output_times_s
     if methods is None:
-        methods = predictors_for(config, model, device, depth_estimate)
+        methods = predictors_for(config, model, device, depth_estimate, free_space)
     scores = {m.name: MetricAccumulator(times, protocol) for m in methods}
     occupancy = OccupancyScores(config)
     bag_paths = resolve_bags(bags)
@@ -170,6 +171,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
         report["occupancy"] = occupancy.report()
     report.update(samples=n_done, protocol=protocol, poses=poses,
                   depth_estimate=depth_estimate if model is not None else None,
+                  free_space=free_space if model is not None else None,
                   bags=[str(b) for b in bag_paths], config=config.to_dict())
     report["table"] = _write_report(out_dir, report, [m.name for m in methods])
     return report
@@ -184,8 +186,8 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
     """metrics.json and metrics.md; returns the Markdown text."""
     table = format_table(labelled({name: report[name] for name in methods}),
                          metrics=METRIC_NAMES + ("escaped",))
-    estimate = (f", model depth: {report['depth_estimate']}"
-                if report.get("depth_estimate") else "")
+    estimate = (f", model depth: {report['depth_estimate']}, free space: "
+                f"{report['free_space']}" if report.get("depth_estimate") else "")
     text = (f"{report['samples']} samples, protocol: {report['protocol']}, "
             f"poses: {report['poses']}{estimate}\n\n{table}\n")
     if "occupancy" in report:

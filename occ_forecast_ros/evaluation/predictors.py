@@ -8,8 +8,9 @@ one accumulator of every figure. Grid methods also give an occupancy probability
 which the occupancy metrics and the BEV pictures use.
 
     name                label                 what
-    model               model                 the network's density, rendered (median depth,
-                                              or the expectation: render.DEPTH_ESTIMATES)
+    model               model                 the network's density, carved where the newest
+                                              sweep saw empty space (free_space.py), rendered
+                                              (median depth, or the expectation)
     ray_tracing         ray tracing (paper)   nearest-angle past return (baseline.py)
     voxel_ray_tracing   voxel ray tracing     opaque grid of past returns (baseline.py)
     node                node (rendered points) published points through a surface fit
@@ -25,6 +26,7 @@ import torch
 from .baseline import aggregate_occupancy, nearest_angle_depths, voxel_ray_tracing_depths
 from ..config import Config
 from ..core.batch import collate_samples
+from ..core.free_space import carve, check_free_space, seen_by_newest_sweep
 from ..io.frames import Sample
 from .metrics import MetricAccumulator
 from ..core.rays import points_along_rays
@@ -75,14 +77,17 @@ class ModelPredictor:
     """
     The network: density from the past occupancy, rendered along the query rays.
 
-    The depth of a ray is its median termination distance or its expectation.
+    free_space "carve" zeroes the density where the newest input sweep saw empty space
+    (core/free_space.py), "keep" renders the network's density as it is. The depth of a
+    ray is its median termination distance or its expectation.
     """
 
     name = "model"
 
     def __init__(self, model: torch.nn.Module, config: Config, device: torch.device | str = "cpu",
-                 depth_estimate: str = "median"):
+                 depth_estimate: str = "median", free_space: str = "carve"):
         self.depth_estimate = check_depth_estimate(depth_estimate)
+        self.free_space = check_free_space(free_space)
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
         self.config = config
@@ -91,6 +96,8 @@ class ModelPredictor:
         with torch.inference_mode():
             batch = collate_samples([sample], self.config, self.device)
             sigma = self.model(batch.occupancy).float()
+            if self.free_space == "carve":
+                sigma = carve(sigma, seen_by_newest_sweep(sample, self.config.grid).carvable)
             result = render(sigma, batch.origins, batch.ends, batch.t_index, batch.valid,
                             self.config.grid)
             depth = result.estimate(self.depth_estimate)[0].cpu().numpy().astype(np.float64)
@@ -155,12 +162,12 @@ class PublishedPointsPredictor:
 
 
 def predictors_for(config: Config, model: torch.nn.Module | None = None,
-                   device: torch.device | str = "cpu", depth_estimate: str = "median"
-                   ) -> list[Predictor]:
+                   device: torch.device | str = "cpu", depth_estimate: str = "median",
+                   free_space: str = "carve") -> list[Predictor]:
     """Return the model (when given) and both baselines, in the order the tables show them."""
     methods: list[Predictor] = []
     if model is not None:
-        methods.append(ModelPredictor(model, config, device, depth_estimate))
+        methods.append(ModelPredictor(model, config, device, depth_estimate, free_space))
     methods += [RayTracingPredictor(), VoxelRayTracingPredictor(config)]
     return methods
 

@@ -29,6 +29,7 @@ from typing import Sequence
 import numpy as np
 import torch
 
+from ..core import free_space as free_space_mod
 from ..core import render as render_mod
 from ..core import rays, samples
 from .. import runtime, sensors
@@ -44,8 +45,6 @@ from ..core.voxelize import voxelize
 # A rendered depth this close to where the ray leaves the grid (in voxels) means the ray
 # (mostly) escaped: there is no surface to put a point on.
 _ESCAPE_MARGIN_VOXELS = 0.5
-# Rays of the t0 scan traced for the BEV "observed" mask (see _observed_columns).
-VISIBILITY_MAX_RAYS = 30000
 
 
 class ForecastUnavailable(RuntimeError):
@@ -190,6 +189,7 @@ class ForecasterOptions:
     max_rays: int = 0
     self_check_rays: int = 0
     depth_estimate: str = "median"
+    free_space: str = "carve"
     warm_up: bool = True
 
 
@@ -217,17 +217,22 @@ class Forecaster:
         the running figures); 0 = off.
     depth_estimate: a rendered ray's depth, the median of its termination distribution or
         its expectation (render.DEPTH_ESTIMATES), for the future scans and the self-check.
+    free_space: "carve" zeroes the forecast density where the t0 sweep saw empty space, at
+        every future time, before anything reads it (core/free_space.py); "keep" leaves
+        the network's density as it is.
     """
 
     def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
                  sensor: "sensors.SensorModel | str | None" = None, *,
                  forecast_period_s: float = 0.0, motion_model: str = "constant_velocity",
                  max_history_frames: int = 32, max_rays: int = 0, precision: str = "fp32",
-                 self_check_rays: int = 0, depth_estimate: str = "median"):
+                 self_check_rays: int = 0, depth_estimate: str = "median",
+                 free_space: str = "carve"):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of "
                              f"{', '.join(MOTION_MODELS)}")
         render_mod.check_depth_estimate(depth_estimate)
+        self.free_space = free_space_mod.check_free_space(free_space)
         if max_history_frames < config.horizon.n_input:
             raise ValueError(f"max_history_frames = {max_history_frames} is below the model's "
                              f"horizon.n_input = {config.horizon.n_input}")
@@ -289,7 +294,8 @@ class Forecaster:
             forecast_period_s=options.forecast_period_s, motion_model=options.motion_model,
             max_history_frames=max(options.max_history_frames, config.horizon.n_input),
             max_rays=options.max_rays, precision=options.precision,
-            self_check_rays=options.self_check_rays, depth_estimate=options.depth_estimate)
+            self_check_rays=options.self_check_rays, depth_estimate=options.depth_estimate,
+            free_space=options.free_space)
         forecaster.checkpoint_path = path
         if options.warm_up:
             forecaster.warm_up()
@@ -454,7 +460,8 @@ class Forecaster:
         render_future: False skips the rendered future scans (future_points is then a list
         of empty arrays): the costliest stage after the network, for a caller that does not
         need them. visibility: False skips the t0 rays' observed-column mask (every column
-        counts as observed), which only the BEV grids use.
+        counts as observed), which only the BEV grids use; the t0 sweep's free space is
+        traced anyway when free_space is "carve".
         """
         cfg, grid, h = self.config, self.config.grid, self.config.horizon
         timings: dict[str, float] = {}
@@ -480,8 +487,15 @@ class Forecaster:
             # view: make it dense once, here, or every later pass (probability, renderer,
             # threshold, BEV max) walks it out of order (measured: BEV 8 ms instead of 1).
             sigma = self.model(occupancy).float().contiguous()  # [1, T_out, Z, Y, X]
-            probability = render_mod.occupancy_probability(sigma)
         timings["network"] = _ms_since(t)
+        seen = None
+        if visibility or self.free_space == "carve":
+            t = time.perf_counter()
+            seen = free_space_mod.seen_by_newest_sweep(sample, grid)
+            if self.free_space == "carve":
+                sigma = free_space_mod.carve(sigma, seen.carvable)
+            timings["visibility"] = _ms_since(t)
+        probability = render_mod.occupancy_probability(sigma)
 
         T_ref_future = np.asarray(sample.T_ref_output, dtype=np.float64)
         if render_future:
@@ -490,12 +504,8 @@ class Forecaster:
             timings["render"] = _ms_since(t)
         else:
             future_points = [np.zeros((0, 3), np.float32) for _ in range(h.n_output)]
-        if visibility:
-            t = time.perf_counter()
-            observed = self._observed_columns(sample)
-            timings["visibility"] = _ms_since(t)
-        else:
-            observed = np.ones(grid.shape_zyx[1:], dtype=bool)
+        observed = (seen.observed_columns if visibility
+                    else np.ones(grid.shape_zyx[1:], dtype=bool))
 
         sigma_np = sigma[0].float().cpu().numpy()
         prob_np = probability[0].float().cpu().numpy()
@@ -562,32 +572,6 @@ class Forecaster:
         ok &= depth <= float(sensor.max_range)
         points = rays.point_at_depth(origins, dirs, depth)
         return [points[k][ok[k]].astype(np.float32) for k in range(n_out)]
-
-    def _observed_columns(self, sample) -> np.ndarray:
-        """
-        Columns a ray of the t0 scan crossed or ended in (rays from the t0 origin).
-
-        Every return marks its own column; the free space in between is traced for at
-        most VISIBILITY_MAX_RAYS evenly chosen returns (neighbouring rays cross nearly the
-        same columns, so thinning them loses little and bounds the cost).
-        """
-        grid = self.config.grid
-        _, ny, nx = grid.shape_zyx
-        pts = sample.input_points
-        last = pts[pts[:, 3] == self.config.horizon.n_input - 1, :3]
-        observed = np.zeros((ny, nx), dtype=bool)
-        if len(last) == 0:
-            return observed
-        idx, _ = grid.index_of(last)  # a return above or below the grid still marks its column
-        ix, iy = idx[:, 0], idx[:, 1]
-        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        observed[iy[inside], ix[inside]] = True
-        if len(last) > VISIBILITY_MAX_RAYS:
-            last = last[np.linspace(0, len(last) - 1, VISIBILITY_MAX_RAYS).astype(np.int64)]
-        origins = np.broadcast_to(np.asarray(sample.input_origins[-1], np.float32), last.shape)
-        free, hit = render_mod.ray_visibility(np.ascontiguousarray(origins),
-                                              np.ascontiguousarray(last), grid)
-        return observed | np.asarray(free | hit).any(axis=0)
 
 
 def _ms_since(t: float) -> float:

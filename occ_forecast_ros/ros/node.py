@@ -288,15 +288,14 @@ class ForecasterNode(LifecycleNode):
             sensor=p.sensor or None, forecast_period_s=p.forecast_period_s,
             motion_model=p.motion_model, max_history_frames=p.max_history_frames,
             max_rays=p.max_rays, self_check_rays=p.self_check_rays,
-            depth_estimate=p.depth_estimate)
+            depth_estimate=p.depth_estimate, free_space=p.free_space)
         try:
             self.forecaster = Forecaster.from_checkpoint(path, options)
         except CheckpointError as exc:
             raise StartupError(f"{exc} (parameter checkpoint)") from None
         except (KeyError, ValueError) as exc:
             raise StartupError(f"parameter device / sensor / motion_model / precision / "
-                               f"depth_estimate: {exc}"
-                               ) from None
+                               f"depth_estimate / free_space: {exc}") from None
         self.config = self.forecaster.config
         self.checkpoint_path = path
         g, h = self.config.grid, self.config.horizon

@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from ..io import transforms
-from ..choices import (DEPTH_ESTIMATES, DEVICES, EXTRINSIC_SOURCES, INPUT_QOS, MOTION_MODELS,
-                       ODOMETRY_SOURCES, PRECISIONS)
+from ..choices import (DEPTH_ESTIMATES, DEVICES, EXTRINSIC_SOURCES, FREE_SPACE_MODES,
+                       INPUT_QOS, MOTION_MODELS, ODOMETRY_SOURCES, PRECISIONS)
 
 PACKAGE = "occ_forecast_ros"
 DEFAULT_CHECKPOINT_NAME = "cpu-1s.pt"
@@ -130,6 +130,10 @@ SECTIONS: tuple[tuple[str, tuple[ParamSpec, ...]], ...] = (
                   "a rendered ray's depth: median = where its transmittance reaches 1/2 (least "
                   "expected L1 error, no points in open space from a split distribution); "
                   "expected = the expectation, the paper's", choices=DEPTH_ESTIMATES),
+        ParamSpec("free_space", "carve",
+                  "forecast density where the newest sweep saw empty space: carve = zeroed at "
+                  "every future time, before every output reads it; keep = the network's as it "
+                  "is", choices=FREE_SPACE_MODES),
         ParamSpec("self_check_rays", 1024,
                   "online self-check: rays of each arriving sweep through the forecast made for "
                   "its time, beside the paper's ray tracing on the same rays (/diagnostics "

@@ -1,0 +1,97 @@
+"""
+Space the newest sweep saw empty, and carving it out of a forecast density.
+
+A LiDAR ray certifies that the voxels it crossed before its return were empty when it
+was fired. The network sees only binary occupancy, so it cannot tell space seen empty
+from space never observed, and it leaves some density in the former: future rays that
+cross it stop early. Carving (``free_space = "carve"``) zeroes the forecast density, at
+every future time, in the voxels that a ray of the newest input sweep crossed and that
+hold none of its returns. Over a horizon of 1 s little moves into that space; what
+does (an oncoming car) is erased, which the evaluation tables measure.
+
+The free mask is traced for at most ``MAX_RAYS`` evenly chosen rays of the sweep (this
+bounds the online cost; neighbouring rays cross nearly the same voxels), and every
+return of the sweep keeps its voxel, so thinning never carves a surface away.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from ..choices import FREE_SPACE_MODES
+from ..config import GridConfig
+from ..io.frames import Sample
+from .render import ray_visibility
+
+__all__ = ["MAX_RAYS", "SeenSpace", "check_free_space", "seen_by_newest_sweep", "carve"]
+
+#: Rays of the newest sweep traced for its free space (the node's online budget).
+MAX_RAYS = 30000
+
+
+@dataclass(frozen=True)
+class SeenSpace:
+    """
+    What one sweep saw.
+
+    free: [Z, Y, X] bool, voxels a ray crossed before its return. hit: [Z, Y, X] bool,
+    voxels a return lies in. observed_columns: [Y, X] bool, columns a ray crossed or
+    ended in (a return above or below the grid marks its column, not a voxel).
+    """
+
+    free: np.ndarray
+    hit: np.ndarray
+    observed_columns: np.ndarray
+
+    @property
+    def carvable(self) -> np.ndarray:
+        """[Z, Y, X] bool: seen empty and holding no return."""
+        return self.free & ~self.hit
+
+
+def check_free_space(mode: str) -> str:
+    """Return ``mode`` if it is one of FREE_SPACE_MODES; raise ValueError naming them if not."""
+    if mode not in FREE_SPACE_MODES:
+        raise ValueError(f"free_space = {mode!r} is not one of {', '.join(FREE_SPACE_MODES)}")
+    return mode
+
+
+def seen_by_newest_sweep(sample: Sample, grid: GridConfig, max_rays: int = MAX_RAYS
+                         ) -> SeenSpace:
+    """
+    Return the voxels the newest input sweep of ``sample`` saw empty or hit.
+
+    Rays run from that sweep's origin to its returns, in the sample's reference frame.
+    """
+    newest = sample.input_points[:, 3] == sample.n_input - 1
+    returns = np.ascontiguousarray(sample.input_points[newest, :3], dtype=np.float32)
+    nz, ny, nx = grid.shape_zyx
+    hit = np.zeros((nz, ny, nx), dtype=bool)
+    columns = np.zeros((ny, nx), dtype=bool)
+    idx, inside = grid.index_of(returns)
+    hit[idx[inside, 2], idx[inside, 1], idx[inside, 0]] = True
+    in_column = (idx[:, 0] >= 0) & (idx[:, 0] < nx) & (idx[:, 1] >= 0) & (idx[:, 1] < ny)
+    columns[idx[in_column, 1], idx[in_column, 0]] = True
+    if max_rays and len(returns) > max_rays:
+        returns = returns[np.linspace(0, len(returns) - 1, max_rays).astype(np.int64)]
+    origins = np.broadcast_to(np.asarray(sample.input_origins[-1], np.float32), returns.shape)
+    free, ray_hit = ray_visibility(np.ascontiguousarray(origins), returns, grid)
+    free = np.asarray(free, bool)
+    hit |= np.asarray(ray_hit, bool)
+    return SeenSpace(free, hit, columns | (free | hit).any(axis=0))
+
+
+def carve(sigma: torch.Tensor, carvable: np.ndarray | torch.Tensor) -> torch.Tensor:
+    """
+    Return ``sigma`` with zero density in the ``carvable`` voxels at every future time.
+
+    sigma: [B, T, Z, Y, X] or [T, Z, Y, X]; carvable: [Z, Y, X] bool (or [B, Z, Y, X] for a
+    batch). A new tensor; ``sigma`` is left as it is.
+    """
+    mask = torch.as_tensor(np.asarray(carvable) if not torch.is_tensor(carvable) else carvable,
+                           dtype=torch.bool, device=sigma.device)
+    if sigma.dim() == 5 and mask.dim() == 4:
+        mask = mask[:, None]  # [B, 1, Z, Y, X]: one mask for every future time
+    return sigma.masked_fill(mask, 0.0)
