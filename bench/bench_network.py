@@ -132,6 +132,9 @@ def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: n
     """
     Median / p95 of voxelize + network + render (5 x 30k rays), and the split.
 
+    "voxelize" is the network's whole input (batch.network_input): with
+    model.free_space_input it includes tracing the newest sweep's free space.
+
     precision "bf16" runs the network under torch.autocast as the Forecaster does when
     its precision resolves to bf16 (CPUs with native bf16); the density stays float32.
 
@@ -140,8 +143,8 @@ def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: n
     trained network when only random weights exist (random weights leave half of all
     voxels opaque and make rays stop unrealistically early).
     """
+    from occ_forecast_ros.core.batch import network_input
     from occ_forecast_ros.core.render import OCCUPIED_SIGMA, render
-    from occ_forecast_ros.core.voxelize import voxelize
 
     h, grid = config.horizon, config.grid
     poses = np.asarray(sample.T_ref_output)
@@ -160,13 +163,14 @@ def online_step_ms(config: Config, model: torch.nn.Module, sample, directions: n
         if idle_gate is not None and i >= warmup:
             gated += wait_until_idle(idle_gate, max_wait_s)
         t0 = time.perf_counter()
-        occ = voxelize([sample.input_points], h.n_input, grid)
+        occ = network_input([sample], config)
         t1 = time.perf_counter()
         with torch.inference_mode():
             with torch.autocast("cpu", dtype=torch.bfloat16, enabled=precision == "bf16"):
                 sigma = model(occ).float()
             if density == "occupied":
-                sigma = (occ.amax(dim=1, keepdim=True) * OCCUPIED_SIGMA).expand_as(sigma)
+                past = occ[:, :h.n_input].amax(dim=1, keepdim=True)
+                sigma = (past * OCCUPIED_SIGMA).expand_as(sigma)
             t2 = time.perf_counter()
             render(sigma.contiguous(), o_t, e_t, t_idx, valid, grid, early_stop_eps=1e-4)
         t3 = time.perf_counter()
@@ -191,7 +195,7 @@ def forward_ms(config: Config, reps: int, fuse: bool = False) -> float:
     model = OccupancyNet(config).eval()
     if fuse:
         model = fuse_for_inference(model)
-    occ = (torch.rand(1, config.horizon.n_input, *config.grid.shape_zyx) < 0.02).float()
+    occ = (torch.rand(1, model.n_slices, *config.grid.shape_zyx) < 0.02).float()
     times = []
     with torch.inference_mode():
         model(occ)  # warm-up (allocator, kernels)
@@ -218,7 +222,7 @@ def inference_variants(config: Config, reps: int = 15) -> dict[str, float]:
         "inference_mode + channels_last": (base_cl, torch.inference_mode),
         "inference_mode + BN folded + channels_last": (fused_cl, torch.inference_mode),
     }
-    occ = (torch.rand(1, config.horizon.n_input, *config.grid.shape_zyx) < 0.02).float()
+    occ = (torch.rand(1, model.n_slices, *config.grid.shape_zyx) < 0.02).float()
     times: dict[str, list[float]] = {k: [] for k in variants}
     for model, ctx in variants.values():
         with ctx():

@@ -259,9 +259,16 @@ class ModelConfig:
     encoder_widths: tuple[int, ...] = PAPER_ENCODER_WIDTHS
     encoder_layers: tuple[int, ...] = (2, 2, 3, 6, 5)
     decoder_widths: tuple[int, ...] = (128, 64)
+    # Also feed the network the voxels the newest sweep's rays crossed (Z more input
+    # channels, core/free_space.py): binary occupancy alone cannot tell space seen empty
+    # from space never observed. False = the paper's input.
+    free_space_input: bool = False
 
     def __post_init__(self) -> None:
         _check_choice("model.variant", self.variant, MODEL_VARIANTS)
+        if not isinstance(self.free_space_input, bool):
+            raise ConfigError(f"model.free_space_input = {self.free_space_input!r} must be "
+                              f"true or false")
         if len(self.encoder_widths) != 5:
             raise ConfigError(f"model.encoder_widths = {list(self.encoder_widths)} "
                               f"must have 5 entries")

@@ -194,6 +194,18 @@ def test_carving_removes_density_the_t0_sweep_saw_through(config):
         Forecaster(WallModel(config, x_wall=5.0), config, free_space="cut")
 
 
+def test_a_network_with_free_space_input_gets_the_t0_sweeps_free_space(config):
+    with_free = config.replace(model=replace(config.model, free_space_input=True))
+    torch.manual_seed(0)
+    fc = Forecaster(OccupancyNet(with_free), with_free, sensor="vlp16", max_rays=500,
+                    free_space="keep")
+    for k in range(3):
+        fc.add_frame(frame(1.0 + 0.1 * k))
+    out = fc.forecast(render_future=False, visibility=False)
+    assert out.sigma.shape == (2,) + GRID.shape_zyx
+    assert "visibility" in out.timings_ms  # traced for the network, though no BEV asked
+
+
 def test_given_future_poses_and_stationary_model(config):
     model = WallModel(config, x_wall=5.0)
     fc = Forecaster(model, config, sensor="vlp16", motion_model="stationary", max_rays=500,

@@ -1,15 +1,19 @@
 """Free space of the newest sweep and carving it out of a density, by hand and end to end."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
 
 from helpers import configs
 from occ_forecast_ros.config import GridConfig
+from occ_forecast_ros.core.batch import collate_samples, network_input
 from occ_forecast_ros.core.free_space import carve, check_free_space, seen_by_newest_sweep
 from occ_forecast_ros.evaluation.predictors import ModelPredictor
 from occ_forecast_ros.io.frames import Sample
+from occ_forecast_ros.learning.model import OccupancyNet
 
 # 4 voxels of 1 m along x, one along y and z: [0, 4) x [0, 1) x [0, 1).
 ROW = GridConfig((0.0, 4.0), (0.0, 1.0), (0.0, 1.0), 1.0)
@@ -112,3 +116,23 @@ def test_the_model_predictor_carves_a_phantom_the_newest_sweep_saw_through():
     assert carved[1] == pytest.approx(2.03, abs=0.02)
     with pytest.raises(ValueError, match="free_space"):
         ModelPredictor(net, config, free_space="cut")
+
+
+def test_network_input_appends_the_newest_sweeps_free_space_when_asked():
+    config = configs.tiny_config(half_width=8.0, z_range=(-1.0, 1.0), voxel_size=0.5,
+                                 n_in=2, n_out=1)
+    with_free = config.replace(model=replace(config.model, free_space_input=True))
+    s = sample_with([(6.2, 0.1, 0.1)], older=[(-3.0, 0.1, 0.1)], origin=(0.0, 0.1, 0.1))
+    plain = network_input([s], config)
+    both = network_input([s], with_free)
+    assert plain.shape == (1, 2) + config.grid.shape_zyx
+    assert both.shape == (1, 3) + config.grid.shape_zyx
+    torch.testing.assert_close(both[:, :2], plain)
+    seen = seen_by_newest_sweep(s, config.grid)
+    np.testing.assert_array_equal(both[0, 2].numpy(), seen.free.astype(np.float32))
+    assert both[0, 2].sum() == 12  # the 12 voxels from 0 to 6 m; the older sweep adds none
+    # The batch, the network and the evaluation's predictor take the extra slice.
+    net = OccupancyNet(with_free).eval()
+    batch = collate_samples([s, s], with_free)
+    assert net(batch.occupancy).shape == (2, 1) + config.grid.shape_zyx
+    assert np.isfinite(ModelPredictor(net, with_free).predict(s).depth).all()

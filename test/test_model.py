@@ -1,10 +1,12 @@
 """The occupancy network: faithful parameter counts, output shapes, density >= 0, BN folding."""
+from dataclasses import replace
+
 import pytest
 import torch
 
 from helpers.configs import tiny_config
 from helpers.training import synthetic_samples, training_config
-from occ_forecast_ros.config import PRESETS, ModelConfig
+from occ_forecast_ros.config import PRESETS, ConfigError, ModelConfig
 from occ_forecast_ros.core.batch import collate_samples
 from occ_forecast_ros.learning.model import OccupancyNet, fuse_for_inference
 from occ_forecast_ros.learning.train import forward_loss
@@ -44,8 +46,21 @@ def test_output_shape_and_non_negative_density(variant):
 
 def test_wrong_input_shape_names_the_dimensions():
     model = OccupancyNet(tiny_config(half_width=6.4))
-    with pytest.raises(ValueError, match="T_in=2, Z=4; the model expects T_in=3"):
+    with pytest.raises(ValueError, match="has 2 slices, Z=4; the model expects T_in=3, Z=5"):
         model(torch.zeros(1, 2, 4, 32, 32))
+
+
+def test_free_space_input_is_one_more_slice_of_z_channels():
+    config = tiny_config(half_width=6.4)
+    with_free = config.replace(model=replace(config.model, free_space_input=True))
+    plain, free = OccupancyNet(config), OccupancyNet(with_free)
+    z = config.grid.shape_zyx[0]
+    assert free.skip.in_channels == plain.skip.in_channels + z
+    assert free(torch.zeros(1, 4, z, 32, 32)).shape == (1, 2, z, 32, 32)
+    with pytest.raises(ValueError, match="expects T_in=3 \\+ 1 free-space slice"):
+        free(torch.zeros(1, 3, z, 32, 32))
+    with pytest.raises(ConfigError, match="model.free_space_input = 'yes' must be true or false"):
+        replace(config.model, free_space_input="yes")
 
 
 def test_folding_batchnorm_keeps_the_output():

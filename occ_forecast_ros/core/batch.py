@@ -14,6 +14,7 @@ import torch
 
 from ..config import Config
 from ..io.frames import Sample
+from .free_space import SeenSpace, seen_by_newest_sweep
 from .voxelize import voxelize
 
 
@@ -22,7 +23,8 @@ class Batch:
     """
     A batch on one device. Rays are padded to the longest sample; `valid` marks real ones.
 
-    occupancy: [B, T_in, Z, Y, X] float32 binary input occupancy.
+    occupancy: [B, T_in, Z, Y, X] float32 binary input occupancy (network_input; one more
+        slice, the newest sweep's free space, with config.model.free_space_input).
     origins / ends: [B, R, 3] float32 future ray origins and real returns (reference frame).
     t_index: [B, R] int64 output time index of every ray.
     valid: [B, R] bool.
@@ -52,12 +54,36 @@ def select_rays(sample: Sample, rays_per_sample: int, rng: np.random.Generator |
     return origins, ends, t_index
 
 
-def collate_samples(samples: Sequence[Sample], config: Config, device: torch.device | str = "cpu",
-                    rays_per_sample: int = 0, rng: np.random.Generator | None = None) -> Batch:
-    """Voxelize the inputs and pad the future rays of a list of samples into one Batch."""
+def network_input(samples: Sequence[Sample], config: Config, device: torch.device | str = "cpu",
+                  seen: Sequence[SeenSpace] | None = None) -> torch.Tensor:
+    """
+    Return the network's input for ``samples``: [B, T_in, Z, Y, X] float32.
+
+    The binary occupancy of every past sweep; with config.model.free_space_input one more
+    slice, 1 where a ray of the newest sweep crossed the voxel. ``seen``: each sample's
+    seen_by_newest_sweep, when the caller has it already.
+    """
     device = torch.device(device)
     occupancy = voxelize([s.input_points for s in samples], config.horizon.n_input,
                          config.grid, device=device)
+    if not config.model.free_space_input:
+        return occupancy
+    if seen is None:
+        seen = [seen_by_newest_sweep(s, config.grid) for s in samples]
+    free = torch.from_numpy(np.stack([v.free for v in seen])).to(device, torch.float32)
+    return torch.cat([occupancy, free[:, None]], dim=1)
+
+
+def collate_samples(samples: Sequence[Sample], config: Config, device: torch.device | str = "cpu",
+                    rays_per_sample: int = 0, rng: np.random.Generator | None = None,
+                    seen: Sequence[SeenSpace] | None = None) -> Batch:
+    """
+    Build the network input and pad the future rays of a list of samples into one Batch.
+
+    ``seen``: as network_input.
+    """
+    device = torch.device(device)
+    occupancy = network_input(samples, config, device, seen)
     rays = [select_rays(s, rays_per_sample, rng) for s in samples]
     r_max = max(1, max(len(e) for _, e, _ in rays))
     b = len(samples)

@@ -94,10 +94,11 @@ class ModelPredictor:
 
     def predict(self, sample: Sample) -> Prediction:
         with torch.inference_mode():
-            batch = collate_samples([sample], self.config, self.device)
+            seen = seen_by_newest_sweep(sample, self.config.grid)
+            batch = collate_samples([sample], self.config, self.device, seen=[seen])
             sigma = self.model(batch.occupancy).float()
             if self.free_space == "carve":
-                sigma = carve(sigma, seen_by_newest_sweep(sample, self.config.grid).carvable)
+                sigma = carve(sigma, seen.carvable)
             result = render(sigma, batch.origins, batch.ends, batch.t_index, batch.valid,
                             self.config.grid)
             depth = result.estimate(self.depth_estimate)[0].cpu().numpy().astype(np.float64)

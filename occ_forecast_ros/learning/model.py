@@ -110,6 +110,9 @@ class OccupancyNet(nn.Module):
     """
     Binary past occupancy [B, T_in, Z, Y, X] -> future density sigma >= 0 [B, T_out, Z, Y, X].
 
+    With ``model.free_space_input`` the input has one more slice, [B, T_in + 1, Z, Y, X]:
+    the voxels the newest sweep's rays crossed (core/batch.network_input builds it).
+
     The static variant predicts one grid and expands it over T_out (a view, no copy).
     Y and X need not be multiples of 4: the input is zero-padded up to one and the output
     cropped back, since the two stride-2 deconvolutions return 4 * (size // 4).
@@ -122,8 +125,10 @@ class OccupancyNet(nn.Module):
         self.n_input = config.horizon.n_input
         self.n_output = config.horizon.n_output
         self.shape_zyx = config.grid.shape_zyx
+        # Input slices: one per past sweep, plus the newest sweep's free space if asked.
+        self.n_slices = self.n_input + int(mc.free_space_input)
         n_z = self.shape_zyx[0]
-        c_in = self.n_input * n_z
+        c_in = self.n_slices * n_z
         c_out = output_channels(mc.variant, self.n_output, n_z)
         self.encoder = Encoder(c_in, mc.encoder_layers, mc.encoder_widths)
         self.decoder = Decoder(self.encoder.out_channels, mc.decoder_widths, c_out)
@@ -132,10 +137,11 @@ class OccupancyNet(nn.Module):
     def logits(self, occupancy: torch.Tensor) -> torch.Tensor:
         """Pre-activation output [B, C_out, Y, X] (C_out as in output_channels)."""
         b, t, z, y, x = occupancy.shape
-        if (t, z) != (self.n_input, self.shape_zyx[0]):
+        if (t, z) != (self.n_slices, self.shape_zyx[0]):
+            free = " + 1 free-space slice" if self.n_slices > self.n_input else ""
             raise ValueError(
-                f"input occupancy has T_in={t}, Z={z}; the model expects "
-                f"T_in={self.n_input}, Z={self.shape_zyx[0]}")
+                f"input occupancy has {t} slices, Z={z}; the model expects "
+                f"T_in={self.n_input}{free}, Z={self.shape_zyx[0]}")
         image = occupancy.reshape(b, t * z, y, x)
         pad_y, pad_x = (-y) % 4, (-x) % 4
         if pad_y or pad_x:

@@ -6,7 +6,9 @@ the frames the model needs by time (the checkpoint's `horizon.input_period_s`, w
 `horizon.tolerance_s`), and on request (`forecast`) runs the whole online chain:
 
     history -> samples.make_sample (reference frame = sensor at t0, ego box removed)
-            -> voxelize -> OccupancyNet -> density sigma [T_out, Z, Y, X]
+            -> free_space.seen_by_newest_sweep (what the t0 sweep saw empty, hit, observed)
+            -> batch.network_input -> OccupancyNet -> density sigma [T_out, Z, Y, X]
+            -> free_space.carve (zero density where the t0 sweep saw empty space)
             -> occupancy probability (render.occupancy_probability)
             -> future sensor poses (constant-velocity extrapolation by default)
             -> rendered future scans: a sensor model's rays cast from each future pose
@@ -39,7 +41,7 @@ from ..config import Config
 from ..device import resolve_device
 from ..io.frames import Frame
 from .self_check import SelfCheck
-from ..core.voxelize import voxelize
+from ..core.batch import network_input
 
 
 # A rendered depth this close to where the ray leaves the grid (in voxels) means the ray
@@ -479,22 +481,23 @@ class Forecaster:
         sample = samples.make_sample(list(inputs), None, cfg, output_poses_world=future_poses_world)
         timings["prepare"] = _ms_since(t_start)
 
+        seen = None
+        if visibility or self.free_space == "carve" or cfg.model.free_space_input:
+            t = time.perf_counter()
+            seen = free_space_mod.seen_by_newest_sweep(sample, grid)
+            timings["visibility"] = _ms_since(t)
         t = time.perf_counter()
-        occupancy = voxelize([sample.input_points], h.n_input, grid, device=self.device)
+        occupancy = network_input([sample], cfg, self.device,
+                                  seen=[seen] if seen is not None else None)
         with torch.inference_mode(), torch.autocast(self.device.type, dtype=torch.bfloat16,
                                                     enabled=self.precision == "bf16"):
             # A channels_last network (model.prepare_for_inference) hands back a strided
             # view: make it dense once, here, or every later pass (probability, renderer,
             # threshold, BEV max) walks it out of order (measured: BEV 8 ms instead of 1).
             sigma = self.model(occupancy).float().contiguous()  # [1, T_out, Z, Y, X]
-        timings["network"] = _ms_since(t)
-        seen = None
-        if visibility or self.free_space == "carve":
-            t = time.perf_counter()
-            seen = free_space_mod.seen_by_newest_sweep(sample, grid)
             if self.free_space == "carve":
                 sigma = free_space_mod.carve(sigma, seen.carvable)
-            timings["visibility"] = _ms_since(t)
+        timings["network"] = _ms_since(t)
         probability = render_mod.occupancy_probability(sigma)
 
         T_ref_future = np.asarray(sample.T_ref_output, dtype=np.float64)
