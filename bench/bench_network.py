@@ -222,7 +222,7 @@ def inference_variants(config: Config, reps: int = 15) -> dict[str, float]:
         "inference_mode + channels_last": (base_cl, torch.inference_mode),
         "inference_mode + BN folded + channels_last": (fused_cl, torch.inference_mode),
     }
-    occ = (torch.rand(1, model.n_slices, *config.grid.shape_zyx) < 0.02).float()
+    occ = (torch.rand(1, base.n_slices, *config.grid.shape_zyx) < 0.02).float()
     times: dict[str, list[float]] = {k: [] for k in variants}
     for model, ctx in variants.values():
         with ctx():

@@ -89,7 +89,7 @@ def test_pooled_protocol_and_a_bad_protocol(small_bag, tmp_path, capsys):
 
 
 def test_free_space_modes_score_the_same_rays_and_are_recorded(small_bag, small_checkpoint,
-                                                              tmp_path, capsys):
+                                                               tmp_path, capsys):
     args = ["evaluate", "--checkpoint", str(small_checkpoint), "--max-samples", "1",
             "--plots", "0", "--no-progress", str(small_bag)]
     reports = {}
