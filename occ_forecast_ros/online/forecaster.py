@@ -462,8 +462,8 @@ class Forecaster:
         render_future: False skips the rendered future scans (future_points is then a list
         of empty arrays): the costliest stage after the network, for a caller that does not
         need them. visibility: False skips the t0 rays' observed-column mask (every column
-        counts as observed), which only the BEV grids use; the t0 sweep's free space is
-        traced anyway when free_space is "carve".
+        counts as observed), which only the BEV grids use; the t0 sweep is traced anyway
+        when free_space is "carve" or the network takes its free space as input.
         """
         cfg, grid, h = self.config, self.config.grid, self.config.horizon
         timings: dict[str, float] = {}
