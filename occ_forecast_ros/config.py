@@ -470,8 +470,11 @@ PRESETS: dict[str, Config] = {
     # Training: 16k rays per sample, the paper's schedule (15 epochs, lr x0.1 every 5)
     # compressed to 4 epochs with the x0.1 decay after 3, to fit `make train-demo` into
     # ~30 minutes per checkpoint on the shared 2 cores.
+    # cpu-1s also takes the newest sweep's free space as input (model.free_space_input,
+    # docs/learning.md "The network").
     "cpu-1s": Config(name="cpu-1s", grid=CPU_GRID, horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
-                     model=CPU_MODEL, train=CPU_TRAIN),
+                     model=dataclasses.replace(CPU_MODEL, free_space_input=True),
+                     train=CPU_TRAIN),
     # 2 Hz logs (nuScenes keyframes, slow-rate LiDARs): 2 in / 2 out at 0.5 s, with the
     # nuScenes presets' 0.1 s tolerance for irregular keyframe spacing.
     "cpu-2hz-1s": Config(name="cpu-2hz-1s", grid=CPU_GRID,
