@@ -79,6 +79,8 @@ def seen_by_newest_sweep(sample: Sample, grid: GridConfig, max_rays: int = MAX_R
     origins = np.broadcast_to(np.asarray(sample.input_origins[-1], np.float32), returns.shape)
     free, ray_hit = ray_visibility(np.ascontiguousarray(origins), returns, grid)
     free = np.asarray(free, bool)
+    # The kernel places an end point in float32; a return on a voxel face may land in the
+    # neighbour there, which its ray then does not mark free: keep both voxels.
     hit |= np.asarray(ray_hit, bool)
     return SeenSpace(free, hit, columns | (free | hit).any(axis=0))
 
@@ -90,8 +92,7 @@ def carve(sigma: torch.Tensor, carvable: np.ndarray | torch.Tensor) -> torch.Ten
     sigma: [B, T, Z, Y, X] or [T, Z, Y, X]; carvable: [Z, Y, X] bool (or [B, Z, Y, X] for a
     batch). A new tensor; ``sigma`` is left as it is.
     """
-    mask = torch.as_tensor(np.asarray(carvable) if not torch.is_tensor(carvable) else carvable,
-                           dtype=torch.bool, device=sigma.device)
+    mask = torch.as_tensor(carvable, dtype=torch.bool, device=sigma.device)
     if sigma.dim() == 5 and mask.dim() == 4:
         mask = mask[:, None]  # [B, 1, Z, Y, X]: one mask for every future time
     return sigma.masked_fill(mask, 0.0)

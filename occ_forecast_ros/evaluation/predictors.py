@@ -94,8 +94,11 @@ class ModelPredictor:
 
     def predict(self, sample: Sample) -> Prediction:
         with torch.inference_mode():
-            seen = seen_by_newest_sweep(sample, self.config.grid)
-            batch = collate_samples([sample], self.config, self.device, seen=[seen])
+            # The newest sweep is traced once, for carving and the network's input alike.
+            needs_trace = self.free_space == "carve" or self.config.model.free_space_input
+            seen = seen_by_newest_sweep(sample, self.config.grid) if needs_trace else None
+            batch = collate_samples([sample], self.config, self.device,
+                                    seen=[seen] if seen is not None else None)
             sigma = self.model(batch.occupancy).float()
             if self.free_space == "carve":
                 sigma = carve(sigma, seen.carvable)
