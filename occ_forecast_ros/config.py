@@ -48,7 +48,7 @@ def _check_choice(key: str, value: Any, choices: tuple[str, ...]) -> None:
 
 
 #: The reference frames a grid can be laid in (GridConfig.frame).
-REFERENCE_FRAMES = ("sensor", "level")
+REFERENCE_FRAMES = ("sensor", "level", "level_base")
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,11 @@ class GridConfig:
       * ``"sensor"``: the LiDAR frame at t0, as in the paper (the paper presets);
       * ``"level"``: origin at the LiDAR at t0, z up along the odometry frame's z, x along
         the heading of base_link (the vehicle), whatever the LiDAR's mounting yaw, tilt
-        or roll; so one checkpoint serves any mounting (the CPU presets).
+        or roll; so one checkpoint serves any mounting;
+      * ``"level_base"``: the same axes, with the origin moved down from the LiDAR by its
+        height above base_link, so z is height above base_link's plane whatever the
+        mounting height: the road lies in the same layer for every LiDAR (the CPU
+        presets; ``base_height_m``).
     The voxel size is the same along x, y and z, so renderer distances in voxel units
     convert to metres by one factor. Tensors index it as [..., Z, Y, X].
     """
@@ -175,6 +179,10 @@ class GridConfig:
     def z_centres(self) -> np.ndarray:
         """(Z,) float64 height of each layer's centre."""
         return self.centres(2, np.arange(self.shape_zyx[0]))
+
+    def base_height_m(self, lidar_height_m: float) -> float:
+        """Height of base_link's plane in this grid, for a LiDAR lidar_height_m above it."""
+        return 0.0 if self.frame == "level_base" else -float(lidar_height_m)
 
     def layers_between(self, z_low: float, z_high: float) -> np.ndarray:
         """(Z,) bool: layers whose centre lies in the closed band [z_low, z_high]."""
@@ -443,7 +451,7 @@ _SECTIONS = {"grid": GridConfig, "horizon": HorizonConfig, "model": ModelConfig,
 # presets. CPU presets are chosen by measurement (BENCHMARKS.md).
 
 PAPER_GRID = GridConfig()
-CPU_GRID = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-2.4, 2.4), 0.4, frame="level")
+CPU_GRID = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-0.6, 4.2), 0.4, frame="level_base")
 CPU_MODEL = ModelConfig(variant="dynamic", encoder_widths=(16, 32, 64, 128, 128),
                         decoder_widths=(64, 32))
 CPU_TRAIN = TrainConfig(batch_size=2, epochs=4, lr_decay_epochs=3, rays_per_sample=16384)

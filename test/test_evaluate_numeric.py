@@ -178,19 +178,24 @@ def test_baselines_through_the_command(wall_bag, tmp_path, poses):
     assert math.isfinite(report["voxel_ray_tracing"]["mean"]["chamfer_near_field"])
 
 
-def test_level_frame_scores_a_yawed_and_tilted_mount_the_same(tmp_path):
+@pytest.mark.parametrize("frame", ["level", "level_base"])
+def test_level_frame_scores_a_yawed_and_tilted_mount_the_same(tmp_path, frame):
     """
     The LiDAR is yawed 90 deg and tilted 10 deg on its mount.
 
-    In the level reference frame (grid.frame = "level": level, along base_link's heading,
-    at the LiDAR) the wall is the same plane x = X_w and every figure is the hand-computed
-    one; in the LiDAR frame it is not.
+    In the level reference frames (grid.frame = "level": level, along base_link's heading,
+    at the LiDAR; "level_base": the same, on base_link's plane, its z range raised by the
+    mount height so it holds the same voxels) the wall is the same plane x = X_w and every
+    figure is the hand-computed one; in the LiDAR frame it is not.
     """
     c, s = np.cos(np.deg2rad(10)), np.sin(np.deg2rad(10))
     tilt = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
     yaw = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])
     bag = write_wall_bag(tmp_path / "turned.mcap", yaw @ tilt)
-    level = CONFIG.replace(grid=replace(CONFIG.grid, frame="level"))
+    z_lo, z_hi = CONFIG.grid.z_range
+    raise_by = MOUNT_Z if frame == "level_base" else 0.0
+    level = CONFIG.replace(grid=replace(CONFIG.grid, frame=frame,
+                                        z_range=(z_lo + raise_by, z_hi + raise_by)))
     methods = [WallPredictor("perfect"), RayTracingPredictor(), VoxelRayTracingPredictor(level)]
     report = evaluate([bag], level, tmp_path / "level", methods=methods, n_plots=0,
                       progress=False)

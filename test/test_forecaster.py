@@ -387,20 +387,24 @@ def test_precision_names_are_checked(config, net):
         Forecaster(net, config, precision="fp16")
 
 
-def test_level_frame_outputs_follow_the_vehicle_not_the_lidar_mount():
+@pytest.mark.parametrize("frame", ["level", "level_base"])
+def test_level_frame_outputs_follow_the_vehicle_not_the_lidar_mount(frame):
     """
     A LiDAR yawed 90 deg on a vehicle heading 30 deg, with grid.frame = "level".
 
     The forecast's reference frame, and so the BEV grid the node publishes, is level
-    along the vehicle's heading at the LiDAR; the rendered wall lands at the same world
-    place.
+    along the vehicle's heading at the LiDAR ("level_base": 1.2 m below it, on
+    base_link's plane); the rendered wall lands at the same world place.
     """
     heading = np.deg2rad(30)
     c, s = np.cos(heading), np.sin(heading)
     R_heading = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
     mount = make_transform(np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]), (0.5, 0.0, 1.2))
     config = tiny_config(n_in=2, n_out=1)
-    config = config.replace(grid=replace(config.grid, frame="level"))
+    lowered = 1.2 if frame == "level_base" else 0.0  # the grid holds the same voxels
+    z_lo, z_hi = config.grid.z_range
+    config = config.replace(grid=replace(config.grid, frame=frame,
+                                         z_range=(z_lo + lowered, z_hi + lowered)))
     fc = Forecaster(WallModel(config, 4.0), config, sensor=sensors.get_sensor("vlp16"),
                     free_space="keep")
     for k in range(2):
@@ -411,11 +415,11 @@ def test_level_frame_outputs_follow_the_vehicle_not_the_lidar_mount():
     out = fc.forecast()
     T_world_sensor = T_world_base @ mount
     np.testing.assert_allclose(out.T_world_ref[:3, :3], R_heading, atol=1e-9)
-    np.testing.assert_allclose(out.T_world_ref[:3, 3], T_world_sensor[:3, 3], atol=1e-9)
+    origin = T_world_sensor[:3, 3] - (0.0, 0.0, lowered)
+    np.testing.assert_allclose(out.T_world_ref[:3, 3], origin, atol=1e-9)
     corner = bev_origin(out, config.grid)
     np.testing.assert_allclose(corner[:3, :3], R_heading, atol=1e-9)
-    np.testing.assert_allclose(corner[:3, 3], T_world_sensor[:3, 3] + R_heading @ [-8.0, -8.0, 0],
-                               atol=1e-9)
+    np.testing.assert_allclose(corner[:3, 3], origin + R_heading @ [-8.0, -8.0, 0], atol=1e-9)
     # The wall stands 4 m ahead of the LiDAR along the vehicle's heading (not the LiDAR's
     # x axis, which points to the vehicle's left): the rendered points straight ahead
     # lie in the wall's voxel column x_ref in [4, 4.5).

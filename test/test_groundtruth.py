@@ -17,7 +17,7 @@ from occ_forecast_ros.sim.simulate import simulate
 REPO = Path(__file__).resolve().parents[1]
 GRIDS = {
     0.2: GridConfig((-25.0, 25.0), (-25.0, 25.0), (-3.2, 3.2), 0.2),
-    0.4: preset("cpu-1s").grid,
+    0.4: GridConfig((-40.0, 40.0), (-40.0, 40.0), (-2.4, 2.4), 0.4),  # in the LiDAR frame
 }
 
 

@@ -1,6 +1,7 @@
 """Bad input never kills the node; bad start-up fails clearly; parameters and help."""
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 from pathlib import Path
 
@@ -104,3 +105,7 @@ def test_bev_columns_use_the_obstacle_band():
     assert mask.tolist() == [False, True, True, True, True, True, True, False]
     assert bev_layers(grid, 1.7, (-100.0, 100.0)).all()
     assert not bev_layers(grid, 1.7, (10.0, 20.0)).any()
+    # In a level_base grid z is already height above base: the band is read as it is.
+    base = dataclasses.replace(grid, frame="level_base")
+    assert bev_layers(base, 1.7, (0.3, 3.0)).tolist() == [False] * 5 + [True] * 3
+    assert bev_layers(base, 1.7, (0.3, 3.0)).tolist() == bev_layers(base, 0.5, (0.3, 3.0)).tolist()

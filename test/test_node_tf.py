@@ -73,15 +73,18 @@ def check_grids_placed(grids, stamps: list[int], T_base_lidar: np.ndarray, grid)
 
     Each grid's origin = the level pose of the reference frame at its stamp, times the
     grid's lower corner: at odometry x mount, turned by the LiDAR's yaw (grid.frame
-    "sensor") or by base_link's heading ("level").
+    "sensor") or by base_link's heading ("level"; "level_base" also lowered by the
+    LiDAR's height above base_link).
     """
     assert grids
     for g in grids:
         assert g.stamp_ns in stamps and g.frame_id == "odom"
         T_odom_base = make_transform(t=(SPEED * (g.stamp_ns - START_NS) * 1e-9, 0.0, 0.0))
         T_ref = yaw_only(T_odom_base @ T_base_lidar)
-        if grid.frame == "level":
+        if grid.frame in ("level", "level_base"):
             T_ref = make_transform(yaw_only(T_odom_base)[:3, :3], T_ref[:3, 3])
+        if grid.frame == "level_base":
+            T_ref[2, 3] -= T_base_lidar[2, 3]
         expected = T_ref @ make_transform(t=(grid.x_range[0], grid.y_range[0], 0.0))
         np.testing.assert_allclose(g.origin_xyz, expected[:3, 3], atol=1e-4)
         q = matrix_to_quat(expected[:3, :3])
@@ -89,7 +92,7 @@ def check_grids_placed(grids, stamps: list[int], T_base_lidar: np.ndarray, grid)
                 or np.allclose(g.origin_quat_xyzw, -q, atol=1e-5))
 
 
-@pytest.mark.parametrize("frame", ["sensor", "level"])
+@pytest.mark.parametrize("frame", ["sensor", "level", "level_base"])
 def test_mount_through_a_static_chain_from_the_replayed_tf_static(tmp_path: Path, frame: str):
     config = node_config()
     config = config.replace(grid=replace(config.grid, frame=frame))

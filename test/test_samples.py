@@ -237,8 +237,34 @@ def test_level_reference_frame_is_level_along_the_heading_at_the_sensor():
     np.testing.assert_allclose(T[:3, :3], rot_z(0.4), atol=1e-12)  # base_link's heading, level
     np.testing.assert_allclose(T[:3, 3], frame.T_world_sensor[:3, 3], atol=1e-12)  # at the LiDAR
     np.testing.assert_allclose(reference_pose(frame, "sensor"), frame.T_world_sensor)
-    with pytest.raises(ValueError, match="'tilted' is not one of sensor, level"):
+    base = reference_pose(frame, "level_base")  # the same axes, 1.8 m lower: base_link's plane
+    np.testing.assert_allclose(base[:3, :3], T[:3, :3], atol=1e-12)
+    np.testing.assert_allclose(base[:3, 3], T[:3, 3] - (0.0, 0.0, 1.8), atol=1e-12)
+    with pytest.raises(ValueError, match="'tilted' is not one of sensor, level, level_base"):
         reference_pose(frame, "tilted")
+
+
+def test_level_base_samples_do_not_depend_on_the_mounting_height():
+    """
+    In the level_base frame z is height above base_link: a LiDAR mounted 1.2 m or 2.2 m up
+    on the same spot gives the same points and voxels, the road in the same layer; the
+    level frame moves them by the 1 m difference.
+    """
+    low = make_transform(np.eye(3), (1.0, 0.0, 1.2))
+    high = make_transform(rot_x(np.deg2rad(10)), (1.0, 0.0, 2.2))
+    cfg = level_config()
+    cfg = cfg.replace(grid=replace(cfg.grid, z_range=(-0.6, 4.2), frame="level_base"))
+    a = make_sample(*[[f] for f in mounted_frames(low)], cfg)
+    b = make_sample(*[[f] for f in mounted_frames(high)], cfg)
+    np.testing.assert_allclose(a.input_points, b.input_points, atol=1e-4)
+    np.testing.assert_allclose(a.output_points, b.output_points, atol=1e-4)
+    np.testing.assert_allclose(a.input_origins[:, 2], 1.2, atol=1e-6)  # the LiDAR, in the grid
+    np.testing.assert_allclose(b.input_origins[:, 2], 2.2, atol=1e-6)
+    grid_a = voxelize([a.input_points], 1, cfg.grid)
+    assert float(grid_a.sum()) > 1000 and bool((grid_a == voxelize([b.input_points], 1, cfg.grid)).all())
+    level = cfg.replace(grid=replace(cfg.grid, frame="level"))
+    c = make_sample(*[[f] for f in mounted_frames(high)], level)
+    np.testing.assert_allclose(c.input_points[:, 2], b.input_points[:, 2] - 2.2, atol=1e-4)
 
 
 def test_level_samples_do_not_depend_on_the_mounting_rotation():

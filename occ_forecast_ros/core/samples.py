@@ -6,8 +6,8 @@ t0 - k * input_period_s (k = n_input-1 .. 1) and output frames at
 t0 + k * output_period_s (k = 1 .. n_output); for each wanted time the frame nearest to
 it is taken if it lies within tolerance_s, and a window that misses any frame is
 skipped and counted, never filled in. Everything is expressed in the reference frame:
-the sensor frame at t0, or the level frame at the sensor (config.grid.frame,
-``reference_pose``). Points inside the ego-vehicle box (config.samples, sensor
+the sensor frame at t0, or a level frame at the sensor or below it on base_link's plane
+(config.grid.frame, ``reference_pose``). Points inside the ego-vehicle box (config.samples, sensor
 frame) are dropped; there is no range cut.
 
 The builder keeps only the frames that a window still to be decided can use, so memory
@@ -65,15 +65,21 @@ def reference_pose(frame: Frame, kind: str) -> np.ndarray:
 
     "sensor": the LiDAR frame itself. "level": origin at the LiDAR, rotation about the
     world z only, by the heading of base_link (T_world_sensor @ inv(T_base_sensor)): the
-    same frame for any mounting yaw, tilt or roll of the LiDAR.
+    same frame for any mounting yaw, tilt or roll of the LiDAR. "level_base": the level
+    frame moved down by the LiDAR's height above base_link (T_base_sensor's z), so that
+    its z is height above base_link's plane for any mounting height: a voxel layer then
+    holds the same slice of the world (the road, say) on every vehicle.
     """
     T_world_sensor = np.asarray(frame.T_world_sensor, dtype=np.float64)
     if kind == "sensor":
         return T_world_sensor.copy()
-    if kind != "level":
-        raise ValueError(f"reference frame {kind!r} is not one of sensor, level")
-    T_world_ref = yaw_only(T_world_sensor @ invert(np.asarray(frame.T_base_sensor, np.float64)))
+    if kind not in ("level", "level_base"):
+        raise ValueError(f"reference frame {kind!r} is not one of sensor, level, level_base")
+    T_base_sensor = np.asarray(frame.T_base_sensor, np.float64)
+    T_world_ref = yaw_only(T_world_sensor @ invert(T_base_sensor))
     T_world_ref[:3, 3] = T_world_sensor[:3, 3]
+    if kind == "level_base":
+        T_world_ref[2, 3] -= T_base_sensor[2, 3]
     return T_world_ref
 
 

@@ -265,8 +265,8 @@ class ForecasterNode(LifecycleNode):
                 band = list(getattr(self.p, name))
                 raise StartupError(
                     f"parameter {name} = {band} selects no layer of the grid (z "
-                    f"{list(self.config.grid.z_range)} m in the lidar frame, lidar "
-                    f"{lidar_height:g} m above the base frame)")
+                    f"{list(self.config.grid.z_range)} m in the {self.config.grid.frame} "
+                    f"frame, lidar {lidar_height:g} m above the base frame)")
 
     def _height_layers(self, name: str, lidar_height: float) -> np.ndarray:
         """(Z,) bool grid layers of the height band parameter `name`."""

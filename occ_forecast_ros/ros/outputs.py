@@ -107,9 +107,10 @@ def bev_layers(grid: GridConfig, lidar_height: float,
     """
     Return the grid layers whose centre is within height_range above the base frame.
 
-    (Z,) bool, for a level lidar mounted lidar_height above it.
+    (Z,) bool, for a lidar mounted lidar_height above it (level, in a "sensor" grid).
     """
-    return grid.layers_between(height_range[0] - lidar_height, height_range[1] - lidar_height)
+    base = grid.base_height_m(lidar_height)
+    return grid.layers_between(base + height_range[0], base + height_range[1])
 
 
 def _grid_msg(fc: Forecast, grid: GridConfig, frame_id: str, values_yx: np.ndarray,
