@@ -246,9 +246,10 @@ def test_level_reference_frame_is_level_along_the_heading_at_the_sensor():
 
 def test_level_base_samples_do_not_depend_on_the_mounting_height():
     """
-    In the level_base frame z is height above base_link: a LiDAR mounted 1.2 m or 2.2 m up
-    on the same spot gives the same points and voxels, the road in the same layer; the
-    level frame moves them by the 1 m difference.
+    In the level_base frame z is height above base_link.
+
+    A LiDAR mounted 1.2 m or 2.2 m up on the same spot gives the same points and voxels,
+    the road in the same layer; the level frame moves them by the 1 m difference.
     """
     low = make_transform(np.eye(3), (1.0, 0.0, 1.2))
     high = make_transform(rot_x(np.deg2rad(10)), (1.0, 0.0, 2.2))
@@ -260,8 +261,8 @@ def test_level_base_samples_do_not_depend_on_the_mounting_height():
     np.testing.assert_allclose(a.output_points, b.output_points, atol=1e-4)
     np.testing.assert_allclose(a.input_origins[:, 2], 1.2, atol=1e-6)  # the LiDAR, in the grid
     np.testing.assert_allclose(b.input_origins[:, 2], 2.2, atol=1e-6)
-    grid_a = voxelize([a.input_points], 1, cfg.grid)
-    assert float(grid_a.sum()) > 1000 and bool((grid_a == voxelize([b.input_points], 1, cfg.grid)).all())
+    grid_a, grid_b = (voxelize([s.input_points], 1, cfg.grid) for s in (a, b))
+    assert float(grid_a.sum()) > 1000 and bool((grid_a == grid_b).all())
     level = cfg.replace(grid=replace(cfg.grid, frame="level"))
     c = make_sample(*[[f] for f in mounted_frames(high)], level)
     np.testing.assert_allclose(c.input_points[:, 2], b.input_points[:, 2] - 2.2, atol=1e-4)
