@@ -7,8 +7,8 @@ t0 + k * output_period_s (k = 1 .. n_output); for each wanted time the frame nea
 it is taken if it lies within tolerance_s, and a window that misses any frame is
 skipped and counted, never filled in. Everything is expressed in the reference frame:
 the sensor frame at t0, or a level frame at the sensor or below it on base_link's plane
-(config.grid.frame, ``reference_pose``). Points inside the ego-vehicle box (config.samples, sensor
-frame) are dropped; there is no range cut.
+(config.grid.frame, ``reference_pose``). Points inside the ego-vehicle box
+(config.samples, sensor frame) are dropped; there is no range cut.
 
 The builder keeps only the frames that a window still to be decided can use, so memory
 stays bounded however long the stream is.
@@ -22,7 +22,7 @@ from typing import Iterable, Iterator, Sequence
 
 import numpy as np
 
-from ..config import Config, SampleConfig
+from ..config import REFERENCE_FRAMES, Config, SampleConfig
 from ..errors import OccForecastError
 from ..io.bags import BagReader
 from ..io.frames import Frame, Sample
@@ -73,8 +73,8 @@ def reference_pose(frame: Frame, kind: str) -> np.ndarray:
     T_world_sensor = np.asarray(frame.T_world_sensor, dtype=np.float64)
     if kind == "sensor":
         return T_world_sensor.copy()
-    if kind not in ("level", "level_base"):
-        raise ValueError(f"reference frame {kind!r} is not one of sensor, level, level_base")
+    if kind not in REFERENCE_FRAMES:
+        raise ValueError(f"reference frame {kind!r} is not one of {', '.join(REFERENCE_FRAMES)}")
     T_base_sensor = np.asarray(frame.T_base_sensor, np.float64)
     T_world_ref = yaw_only(T_world_sensor @ invert(T_base_sensor))
     T_world_ref[:3, 3] = T_world_sensor[:3, 3]
