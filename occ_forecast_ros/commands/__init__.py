@@ -13,7 +13,7 @@ from __future__ import annotations
 COMMANDS: dict[str, str] = {
     "info": "list the topics, frames and samples of bags",
     "simulate": "simulate a street scene into a rosbag2 with ground truth",
-    "convert": "convert KITTI / nuScenes / Argoverse 2 logs to rosbag2",
+    "convert": "convert KITTI / nuScenes / Argoverse 2 logs and folders of scans to rosbag2",
     "train": "train the occupancy network on rosbags",
     "evaluate": "score a checkpoint and the ray-tracing baselines on rosbags",
     "export": "write a small inference checkpoint (float16 weights, no optimiser state)",
