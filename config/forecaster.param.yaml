@@ -44,6 +44,11 @@
     # extrinsic_source parameters: T_base_lidar translation x, y, z (m); the parameter file's
     #   value is the simulated car of bags/*.mcap
     lidar_xyz: [1.0, 0.0, 1.85]
+    # the LiDAR's height above the road (m), which the CPU presets' level_base grid counts z
+    #   from; 0 = the mount rule: base_link's plane where the mount puts it within 0.2 m of
+    #   the road estimated from the sweeps, else that estimate (/diagnostics "forecaster:
+    #   input" sensor_height) (range [0, 10])
+    sensor_height: 0.0
     # extrinsic_source parameters: T_base_lidar rotation: 3 values = roll, pitch, yaw (rad,
     #   fixed axes as in URDF), 4 values = quaternion x, y, z, w
     lidar_rotation: [0.0, 0.0, 0.0]

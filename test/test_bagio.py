@@ -253,8 +253,10 @@ def test_topic_detection_lists_candidates_and_names_the_option(tmp_path):
                                        r"not sensor_msgs/msg/PointCloud2"):
         BagReader(bag, cloud_topic="/odom")
     no_odom = write_synthetic(tmp_path / "noodom", n_clouds=1, odom_topics=())
-    with pytest.raises(BagError, match=r"noodom: no nav_msgs/msg/Odometry topic "
-                                       r"\(topics: /points, /tf_static\)"):
+    with pytest.raises(BagError, match=r"noodom: no poses: no nav_msgs/msg/Odometry topic "
+                                       r"and no /tf \(topics: /points, /tf_static\); add them "
+                                       r"with LiDAR odometry: occ-forecast odometry .*noodom "
+                                       r"--out BAG_WITH_POSES"):
         BagReader(no_odom)
 
 

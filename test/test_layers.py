@@ -16,7 +16,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "occ_forecast_ros"
 LAYERS = {
     "__init__": 0, "config": 0, "choices": 0, "errors": 0, "runtime": 0, "device": 0,
     "io": 1,
-    "sensors": 2, "convert": 2,
+    "sensors": 2, "estimation": 2,
+    "convert": 3,
     "core": 3,
     "evaluation": 4,
     "learning": 5, "sim": 5,

@@ -20,3 +20,27 @@ COMMANDS: dict[str, str] = {
     "replay": "publish a bag's clouds, odometry and TF on live ROS 2 topics",
     "demo": "the held-out bag through the forecaster node over DDS, scored (make demo)",
 }
+
+
+def add_log_arguments(parser) -> None:
+    """Declare the options of info, train and evaluate that say how a log is posed and levelled."""
+    parser.add_argument("--sensor-height", type=float, default=None, metavar="M",
+                        help="the LiDAR's height above the road (m), instead of the mount rule "
+                             "(base_link's plane where /tf_static puts it on the road, else "
+                             "the height estimated from the scans)")
+    parser.add_argument("--odom-frame", default="odom",
+                        help="bags without an Odometry topic: poses from /tf ODOM_FRAME -> "
+                             "BASE_FRAME (default odom)")
+    parser.add_argument("--base-frame", default="base_link",
+                        help="the vehicle frame of that /tf chain (default base_link)")
+
+
+def log_options(args):
+    """Return core/samples.LogOptions from the options add_log_arguments declared."""
+    from ..core.samples import LogOptions
+    from ..errors import UsageError
+
+    if args.sensor_height is not None and not 0.0 < args.sensor_height <= 10.0:
+        raise UsageError(f"--sensor-height {args.sensor_height:g} must be in (0, 10] m")
+    return LogOptions(sensor_height_m=args.sensor_height, odom_frame=args.odom_frame,
+                      base_frame=args.base_frame)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from . import add_log_arguments, log_options
 from ..choices import DEPTH_ESTIMATES, FREE_SPACE_MODES
 from ..evaluation.evaluate import POSE_MODES
 from ..evaluation.metrics import PROTOCOLS
@@ -43,6 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plots", type=int, default=3, help="samples to plot (PNG)")
     parser.add_argument("--device", default="auto", help="auto, cpu, cuda, ...")
     parser.add_argument("--no-progress", action="store_true")
+    add_log_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -66,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
                       poses=args.poses, stride=args.stride, max_samples=args.max_samples,
                       n_plots=args.plots, device=resolve_device(args.device),
                       progress=not args.no_progress, depth_estimate=args.depth_estimate,
-                      free_space=args.free_space)
+                      free_space=args.free_space, log=log_options(args))
     print(report["table"])
     print(f"wrote {args.out / 'metrics.json'} and {args.out / 'metrics.md'}")
     return 0

@@ -3,7 +3,9 @@
 
 For every bag the paths name (bagio.resolve_bags: bag files, rosbag2 folders, folders of
 bags) prints the topics with message types and counts, the cloud and odometry topics it
-would use, T_base_lidar and where it came from, the number of frames with a pose, and
+would use, T_base_lidar and where it came from, where the poses come from (Odometry or
+/tf), the LiDAR's height above the road the grid counts from and why
+(core/samples.LogFrames), the number of frames with a pose, and
 with --preset how many samples that preset's horizon yields and how many windows were
 skipped (planned from stamps and poses only, without decoding the points).
 """
@@ -15,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import add_log_arguments, log_options
 from ..errors import UsageError
 
 
@@ -29,6 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--stride", type=int, default=1, help="try every STRIDE-th frame as t0")
     parser.add_argument("--max-extrapolation", type=float, default=0.1, metavar="S",
                         help="how far (s) a cloud stamp may lie outside the odometry")
+    add_log_arguments(parser)
     parser.add_argument("--json", action="store_true",
                         help="print JSON instead of text: one object, or a list of them for "
                              "several bags")
@@ -51,10 +55,13 @@ def bag_info(bag: Path, args: argparse.Namespace, T_arg: np.ndarray | None,
              config=None) -> dict:
     """Describe one bag: what `info` reports about it (samples when config is given)."""
     from ..io.bags import BagReader
-    from ..core.samples import SampleBuilder
+    from ..core.samples import LogFrames, SampleBuilder
 
+    options = log_options(args)
     reader = BagReader(bag, cloud_topic=args.cloud_topic, odom_topic=args.odom_topic,
-                       T_base_lidar=T_arg, max_extrapolation_s=args.max_extrapolation)
+                       T_base_lidar=T_arg, max_extrapolation_s=args.max_extrapolation,
+                       odom_frame=options.odom_frame, base_frame=options.base_frame)
+    log = LogFrames(bag, options, None if config is None else config.grid, reader)
     info = {
         "bag": reader.name,
         "topics": {t: {"type": typ, "count": n} for t, (typ, n) in sorted(reader.topics().items())},
@@ -65,7 +72,8 @@ def bag_info(bag: Path, args: argparse.Namespace, T_arg: np.ndarray | None,
     T = reader.T_base_lidar
     info.update(base_frame=reader.base_frame, lidar_frame=reader.lidar_frame,
                 T_base_lidar=np.round(T, 6).tolist(),
-                T_base_lidar_source=reader.T_base_lidar_source)
+                T_base_lidar_source=reader.T_base_lidar_source, poses=log.pose_source,
+                mount=log.mount.as_dict())
     frames = reader.frames(points=False)
     if config is not None:
         builder = SampleBuilder(config, stride=args.stride)
@@ -92,8 +100,10 @@ def _print_text(info: dict) -> None:
     print(f"T_base_lidar ({info['T_base_lidar_source']}):")
     for row in info["T_base_lidar"]:
         print("  " + "  ".join(f"{v:10.6f}" for v in row))
+    print(f"poses: {info['poses']}")
+    print(f"LiDAR height: {info['mount']['note']}")
     print(f"frames: {info['frames']} of {info['clouds']} clouds have a pose "
-          f"({info['skipped_no_pose']} skipped: no odometry at their stamp)")
+          f"({info['skipped_no_pose']} skipped: no pose at their stamp)")
     if "samples" in info:
         s = info["samples"]
         print(f"samples ({s['preset']}): {s['built']} built from {s['windows']} windows; "

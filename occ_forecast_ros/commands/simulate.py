@@ -42,6 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mount-tilt-deg", type=_value_or_random, default=0.0,
                         metavar="DEG|random",
                         help="LiDAR pitch, positive = nose down (default 0; random: -15-15)")
+    parser.add_argument("--base-height", type=_value_or_sensor, default=0.0,
+                        metavar="M|sensor",
+                        help="where the bag puts base_link: this high above the road (default "
+                             "0, on it), or sensor: at the LiDAR, as SLAM tools write it")
     parser.add_argument("--rate", type=float, default=10.0, metavar="HZ",
                         help="sweeps per second (default 10)")
     parser.add_argument("--azimuth-count", type=int, default=None, metavar="N",
@@ -53,6 +57,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write uncompressed mcap chunks")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing bag")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _value_or_sensor(text: str) -> float | str:
+    if text == "sensor":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither a number nor 'sensor'") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -68,6 +81,6 @@ def run(args: argparse.Namespace) -> int:
                        azimuth_count=args.azimuth_count, compress=not args.no_compress,
                        overwrite=args.overwrite, progress=not args.quiet, world=args.world,
                        mount_height=args.mount_height, mount_yaw_deg=args.mount_yaw_deg,
-                       mount_tilt_deg=args.mount_tilt_deg)
+                       mount_tilt_deg=args.mount_tilt_deg, base_height=args.base_height)
     print(json.dumps({"out": str(args.out), **summary}, default=float))
     return 0

@@ -5,6 +5,7 @@ import argparse
 import json
 from pathlib import Path
 
+from . import add_log_arguments, log_options
 from ..choices import AMP_MODES
 from ..config import LOSSES
 
@@ -45,6 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, default=0,
                         help="CPU threads of torch and the renderer (0: their defaults)")
     parser.add_argument("--no-progress", action="store_true", help="no tqdm progress bar")
+    add_log_arguments(parser)
     parser.add_argument("--step-delay", type=float, default=0.0, help=argparse.SUPPRESS)
 
 
@@ -94,7 +96,8 @@ def run(args: argparse.Namespace) -> int:
             initial_weights(args.init, config)
         train_data, val = training_data(args.bags, config, stride=args.stride,
                                         stream=args.stream, val_bags=args.val_bags,
-                                        val_fraction=args.val_fraction)
+                                        val_fraction=args.val_fraction,
+                                        log=log_options(args))
         if not args.stream:
             print(f"{len(train_data)} training and {len(val)} validation samples "
                   f"(cached in memory)", flush=True)

@@ -16,17 +16,23 @@ stays bounded however long the stream is.
 from __future__ import annotations
 
 import bisect
+import logging
 from collections import deque
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
 import numpy as np
 
-from ..config import REFERENCE_FRAMES, Config, SampleConfig
+from ..config import REFERENCE_FRAMES, Config, GridConfig, SampleConfig
 from ..errors import OccForecastError
-from ..io.bags import BagReader
+from ..estimation.ground import (SOURCE_TF, MountHeight, choose_sensor_height,
+                                 estimate_sensor_height, level_rotation, road_fraction)
+from ..io.bags import DEFAULT_BASE_FRAME, DEFAULT_ODOM_FRAME, BagReader
 from ..io.frames import Frame, Sample
 from ..io.transforms import extrapolate_constant_velocity, invert, transform_points, yaw_only
+
+log = logging.getLogger(__name__)
 
 
 def remove_ego(points: np.ndarray, samples_cfg: SampleConfig) -> np.ndarray:
@@ -66,9 +72,10 @@ def reference_pose(frame: Frame, kind: str) -> np.ndarray:
     "sensor": the LiDAR frame itself. "level": origin at the LiDAR, rotation about the
     world z only, by the heading of base_link (T_world_sensor @ inv(T_base_sensor)): the
     same frame for any mounting yaw, tilt or roll of the LiDAR. "level_base": the level
-    frame moved down by the LiDAR's height above base_link (T_base_sensor's z), so that
-    its z is height above base_link's plane for any mounting height: a voxel layer then
-    holds the same slice of the world (the road, say) on every vehicle.
+    frame moved down by the LiDAR's height above the road (``frame.sensor_height_m``, the
+    mount rule's choice; T_base_sensor's z when unset), so that its z is height above the
+    road for any mounting height and wherever base_link sits: a voxel layer then holds
+    the same slice of the world (the road, say) on every vehicle.
     """
     T_world_sensor = np.asarray(frame.T_world_sensor, dtype=np.float64)
     if kind == "sensor":
@@ -79,7 +86,8 @@ def reference_pose(frame: Frame, kind: str) -> np.ndarray:
     T_world_ref = yaw_only(T_world_sensor @ invert(T_base_sensor))
     T_world_ref[:3, 3] = T_world_sensor[:3, 3]
     if kind == "level_base":
-        T_world_ref[2, 3] -= T_base_sensor[2, 3]
+        T_world_ref[2, 3] -= (T_base_sensor[2, 3] if frame.sensor_height_m is None
+                              else frame.sensor_height_m)
     return T_world_ref
 
 
@@ -266,9 +274,111 @@ def _too_few_frames_error(bag: Path, n_frames: int, first_ns: int | None, last_n
     return DatasetError(text)
 
 
-def frames_from_bag(bag: str | Path) -> Iterator[Frame]:
-    """Frames of one bag (bagio.BagReader with its topic auto-detection)."""
-    yield from BagReader(bag).frames()
+@dataclass(frozen=True)
+class LogOptions:
+    """
+    How a log's frames are posed and levelled (the CLI's --sensor-height and frame flags).
+
+    sensor_height_m: the LiDAR's height above the road, overriding the mount rule
+        (estimation/ground.choose_sensor_height); None: the rule decides.
+    odom_frame / base_frame: the /tf chain that poses a bag without an Odometry topic.
+    height_sweeps: how many sweeps, spread over the log, the ground estimate fits.
+    """
+
+    sensor_height_m: float | None = None
+    odom_frame: str = DEFAULT_ODOM_FRAME
+    base_frame: str = DEFAULT_BASE_FRAME
+    height_sweeps: int = 12
+
+
+#: Below this share of a sweep's returns on the road inside the grid, the grid is taken
+#: to miss the road (a wrong mount height), and a warning says so.
+MIN_ROAD_FRACTION = 0.02
+
+
+class LogFrames:
+    """
+    The posed Frames of one bag, each carrying the height the level_base grid counts from.
+
+    The height is decided once per log, before the first frame: the ground is fitted on
+    ``options.height_sweeps`` sweeps spread over the log (estimation/ground), and
+    ``choose_sensor_height`` keeps the mount from TF where it puts base_link on the road,
+    else takes the estimate (or the override). ``pose_source`` and ``mount`` say where the
+    poses and the height came from; ``describe()`` is the line the commands print, and
+    ``record()`` what metrics.json keeps. ``reader``: a BagReader opened with other
+    options (topics, a T_base_lidar), instead of one with the defaults.
+    """
+
+    def __init__(self, bag: str | Path, options: LogOptions | None = None,
+                 grid: GridConfig | None = None, reader: BagReader | None = None) -> None:
+        self.options = options or LogOptions()
+        self.bag = Path(bag)
+        self.grid = grid
+        self.reader = reader or BagReader(bag, odom_frame=self.options.odom_frame,
+                                          base_frame=self.options.base_frame)
+        self._mount: MountHeight | None = None
+        self.road_fraction: float | None = None
+
+    @property
+    def pose_source(self) -> str:
+        return self.reader.pose_source
+
+    @property
+    def mount(self) -> MountHeight:
+        if self._mount is None:
+            self._mount = self._decide_mount()
+        return self._mount
+
+    def _decide_mount(self) -> MountHeight:
+        tf_height = float(self.reader.T_base_lidar[2, 3])
+        override = self.options.sensor_height_m
+        level_grid = self.grid is not None and self.grid.frame == "level_base"
+        sweeps = []
+        if override is None or level_grid:
+            every = max(1, self.reader.frame_count // max(1, self.options.height_sweeps))
+            sweeps = [(f.points, f.T_world_sensor) for f in self.reader.frames(every=every)]
+        estimate = None if override is not None else estimate_sensor_height(sweeps)
+        mount = choose_sensor_height(tf_height, estimate, override)
+        if sweeps and level_grid:
+            self._check_road(sweeps, mount.height_m)
+        if mount.source != SOURCE_TF:
+            log.warning("%s: %s", self.bag, mount.note)
+        return mount
+
+    def _check_road(self, sweeps: list[tuple[np.ndarray, np.ndarray]], height_m: float) -> None:
+        """Warn when the grid, at the chosen height, holds almost no road returns."""
+        fractions = []
+        for points, T_world_sensor in sweeps:
+            level = np.asarray(points, np.float64) @ level_rotation(T_world_sensor).T
+            level[:, 2] += height_m
+            fractions.append(road_fraction(level, self.grid.z_range))
+        self.road_fraction = float(np.median(fractions))
+        if self.road_fraction < MIN_ROAD_FRACTION:
+            log.warning("%s: only %.1f%% of the returns lie on the road inside the grid "
+                        "(z %.1f..%.1f m above the road, LiDAR %.2f m up): the grid may miss the "
+                        "road; check the LiDAR height (--sensor-height)", self.bag,
+                        100 * self.road_fraction, *self.grid.z_range, height_m)
+
+    def __iter__(self) -> Iterator[Frame]:
+        height = self.mount.height_m
+        for frame in self.reader.frames():
+            frame.sensor_height_m = height
+            yield frame
+
+    def describe(self) -> str:
+        """One line: where this log's poses and LiDAR height come from."""
+        return f"{self.bag}: poses from {self.pose_source}; {self.mount.note}"
+
+    def record(self) -> dict:
+        """JSON-ready: the log, its pose source and mount height (metrics.json, info)."""
+        return {"bag": str(self.bag), "poses": self.pose_source, "mount": self.mount.as_dict(),
+                "road_fraction": self.road_fraction}
+
+
+def frames_from_bag(bag: str | Path, options: LogOptions | None = None,
+                    grid: GridConfig | None = None) -> LogFrames:
+    """Frames of one bag (BagReader with its topic auto-detection), posed and levelled."""
+    return LogFrames(bag, options, grid)
 
 
 def samples_from_frames(frames: Iterable[Frame], config: Config, stride: int = 1,

@@ -16,7 +16,8 @@ L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
 * DIR/metrics.json: {"model": {"<horizon s>": {"l1", "absrel", "chamfer_near_field",
   "chamfer", "escaped", counts}, ..., "mean": {...}}, "ray_tracing": {...},
   "voxel_ray_tracing": {...}, plus "occupancy" (IoU/AP per horizon) when the bag carries
-  ground truth, and the run's settings ("protocol", "poses", ...);
+  ground truth, and the run's settings ("protocol", "poses", ...) with, under "logs",
+  each bag's pose source and LiDAR height above the road (core/samples.LogFrames);
 * DIR/metrics.md: the Markdown table (metrics.format_table), also printed;
 * DIR/bev_<i>.png (forecast occupancy per horizon beside the real future scan) and
   DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples.
@@ -41,7 +42,8 @@ from tqdm import tqdm
 
 from ..io.bags import resolve_bags
 from ..config import Config, ConfigError
-from ..core.samples import DatasetError, frames_from_bag, samples_from_frames
+from ..core.samples import (DatasetError, LogFrames, LogOptions, frames_from_bag,
+                            samples_from_frames)
 from ..io.frames import Frame, Sample
 from .groundtruth import GroundTruth, GroundTruthMissing
 from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table
@@ -68,8 +70,8 @@ def with_constant_velocity_poses(sample: Sample, input_poses_world: np.ndarray) 
                    output_origins=T_ref_output[:, :3, 3].astype(np.float32))
 
 
-def bag_samples(bag: Path, config: Config, poses: str, stride: int) -> Iterator[Sample]:
-    """Return the samples of one bag, with their future poses as ``poses`` asks."""
+def bag_samples(frames: LogFrames, config: Config, poses: str, stride: int) -> Iterator[Sample]:
+    """Return the samples of one log's frames, with their future poses as ``poses`` asks."""
     pose_by_stamp: dict[int, np.ndarray] = {}
 
     def recording(frames: Iterator[Frame]) -> Iterator[Frame]:
@@ -77,7 +79,7 @@ def bag_samples(bag: Path, config: Config, poses: str, stride: int) -> Iterator[
             pose_by_stamp[int(f.stamp_ns)] = np.asarray(f.T_world_sensor, dtype=np.float64)
             yield f
 
-    for sample in samples_from_frames(recording(frames_from_bag(bag)), config, stride, bag):
+    for sample in samples_from_frames(recording(frames), config, stride, frames.bag):
         if poses == "constant-velocity":
             sample = with_constant_velocity_poses(
                 sample, np.stack([pose_by_stamp[int(s)] for s in sample.input_stamps_ns]))
@@ -125,10 +127,13 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
              stride: int = 1, max_samples: int = 0, n_plots: int = 3,
              device: str | torch.device = "cpu", progress: bool = True,
              methods: Sequence[Predictor] | None = None,
-             depth_estimate: str = "median", free_space: str = "carve") -> dict[str, Any]:
+             depth_estimate: str = "median", free_space: str = "carve",
+             log: LogOptions | None = None) -> dict[str, Any]:
     """
     Score `model` (None: baselines only) and both baselines, or the given ``methods``.
 
+    ``log``: how each bag's frames are posed and levelled (core/samples.LogOptions); its
+    pose source and LiDAR height are printed (with progress) and kept in metrics.json.
     ``methods``: predictors.Predictor; writes the DIR files. ``depth_estimate``: the model's
     depth per ray, its median termination distance or its expectation
     (render.DEPTH_ESTIMATES). ``free_space``: "carve" zeroes the model's density where the
@@ -148,9 +153,13 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     bag_paths = resolve_bags(bags)
     bar = _progress_bar(progress, max_samples)
     n_done = 0
+    logs = []
     for bag in bag_paths:
         truth = ground_truth_of(bag)
-        for sample in bag_samples(bag, config, poses, stride):
+        frames = frames_from_bag(bag, log, config.grid)
+        if progress:
+            print(frames.describe(), file=sys.stderr, flush=True)
+        for sample in bag_samples(frames, config, poses, stride):
             if max_samples and n_done >= max_samples:
                 break
             predictions = {m.name: m.predict(sample) for m in methods}
@@ -162,6 +171,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
                 _plot_sample(sample, predictions, points, config, out_dir, n_done)
             n_done += 1
             bar.update(1)
+        logs.append(frames.record())
     bar.close()
     if n_done == 0:
         raise DatasetError(f"{', '.join(map(str, bag_paths))}: no sample with future returns "
@@ -172,7 +182,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     report.update(samples=n_done, protocol=protocol, poses=poses,
                   depth_estimate=depth_estimate if model is not None else None,
                   free_space=free_space if model is not None else None,
-                  bags=[str(b) for b in bag_paths], config=config.to_dict())
+                  bags=[str(b) for b in bag_paths], logs=logs, config=config.to_dict())
     report["table"] = _write_report(out_dir, report, [m.name for m in methods])
     return report
 
@@ -188,8 +198,10 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
                          metrics=METRIC_NAMES + ("escaped",))
     estimate = (f", model depth: {report['depth_estimate']}, free space: "
                 f"{report['free_space']}" if report.get("depth_estimate") else "")
+    logs = "".join(f"- {r['bag']}: poses from {r['poses']}; {r['mount']['note']}\n"
+                   for r in report.get("logs", []))
     text = (f"{report['samples']} samples, protocol: {report['protocol']}, "
-            f"poses: {report['poses']}{estimate}\n\n{table}\n")
+            f"poses: {report['poses']}{estimate}\n\n{logs}\n{table}\n")
     if "occupancy" in report:
         occ = {k: v for k, v in report["occupancy"].items() if k != "samples"}
         text += (f"\nOccupancy against ground truth ({report['occupancy']['samples']} samples)"

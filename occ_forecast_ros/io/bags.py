@@ -36,6 +36,7 @@ from ..errors import OccForecastError
 from .frames import Frame
 from .pointcloud2 import (PointCloudError, jazzy_typestore, read_points, rosbags_header,
                           stamp_to_ns, to_rosbags_cloud)
+from .tf_buffer import TfBuffer, TransformLookupError
 from .transforms import (PoseBuffer, PoseLookupError, invert, matrix_to_quat, odometry_to_matrix,
                          transform_to_matrix)
 
@@ -48,6 +49,8 @@ TF_STATIC_TOPIC = "/tf_static"
 TF_TOPIC = "/tf"
 DEFAULT_CLOUD_TOPIC = "/points"
 DEFAULT_ODOM_TOPIC = "/odom"
+DEFAULT_ODOM_FRAME = "odom"        # the node's forecast_frame default
+DEFAULT_BASE_FRAME = "base_link"   # the node's base_frame default
 BAG_SUFFIXES = (".mcap", ".db3", ".bag")
 POSE_ERROR_POLICIES = ("skip", "error")
 _LOGGED_SKIPS = 5  # clouds without a pose logged one by one; the rest are summed up
@@ -161,16 +164,19 @@ class BagReader:
     max_gap_s: longest odometry gap to interpolate across.
     pose_errors: "skip" (log, count in .stats["skipped_no_pose"]) or "error" (BagError)
         for clouds whose pose cannot be found.
-    require_odometry: False lets a bag without an Odometry topic open (odom_topic is then
-        None; replaying a bag whose poses are only on /tf needs no more); frames() still
-        needs odometry.
+    odom_frame / base_frame: the /tf chain odom_frame -> base_frame (the node's
+        forecast_frame and base_frame) gives the poses of a bag without an Odometry topic,
+        interpolated to each cloud stamp (``pose_source`` says which was used).
+    require_odometry: False lets a bag without any poses open (a replay needs none);
+        frames() still needs them.
     """
 
     def __init__(self, paths: str | Path | Sequence[str | Path], cloud_topic: str | None = None,
                  odom_topic: str | None = None, T_base_lidar: np.ndarray | None = None,
                  extra_fields: Sequence[str] = (), max_extrapolation_s: float = 0.1, *,
                  max_gap_s: float = 1.0, pose_errors: str = "skip",
-                 require_odometry: bool = True) -> None:
+                 require_odometry: bool = True, odom_frame: str = DEFAULT_ODOM_FRAME,
+                 base_frame: str = DEFAULT_BASE_FRAME) -> None:
         self.paths = _one_recording(paths)
         self.name = ", ".join(map(str, self.paths))
         if pose_errors not in POSE_ERROR_POLICIES:
@@ -194,14 +200,27 @@ class BagReader:
             reader.close()
         self.cloud_topic = self._pick_topic(cloud_topic, CLOUD_TYPE, "cloud_topic", "--cloud-topic")
         has_odometry = any(typ == ODOM_TYPE for typ, _ in self._topics.values())
+        tf_type, tf_count = self._topics.get(TF_TOPIC, ("", 0))
+        has_tf = tf_type == TF_TYPE and tf_count > 0
         self.odom_topic = (self._pick_topic(odom_topic, ODOM_TYPE, "odom_topic", "--odom-topic")
-                           if require_odometry or odom_topic is not None or has_odometry else None)
+                           if odom_topic is not None or has_odometry else None)
+        if self.odom_topic is None and not has_tf and require_odometry:
+            raise BagError(self._no_poses_message())
+        self.odom_frame, self._tf_base_frame = odom_frame.lstrip("/"), base_frame.lstrip("/")
+        self.pose_source = (f"{self.odom_topic} (nav_msgs/Odometry)" if self.odom_topic
+                            else f"/tf {self.odom_frame} -> {self._tf_base_frame}" if has_tf
+                            else "none")
         self.frame_count = self._topics[self.cloud_topic][1]
-        self._poses: PoseBuffer | None = None
+        self._poses: PoseBuffer | _TfPoses | None = None
         self._T_base_lidar: np.ndarray | None = None
         self.T_base_lidar_source = ""
         self.base_frame = ""
         self.lidar_frame = ""
+
+    def _no_poses_message(self) -> str:
+        return (f"{self.name}: no poses: no {ODOM_TYPE} topic and no /tf (topics: "
+                f"{', '.join(sorted(self._topics)) or 'none'}); add them with LiDAR odometry: "
+                f"occ-forecast odometry {self.paths[0]} --out BAG_WITH_POSES")
 
     # --- opening and topics ------------------------------------------------------------
 
@@ -259,7 +278,8 @@ class BagReader:
         if self._poses is not None:
             return
         if self.odom_topic is None:
-            raise BagError(f"{self.name}: no {ODOM_TYPE} topic: poses are needed for frames")
+            self._load_tf_poses()
+            return
         # Offline all odometry is at hand: keep it all (no age limit).
         poses = PoseBuffer(self.max_extrapolation_s, max_age_s=float("inf"),
                            max_gap_s=self.max_gap_s)
@@ -274,6 +294,34 @@ class BagReader:
                            f"({', '.join(sorted(child_frames))})")
         self.base_frame = child_frames.pop()
         self._poses = poses
+
+    def _load_tf_poses(self) -> None:
+        """Poses from the /tf chain odom_frame -> base_frame (a bag without Odometry)."""
+        if self.pose_source == "none":
+            raise BagError(self._no_poses_message())
+        # Offline all of /tf is at hand: keep it all (no cache limit).
+        tf = TfBuffer(cache_s=float("inf"), max_extrapolation_s=self.max_extrapolation_s,
+                      max_gap_s=self.max_gap_s)
+        for topic, static in ((TF_STATIC_TOPIC, True), (TF_TOPIC, False)):
+            if self._topics.get(topic, ("", 0))[0] != TF_TYPE:
+                continue
+            for _, msg in self.messages(topic):
+                for ts in msg.transforms:
+                    try:
+                        tf.set_transform(ts.header.frame_id, ts.child_frame_id,
+                                         stamp_to_ns(ts.header.stamp),
+                                         transform_to_matrix(ts.transform), static)
+                    except ValueError as exc:
+                        raise BagError(f"{self.name}: bad transform on {topic}: {exc}") from None
+        base, odom = self._tf_base_frame, self.odom_frame
+        if base not in tf.frames() or odom not in tf.frames():
+            raise BagError(
+                f"{self.name}: no {ODOM_TYPE} topic, and /tf has no chain {odom!r} -> {base!r} "
+                f"(frames on /tf: {', '.join(sorted(tf.frames())) or 'none'}); name the frames "
+                f"(command line: --odom-frame, --base-frame) or add poses with LiDAR odometry: "
+                f"occ-forecast odometry {self.paths[0]} --out BAG_WITH_POSES")
+        self.base_frame = base
+        self._poses = _TfPoses(tf, odom, base)
 
     def _first_cloud_frame(self) -> str:
         for _, cloud in self.messages(self.cloud_topic):
@@ -332,17 +380,20 @@ class BagReader:
 
     # --- frames ------------------------------------------------------------------------
 
-    def frames(self, points: bool = True) -> Iterator[Frame]:
+    def frames(self, points: bool = True, every: int = 1) -> Iterator[Frame]:
         """
         Stream Frames in bag order: cloud points in the sensor frame, T_world_sensor.
 
         points=False skips decoding the points (Frame.points has 0 rows): enough to plan
-        samples from stamps and poses alone.
+        samples from stamps and poses alone. every=k yields only every k-th cloud (the
+        others are not decoded).
         """
         T_base_lidar = self.T_base_lidar
         assert self._poses is not None
         self.stats.update(clouds=0, frames=0, skipped_no_pose=0)
-        for _, cloud in self.messages(self.cloud_topic):
+        for index, (_, cloud) in enumerate(self.messages(self.cloud_topic)):
+            if index % every:
+                continue
             self.stats["clouds"] += 1
             stamp = stamp_to_ns(cloud.header.stamp)
             frame_id = cloud.header.frame_id
@@ -373,6 +424,19 @@ class BagReader:
         if self.stats["skipped_no_pose"] > _LOGGED_SKIPS:
             log.warning("%s: %d of %d clouds skipped in all for want of a pose", self.name,
                         self.stats["skipped_no_pose"], self.stats["clouds"])
+
+
+class _TfPoses:
+    """T_odom_base at a stamp from a TfBuffer, looked up as PoseBuffer.lookup is."""
+
+    def __init__(self, tf: TfBuffer, odom_frame: str, base_frame: str) -> None:
+        self._tf, self._odom, self._base = tf, odom_frame, base_frame
+
+    def lookup(self, stamp_ns: int) -> np.ndarray:
+        try:
+            return self._tf.lookup(self._odom, self._base, stamp_ns)
+        except TransformLookupError as exc:
+            raise PoseLookupError(str(exc)) from None
 
 
 class BagWriter:

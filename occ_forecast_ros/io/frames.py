@@ -20,6 +20,9 @@ class Frame:
     T_base_sensor: (4, 4) float64 the sensor's mount on base_link (the odometry child
         frame); it gives the vehicle's heading for level reference frames. Identity when
         the cloud is already in base_link.
+    sensor_height_m: the LiDAR's height above the road under it, which the level_base
+        grid counts z from (estimation/ground.choose_sensor_height); None: T_base_sensor's
+        z, i.e. base_link taken as the road.
     """
 
     stamp_ns: int
@@ -28,6 +31,7 @@ class Frame:
     fields: dict[str, np.ndarray] = field(default_factory=dict)
     frame_id: str = ""
     T_base_sensor: np.ndarray = field(default_factory=lambda: np.eye(4))
+    sensor_height_m: float | None = None
 
 
 @dataclass

@@ -24,7 +24,7 @@ import numpy as np
 from torch.utils.data import IterableDataset
 
 from ..config import Config
-from ..core.samples import frames_from_bag, make_sample, samples_from_frames
+from ..core.samples import LogOptions, frames_from_bag, make_sample, samples_from_frames
 from ..io.bags import resolve_bags
 from ..io.frames import Frame, Sample
 
@@ -107,12 +107,20 @@ class ConcatSamples(Sequence):
 
 
 def load_samples(bags: Sequence[str | Path], config: Config, stride: int = 1,
-                 progress: bool = False) -> dict[Path, CachedSamples]:
-    """Load the samples of every bag, frames cached in memory, keyed by bag path (in order)."""
+                 progress: bool = False, log: LogOptions | None = None
+                 ) -> dict[Path, CachedSamples]:
+    """
+    Load the samples of every bag, frames cached in memory, keyed by bag path (in order).
+
+    log: how the frames are posed and levelled (core/samples.LogOptions); with progress,
+    each bag's pose source and LiDAR height are printed.
+    """
     out: dict[Path, CachedSamples] = {}
     for bag in resolve_bags(bags):
-        out[bag] = CachedSamples.from_frames(frames_from_bag(bag), config, stride, bag)
+        frames = frames_from_bag(bag, log, config.grid)
+        out[bag] = CachedSamples.from_frames(frames, config, stride, bag)
         if progress:
+            print(frames.describe(), flush=True)
             print(f"{bag}: {len(out[bag].frames)} frames, {len(out[bag])} samples", flush=True)
     return out
 
@@ -156,8 +164,10 @@ class BagSampleStream(IterableDataset):
     """
 
     def __init__(self, bags: Sequence[str | Path], config: Config, seed: int = 0,
-                 stride: int = 1, buffer_size: int = 64, rank: int = 0, world_size: int = 1):
+                 stride: int = 1, buffer_size: int = 64, rank: int = 0, world_size: int = 1,
+                 log: LogOptions | None = None):
         super().__init__()
+        self.log = log
         self.bags = resolve_bags(bags)
         self.config = config
         self.seed = seed
@@ -171,7 +181,8 @@ class BagSampleStream(IterableDataset):
 
     def _raw(self) -> Iterator[Sample]:
         for bag in self.bags:
-            yield from samples_from_frames(frames_from_bag(bag), self.config, self.stride, bag)
+            yield from samples_from_frames(frames_from_bag(bag, self.log, self.config.grid),
+                                           self.config, self.stride, bag)
 
     def __iter__(self) -> Iterator[tuple[int, Sample]]:
         rnd = random.Random(self.seed * 100_003 + self.epoch)

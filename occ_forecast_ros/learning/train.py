@@ -48,7 +48,7 @@ from .checkpoint import CheckpointError, read_checkpoint, save_checkpoint, unwra
 from ..choices import AMP_MODES
 from ..config import Config, ConfigError, TrainConfig
 from ..core.batch import Batch, collate_samples
-from ..core.samples import DatasetError
+from ..core.samples import DatasetError, LogOptions
 from .dataset import BagSampleStream, ConcatSamples, load_samples, ray_rng, split_by_time
 from ..device import resolve_device
 from ..io.frames import Sample
@@ -478,25 +478,28 @@ def _rewrite_log(path: Path, history: list[dict], val_history: list[dict]) -> No
 
 def training_data(bags: Sequence[str | Path], config: Config, *, stride: int = 1,
                   stream: bool = False, val_bags: Sequence[str | Path] | None = None,
-                  val_fraction: float | None = None, progress: bool = True
+                  val_fraction: float | None = None, progress: bool = True,
+                  log: LogOptions | None = None
                   ) -> tuple[Sequence[Sample] | BagSampleStream, Sequence[Sample]]:
     """
-    (training data, validation samples) of the bags.
+    (training data, validation samples) of the bags; ``log`` poses and levels their frames.
 
     stream: decode the training bags while training (BagSampleStream) instead of caching
     them; validation then comes from val_bags only. Otherwise the samples are cached, and
     validation is val_bags or the last val_fraction (default 0.1) of every bag's time line.
     """
     if stream:
-        val = ConcatSamples(list(load_samples(val_bags, config).values())) if val_bags else []
-        return BagSampleStream(bags, config, seed=config.train.seed, stride=stride), val
+        val = (ConcatSamples(list(load_samples(val_bags, config, log=log).values()))
+               if val_bags else [])
+        return BagSampleStream(bags, config, seed=config.train.seed, stride=stride, log=log), val
     if val_bags:
-        train_data = ConcatSamples(list(load_samples(bags, config, stride, progress).values()))
-        return train_data, ConcatSamples(list(load_samples(val_bags, config, 1,
-                                                           progress).values()))
+        train_data = ConcatSamples(list(load_samples(bags, config, stride, progress,
+                                                     log).values()))
+        return train_data, ConcatSamples(list(load_samples(val_bags, config, 1, progress,
+                                                           log).values()))
     fraction = 0.1 if val_fraction is None else val_fraction
     if not 0.0 <= fraction < 1.0:
         raise ConfigError(f"--val-fraction = {fraction} must be in [0, 1)")
     parts = [split_by_time(samples, fraction)
-             for samples in load_samples(bags, config, stride, progress).values()]
+             for samples in load_samples(bags, config, stride, progress, log).values()]
     return ConcatSamples([tr for tr, _ in parts]), ConcatSamples([va for _, va in parts])

@@ -24,7 +24,7 @@ from __future__ import annotations
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
@@ -39,6 +39,7 @@ from ..io import transforms
 from ..choices import MOTION_MODELS, PRECISIONS
 from ..config import Config
 from ..device import resolve_device
+from ..estimation.ground import GroundTracker, MountHeight, choose_sensor_height
 from ..io.frames import Frame
 from .self_check import SelfCheck
 from ..core.batch import network_input
@@ -47,6 +48,7 @@ from ..core.batch import network_input
 # A rendered depth this close to where the ray leaves the grid (in voxels) means the ray
 # (mostly) escaped: there is no surface to put a point on.
 _ESCAPE_MARGIN_VOXELS = 0.5
+GROUND_REFIT_S = 2.0  # input time between two ground fits online (a fit costs ~10 ms)
 
 
 class ForecastUnavailable(RuntimeError):
@@ -192,6 +194,7 @@ class ForecasterOptions:
     self_check_rays: int = 0
     depth_estimate: str = "median"
     free_space: str = "carve"
+    sensor_height: float = 0.0
     warm_up: bool = True
 
 
@@ -222,6 +225,10 @@ class Forecaster:
     free_space: "carve" zeroes the forecast density where the t0 sweep saw empty space, at
         every future time, before anything reads it (core/free_space.py); "keep" leaves
         the network's density as it is.
+    sensor_height_m: the LiDAR's height above the road, which a level_base grid counts z
+        from; None: the mount rule (estimation/ground.choose_sensor_height) on the mount
+        from TF and a running ground estimate (GroundTracker) refitted every
+        GROUND_REFIT_S of input time; ``mount`` is the current choice.
     """
 
     def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
@@ -229,7 +236,7 @@ class Forecaster:
                  forecast_period_s: float = 0.0, motion_model: str = "constant_velocity",
                  max_history_frames: int = 32, max_rays: int = 0, precision: str = "fp32",
                  self_check_rays: int = 0, depth_estimate: str = "median",
-                 free_space: str = "carve"):
+                 free_space: str = "carve", sensor_height_m: float | None = None):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of "
                              f"{', '.join(MOTION_MODELS)}")
@@ -260,6 +267,10 @@ class Forecaster:
         self.self_check = (SelfCheck(config, self_check_rays, depth_estimate=depth_estimate)
                            if self_check_rays > 0 else None)
         self.checkpoint_path: Path | None = None  # set by from_checkpoint
+        self.sensor_height_m = sensor_height_m
+        self._ground = GroundTracker()
+        self._ground_fit_ns: int | None = None  # stamp of the last sweep fitted
+        self.mount: MountHeight | None = None
 
     @classmethod
     def from_checkpoint(cls, path: str | Path,
@@ -297,7 +308,7 @@ class Forecaster:
             max_history_frames=max(options.max_history_frames, config.horizon.n_input),
             max_rays=options.max_rays, precision=options.precision,
             self_check_rays=options.self_check_rays, depth_estimate=options.depth_estimate,
-            free_space=options.free_space)
+            free_space=options.free_space, sensor_height_m=options.sensor_height or None)
         forecaster.checkpoint_path = path
         if options.warm_up:
             forecaster.warm_up()
@@ -478,7 +489,8 @@ class Forecaster:
         if future_poses_world.shape != (h.n_output, 4, 4):
             raise ValueError(f"future_poses_world has shape {future_poses_world.shape}, "
                              f"expected ({h.n_output}, 4, 4)")
-        sample = samples.make_sample(list(inputs), None, cfg, output_poses_world=future_poses_world)
+        inputs = [*inputs[:-1], self._levelled(inputs[-1])]
+        sample = samples.make_sample(inputs, None, cfg, output_poses_world=future_poses_world)
         timings["prepare"] = _ms_since(t_start)
 
         seen = None
@@ -526,6 +538,27 @@ class Forecaster:
             future_points=future_points, observed_columns=observed,
             input_stamps_ns=np.array([f.stamp_ns for f in inputs], dtype=np.int64),
             timings_ms=timings)
+
+    def _levelled(self, t0: Frame) -> Frame:
+        """
+        Return the t0 frame with the LiDAR height the level_base grid counts from (self.mount).
+
+        The ground is refitted on t0's sweep when GROUND_REFIT_S of input time has passed
+        since the last fit, and on every sweep until the estimate holds a few of them.
+        """
+        if self.config.grid.frame != "level_base":
+            return t0
+        tf_height = float(np.asarray(t0.T_base_sensor)[2, 3])
+        if self.sensor_height_m is not None:
+            self.mount = choose_sensor_height(tf_height, None, self.sensor_height_m)
+            return replace(t0, sensor_height_m=self.mount.height_m)
+        last = self._ground_fit_ns
+        if (last is None or t0.stamp_ns < last or self._ground.estimate.sweeps_used < 3
+                or t0.stamp_ns - last >= GROUND_REFIT_S * 1e9):
+            self._ground.update(t0.points, t0.T_world_sensor)
+            self._ground_fit_ns = t0.stamp_ns
+        self.mount = choose_sensor_height(tf_height, self._ground.estimate)
+        return replace(t0, sensor_height_m=self.mount.height_m)
 
     def _ray_pattern(self, sensor: "sensors.SensorModel") -> tuple[np.ndarray, np.ndarray]:
         """Ray origins and unit directions (Q, 3) in the sensor frame, thinned to max_rays."""

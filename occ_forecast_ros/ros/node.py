@@ -126,6 +126,7 @@ class ForecasterNode(LifecycleNode):
         self._guard_change_state()
         self.p = declare_parameters(self)
         self.stats = PipelineStats()
+        self._mount_source = ""  # the LiDAR height source last logged (_report_mount)
         self.thresholds = Thresholds(self.p.latency_warn_ms, self.p.latency_error_ms,
                                      self.p.drop_warn_ratio, self.p.drop_error_ratio,
                                      self.p.stale_input_s)
@@ -288,7 +289,8 @@ class ForecasterNode(LifecycleNode):
             sensor=p.sensor or None, forecast_period_s=p.forecast_period_s,
             motion_model=p.motion_model, max_history_frames=p.max_history_frames,
             max_rays=p.max_rays, self_check_rays=p.self_check_rays,
-            depth_estimate=p.depth_estimate, free_space=p.free_space)
+            depth_estimate=p.depth_estimate, free_space=p.free_space,
+            sensor_height=p.sensor_height)
         try:
             self.forecaster = Forecaster.from_checkpoint(path, options)
         except CheckpointError as exc:
@@ -475,6 +477,7 @@ class ForecasterNode(LifecycleNode):
                     throttle_duration_sec=THROTTLE_S)
                 continue
             self.stats.outputs_unheard(set(FORECAST_OUTPUTS) - listened)
+            self._report_mount(forecaster.mount)
             try:
                 self.publish_forecast(fc, received, listened)
             except Exception as exc:
@@ -488,6 +491,17 @@ class ForecasterNode(LifecycleNode):
             except Exception as exc:  # a diagnostic must never stop the forecasts
                 self.get_logger().error(f"self-check at {stamp} ns failed: {exc}",
                                         throttle_duration_sec=THROTTLE_S)
+
+    def _report_mount(self, mount) -> None:
+        """Put the grid's LiDAR height and its source in /diagnostics; log when it changes."""
+        if mount is None:
+            return
+        self.stats.set_sources(sensor_height=f"{mount.height_m:.2f} m ({mount.source})",
+                               sensor_height_tf=f"{mount.tf_height_m:.2f} m")
+        if mount.source != self._mount_source:
+            self._mount_source = mount.source
+            log = self.get_logger().info if mount.source == "tf" else self.get_logger().warning
+            log(mount.note)
 
     def listened_outputs(self) -> set[str]:
         """

@@ -16,6 +16,7 @@ from tqdm import tqdm
 
 from ..io.bags import BagError, BagWriter
 from ..io.pointcloud2 import jazzy_typestore
+from ..io.transforms import invert, make_transform
 from ..sensors import SensorModel
 from .lidar import GROUND_TRUTH_MARGIN, simulate_sweep
 from .markers import (GROUND_TRUTH_STATIC_TOPIC, GROUND_TRUTH_TOPIC, MARKER_ARRAY_TYPE,
@@ -33,7 +34,8 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
              max_range: float | None = None, azimuth_count: int | None = None,
              compress: bool = True, overwrite: bool = False, progress: bool = True,
              world: str = "street", mount_height: float | str = 1.85,
-             mount_yaw_deg: float | str = 0.0, mount_tilt_deg: float | str = 0.0) -> dict:
+             mount_yaw_deg: float | str = 0.0, mount_tilt_deg: float | str = 0.0,
+             base_height: float | str = 0.0) -> dict:
     """
     Simulate `duration_s` seconds of driving at `rate_hz` sweeps per second into the bag `out`.
 
@@ -41,6 +43,10 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
     world: "street" or "mixed" (World.generate's layout).
     sensor, mount_height (m), mount_yaw_deg, mount_tilt_deg: a value, or "random" to draw it
     from the seed (sim/rig.py); the mount goes on /tf_static.
+    base_height: where the bag puts base_link: that high above the road (0: on it, as
+    REP 105 has it), or "sensor": at the LiDAR (an identity mount, as SLAM and LiDAR
+    odometry tools write it). The sweeps are the same whatever it is; only /odom, /tf
+    and /tf_static change.
     compress: zstd-compress the mcap chunks (what keeps the bundled bags small).
     Deterministic: the same arguments give a byte-identical bag. Returns a summary dict
     (frames, points, objects, seconds per frame).
@@ -51,6 +57,9 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
     if azimuth_count is not None:
         model = dataclasses.replace(model, azimuth_count=int(azimuth_count))
     T_base_lidar = mount.T_base_lidar()
+    # base_link as written (base') in the vehicle's base_link on the road (base).
+    T_base_written = (T_base_lidar.copy() if base_height == "sensor"
+                      else make_transform(t=(0.0, 0.0, float(base_height))))
     layout = world
     world = World.generate(seed, duration_s, rate_hz, layout=layout)
     period_ns = int(round(1e9 / rate_hz))
@@ -66,7 +75,8 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
     # has no compression option).
     staging = out.with_name(out.name + ".uncompressed") if compress else out
     with BagWriter(staging, overwrite=True if compress else overwrite) as bag:
-        bag.write_tf_static(int(stamps[0]), [(BASE_FRAME, LIDAR_FRAME, T_base_lidar)])
+        bag.write_tf_static(int(stamps[0]), [(BASE_FRAME, LIDAR_FRAME,
+                                              invert(T_base_written) @ T_base_lidar)])
         slab = (lo[0], lo[1], hi[0], hi[1]) if world.ground_tiles is None else None
         bag.write(GROUND_TRUTH_STATIC_TOPIC, MARKER_ARRAY_TYPE,
                   primitives_to_markers(world.static, int(stamps[0]), GROUND_TRUTH_MARGIN, slab,
@@ -79,7 +89,8 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
             stamp = int(stamps[k])
             yaw_rate = (float(np.gradient(np.unwrap(world.ego_yaw), world.times_s)[k])
                         if world.n_frames > 1 else 0.0)
-            bag.write_pose("/odom", stamp, world.T_odom_base(k), child_frame_id=BASE_FRAME,
+            bag.write_pose("/odom", stamp, world.T_odom_base(k) @ T_base_written,
+                           child_frame_id=BASE_FRAME,
                            linear_velocity=(world.ego_speed[k], 0.0, 0.0),
                            angular_velocity=(0.0, 0.0, yaw_rate))
             rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x1DA7, k]))
@@ -94,7 +105,7 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
     return {"frames": world.n_frames, "points": n_points, "sensor": model.name,
             "rate_hz": rate_hz, "world": layout,
             "mount_height_m": mount.height, "mount_yaw_deg": mount.yaw_deg,
-            "mount_tilt_deg": mount.tilt_deg,
+            "mount_tilt_deg": mount.tilt_deg, "base_height": base_height,
             "seconds_per_frame": elapsed / world.n_frames, **world.info}
 
 
