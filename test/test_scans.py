@@ -383,6 +383,18 @@ def test_convert_with_lidar_odometry(six_sweeps, tmp_path):
     assert summary["path_length_m"] == pytest.approx(steps.sum(), abs=1e-3)
 
 
+def test_odometry_failure_names_the_sweep(tmp_path):
+    pytest.importorskip("occ_forecast_ros.estimation.lidar_odometry")
+    sweeps = tmp_path / "sparse"
+    sweeps.mkdir()
+    np.ones((50, 4), dtype="<f4").tofile(sweeps / "0.bin")  # too few points to register
+    with pytest.raises(ConvertError, match=rf"^{sweeps / '0.bin'}: LiDAR odometry: sweep 0: "
+                                           r"50 of its 50 finite points .* \(give the poses "
+                                           r"with --poses FILE\)$"):
+        convert_scans(sweeps, tmp_path / "o", 10, mount_height_m=1.7, progress=False)
+    assert not (tmp_path / "o").exists()
+
+
 def test_cli_prints_where_poses_and_height_come_from(six_sweeps, tmp_path):
     pose_file = write_kitti_poses(tmp_path / "poses.txt", poses_along_a_curve(6))
     proc = occ_forecast("convert", "pcd", str(six_sweeps), "--out", str(tmp_path / "c.mcap"),

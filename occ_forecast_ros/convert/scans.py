@@ -4,8 +4,9 @@ A folder of LiDAR sweeps (.pcd or KITTI .bin files) -> rosbag2: /points, /odom, 
 Input: one sweep per file in the sensor frame, in natural name order (io/scans.py), at a
 known rate; optionally a pose file with one pose per sweep (io/pose_files.py: KITTI 3x4
 rows or TUM lines), read as T_odom_lidar. Without one, the poses come from the sweeps
-themselves (estimation/lidar_odometry.lidar_poses: the odom frame is the first sweep's
-LiDAR frame).
+themselves (estimation/lidar_odometry.lidar_poses, KISS-ICP: the odom frame is the first
+sweep's LiDAR frame). Each sweep is taken as instantaneous: per-point times are not used
+for deskewing, so the poses belong to the points as they are written.
 
 Frames written:
   odom -> base_link   /odom (nav_msgs/Odometry) and /tf, one message each per sweep at
@@ -78,10 +79,21 @@ def _sweeps(files: list[Path], desc: str, progress: bool
 
 def _odometry_poses(files: list[Path], desc: str, progress: bool) -> np.ndarray:
     # Imported here: kiss-icp loads only when the poses come from the sweeps.
-    from ..estimation.lidar_odometry import lidar_poses
+    from ..estimation.lidar_odometry import OdometryError, lidar_poses
 
-    poses = np.asarray(lidar_poses((xyz for xyz, _ in _sweeps(files, desc, progress)),
-                                   progress=False), dtype=np.float64)
+    current: list[Path] = []
+
+    def points() -> Iterator[np.ndarray]:
+        for k, (xyz, _) in enumerate(_sweeps(files, desc, progress)):
+            current[:] = [files[k]]
+            yield xyz  # no per-point times: the sweeps are written as they are, not deskewed
+
+    try:
+        poses = np.asarray(lidar_poses(points(), progress=False), dtype=np.float64)
+    except OdometryError as exc:
+        where = f"{current[0]}: " if current else ""
+        raise ConvertError(f"{where}LiDAR odometry: {exc} (give the poses with "
+                           "--poses FILE)") from None
     if poses.shape != (len(files), 4, 4):
         raise ConvertError(f"LiDAR odometry gave poses of shape {poses.shape} for "
                            f"{len(files)} sweeps")
