@@ -8,7 +8,7 @@ TF2_STAMP := $(VENV)/.tf2_msgs
 TF2_SRC := interfaces/tf2_msgs
 TF2_BUILD := $(VENV)/build/tf2_msgs
 
-.PHONY: venv test demo bench gpu-check train-demo train-drives heldout-drives sample-bags clean
+.PHONY: venv test demo bench gpu-check train-demo train-drives heldout-drives sample-bags real-drive clean
 
 venv: $(TF2_STAMP)
 
@@ -98,3 +98,11 @@ train-demo: train-drives
 
 clean:
 	rm -rf $(VENV) build install log demo_out .pytest_cache
+
+# The real-drive recipe (tools/real_drive.py) on the 100 KITTI sweeps of ../shared/data:
+# convert with LiDAR odometry, score cpu-1s on sweeps 60-99, fine-tune on 0-59, score
+# again. Everything goes to runs/real-drive/ (ignored: the data's licence is
+# non-commercial, so nothing made from it is committed).
+REAL_DRIVE_SCANS ?= ../shared/data/kitti_raw_drive_pcd
+real-drive: venv
+	$(PY) tools/real_drive.py --scans $(REAL_DRIVE_SCANS) --out runs/real-drive

@@ -15,7 +15,7 @@ from rosbags.rosbag1 import Writer as Ros1Writer
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from helpers.bags import odometry_message
+from helpers.bags import LIDAR_HEIGHT, odometry_message, write_street_bag
 from helpers.poses import rot_z
 from occ_forecast_ros.io.bags import BagError, BagReader, BagWriter, odometry_msg
 from occ_forecast_ros.cli import main
@@ -541,3 +541,29 @@ def test_topics_without_messages_and_changing_odometry_frames(tmp_path):
     with pytest.raises(BagError, match=r"switch: odometry on '/odom' changes child_frame_id "
                                        r"\(base_footprint, base_link\)"):
         list(BagReader(tmp_path / "switch").frames())
+
+
+def test_poses_from_tf_when_the_bag_has_no_odometry(tmp_path, capsys):
+    """A bag whose poses are only on /tf: the odom -> base_link chain, at each cloud stamp."""
+    with_odom, tf_only = tmp_path / "odom", tmp_path / "tf_only"
+    write_street_bag(with_odom, n_frames=6)
+    write_street_bag(tf_only, n_frames=6, odom_topic=None)
+    reader = BagReader(tf_only)
+    assert reader.odom_topic is None and reader.pose_source == "/tf odom -> base_link"
+    expected = list(BagReader(with_odom).frames())
+    frames = list(reader.frames())
+    assert [f.stamp_ns for f in frames] == [f.stamp_ns for f in expected]
+    for f, e in zip(frames, expected):
+        np.testing.assert_allclose(f.T_world_sensor, e.T_world_sensor, atol=1e-9)
+    assert reader.T_base_lidar[2, 3] == pytest.approx(LIDAR_HEIGHT)
+    assert main(["info", str(tf_only), "--preset", "cpu-1s"]) == 0
+    assert "poses: /tf odom -> base_link" in capsys.readouterr().out
+    # Frames named that the bag's /tf does not have: the error names the frames and the fix.
+    with pytest.raises(BagError, match=r"no nav_msgs/msg/Odometry topic, and /tf has no chain "
+                                       r"'map' -> 'base_link' \(frames on /tf: base_link, "
+                                       r"lidar, odom\); name the frames \(command line: "
+                                       r"--odom-frame, --base-frame\) or add poses with LiDAR "
+                                       r"odometry: occ-forecast odometry"):
+        list(BagReader(tf_only, odom_frame="map").frames())
+    assert main(["info", str(tf_only), "--odom-frame", "map"]) == 2
+    assert "--odom-frame, --base-frame" in capsys.readouterr().err

@@ -67,26 +67,29 @@ def mount_values(text: str) -> tuple[np.ndarray, np.ndarray]:
     return np.array(words[1:4], float), np.array(words[5:9], float)
 
 
-def check_grids_placed(grids, stamps: list[int], T_base_lidar: np.ndarray, grid) -> None:
+def check_grids_placed(grids, stamps: list[int], T_base_lidar: np.ndarray, grid,
+                       road_below_lidar: float | None = None, atol: float = 1e-4) -> None:
     """
     Check that each grid's origin is the level pose of its reference frame at its stamp.
 
     Each grid's origin = the level pose of the reference frame at its stamp, times the
     grid's lower corner: at odometry x mount, turned by the LiDAR's yaw (grid.frame
     "sensor") or by base_link's heading ("level"; "level_base" also lowered by the
-    LiDAR's height above base_link).
+    LiDAR's height above the road: road_below_lidar, default the mount's height above
+    base_link).
     """
     assert grids
     for g in grids:
         assert g.stamp_ns in stamps and g.frame_id == "odom"
-        T_odom_base = make_transform(t=(SPEED * (g.stamp_ns - START_NS) * 1e-9, 0.0, 0.0))
+        T_odom_base = make_transform(t=(SPEED * (g.stamp_ns - START_NS) * 1e-9, 0.0,
+                                        0.0 if road_below_lidar is None else road_below_lidar))
         T_ref = yaw_only(T_odom_base @ T_base_lidar)
         if grid.frame in ("level", "level_base"):
             T_ref = make_transform(yaw_only(T_odom_base)[:3, :3], T_ref[:3, 3])
         if grid.frame == "level_base":
-            T_ref[2, 3] -= T_base_lidar[2, 3]
+            T_ref[2, 3] -= T_base_lidar[2, 3] if road_below_lidar is None else road_below_lidar
         expected = T_ref @ make_transform(t=(grid.x_range[0], grid.y_range[0], 0.0))
-        np.testing.assert_allclose(g.origin_xyz, expected[:3, 3], atol=1e-4)
+        np.testing.assert_allclose(g.origin_xyz, expected[:3, 3], atol=atol)
         q = matrix_to_quat(expected[:3, :3])
         assert (np.allclose(g.origin_quat_xyzw, q, atol=1e-5)
                 or np.allclose(g.origin_quat_xyzw, -q, atol=1e-5))
@@ -134,6 +137,39 @@ def test_mount_through_a_static_chain_from_the_replayed_tf_static(tmp_path: Path
     assert int(inp["bad_transform_missing"]) == 0 and int(inp["bad_unknown_frame"]) == 0
     xyz, _ = mount_values(inp["mount_os_sensor"])
     np.testing.assert_allclose(xyz, T_BASE_SENSOR[:3, 3], atol=1e-4)
+    if frame == "level_base":  # base_link is on the road: the mount is kept
+        assert inp["sensor_height"] == f"{T_BASE_SENSOR[2, 3]:.2f} m (tf)"
+
+
+def test_base_link_at_the_lidar_puts_the_grid_on_the_estimated_road(tmp_path: Path):
+    """SLAM-style TF (base_link = the LiDAR): the level_base grid still sits on the road."""
+    config = node_config()
+    config = config.replace(grid=replace(config.grid, frame="level_base"))
+    ckpt = make_checkpoint(tmp_path / "tiny.pt", config)
+    bag = tmp_path / "slam"
+    stamps = write_street_bag(bag, n_frames=20, mount=[("base_link", "lidar", np.eye(4))],
+                              base_z=LIDAR_HEIGHT)
+    env = isolated_ros_env()
+    node_log = tmp_path / "node.log"
+    node = start(node_command(ckpt, "-p", "input_qos:=reliable", *PATIENT_WAITS,
+                              extrinsic="tf"), env, node_log)
+    try:
+        with recording(env, node, node_log, config.horizon.n_output) as (_, executor, recorder):
+            replay(env, bag, executor)
+            spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60)
+            rec = recorder.snapshot()
+        assert node.poll() is None, node_log.read_text()
+    finally:
+        code = stop(node)
+    assert code == 0, node_log.read_text()
+    inp = rec.diagnostics[-1]["forecaster: input"]
+    height, _, source = inp["sensor_height"].partition(" m ")
+    assert source == "(ground estimate)" and float(height) == pytest.approx(LIDAR_HEIGHT, abs=0.05)
+    assert inp["sensor_height_tf"] == "0.00 m"
+    assert "the grid counts z from the road" in node_log.read_text()
+    # The grids lie on the road (odom z = 0), not at base_link (1.7 m up).
+    check_grids_placed(rec.horizon, stamps, np.eye(4), config.grid,
+                       road_below_lidar=LIDAR_HEIGHT, atol=0.05)
 
 
 def test_pose_from_tf_only_and_a_mount_that_never_comes(tmp_path: Path):

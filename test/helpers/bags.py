@@ -45,7 +45,8 @@ def street_scan(T_odom_lidar: np.ndarray, azimuth_count: int = 450,
 
 def write_street_bag(path: Path, n_frames: int = 30, rate_hz: float = 10.0, speed: float = 5.0,
                      start_ns: int = 1_700_000_000_000_000_000, lidar_frame: str = "lidar",
-                     mount: list | None = None, odom_topic: str | None = "/odom") -> list[int]:
+                     mount: list | None = None, odom_topic: str | None = "/odom",
+                     base_z: float = 0.0) -> list[int]:
     """
     Write a rosbag2 (mcap) of a car driving along the street.
 
@@ -53,7 +54,8 @@ def write_street_bag(path: Path, n_frames: int = 30, rate_hz: float = 10.0, spee
     (odom -> base_link), and the mount on /tf_static.
     mount: the static chain (parent, child, T_parent_child) from base_link to lidar_frame,
     in order; default one link base_link -> lidar_frame, LIDAR_HEIGHT up. odom_topic None:
-    the pose is on /tf only. Returns the cloud stamps.
+    the pose is on /tf only. base_z: base_link's height above the road (LIDAR_HEIGHT with an
+    identity mount: base_link at the LiDAR, as SLAM tools put it). Returns the cloud stamps.
     """
     mount = mount or [("base_link", lidar_frame, T_base_lidar())]
     T_mount = functools.reduce(np.matmul, [T for _, _, T in mount], np.eye(4))
@@ -63,7 +65,7 @@ def write_street_bag(path: Path, n_frames: int = 30, rate_hz: float = 10.0, spee
         period_ns = int(1e9 / rate_hz)
         for k in range(2 * n_frames):
             stamp = start_ns + k * period_ns // 2
-            T = make_transform(t=(speed * (stamp - start_ns) * 1e-9, 0.0, 0.0))
+            T = make_transform(t=(speed * (stamp - start_ns) * 1e-9, 0.0, base_z))
             bag.write_pose(odom_topic, stamp, T, linear_velocity=(speed, 0, 0))
             if k % 2 == 0:
                 pts = street_scan(T @ T_mount)

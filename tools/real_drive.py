@@ -1,0 +1,179 @@
+"""
+`make real-drive`: the whole recipe on a real drive that comes as a folder of scans.
+
+    .venv/bin/python tools/real_drive.py [--scans ../shared/data/kitti_raw_drive_pcd]
+        [--out runs/real-drive] [--train 0:60] [--test 60:100] [--epochs 4] [--stride 1]
+
+The steps, each an `occ-forecast` command run as a user would run it, timed:
+
+1. convert: the training sweeps and the test sweeps, each a folder of links to the scan
+   files, to one bag each (`convert pcd`: poses from KISS-ICP LiDAR odometry, the mount
+   height from the ground estimate);
+2. score the shipped checkpoint on the test bag against both baselines (`evaluate`, paper
+   protocol, logged poses);
+3. fine-tune it on the training bag only (`train --init`);
+4. score the fine-tuned model on the test bag again.
+
+Everything it writes (bags, checkpoints, metrics, report.md, report.json) goes under --out,
+which git ignores: the scans' licence (KITTI: CC BY-NC-SA) forbids shipping what is made
+from them.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_SCANS = REPO.parent / "shared" / "data" / "kitti_raw_drive_pcd"
+HORIZON_KEYS = ("0.2", "0.4", "0.6", "0.8", "1.0", "mean")
+
+
+def _span(text: str) -> tuple[int, int]:
+    try:
+        first, end = (int(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected FIRST:END (sweep indices, END "
+                                         "excluded)") from None
+    if not 0 <= first < end:
+        raise argparse.ArgumentTypeError(f"{text!r}: need 0 <= FIRST < END")
+    return first, end
+
+
+def link_sweeps(scans: Path, span: tuple[int, int], folder: Path) -> int:
+    """Make ``folder`` a folder of links to sweeps span[0]..span[1]-1 of ``scans`` (name order)."""
+    from occ_forecast_ros.io.scans import scan_files
+
+    files = scan_files(scans)[span[0]:span[1]]
+    if len(files) != span[1] - span[0]:
+        raise SystemExit(f"{scans}: {len(scan_files(scans))} sweeps, no sweeps "
+                         f"{span[0]}..{span[1] - 1}")
+    folder.mkdir(parents=True, exist_ok=True)
+    for old in folder.iterdir():
+        old.unlink()
+    for f in files:
+        (folder / f.name).symlink_to(f.resolve())
+    return len(files)
+
+
+def run_step(name: str, args: list[str], log: Path, times: dict[str, float]) -> None:
+    """Run one `occ-forecast` command, its output to log (and a line to stdout), timed."""
+    cmd = [sys.executable, "-m", "occ_forecast_ros.cli", *args]
+    print(f"[{name}] occ-forecast {' '.join(args)}", flush=True)
+    start = time.perf_counter()
+    with open(log, "w") as fh:
+        done = subprocess.run(cmd, cwd=REPO, stdout=fh, stderr=subprocess.STDOUT)
+    times[name] = time.perf_counter() - start
+    if done.returncode:
+        sys.exit(f"[{name}] failed (exit {done.returncode}); its output: {log}\n"
+                 + log.read_text()[-3000:])
+    print(f"[{name}] {times[name]:.0f} s", flush=True)
+
+
+def _row(label: str, report: dict, keys: list[str]) -> str:
+    cells = []
+    for key in keys:
+        m, rt, vx = (report[name].get(key, {}).get("l1") for name in
+                     ("model", "ray_tracing", "voxel_ray_tracing"))
+        cells.append("n/a" if m is None else f"{m:.2f} / {rt:.2f} / {vx:.2f}")
+    return f"| {label} | " + " | ".join(cells) + " |"
+
+
+def write_report(out: Path, before: dict, after: dict, times: dict[str, float],
+                 settings: dict) -> str:
+    keys = [k for k in HORIZON_KEYS if k in before["model"]]
+    mount = before["logs"][0]["mount"]
+    lines = [
+        "# Real drive: shipped cpu-1s, then fine-tuned on the drive's first sweeps",
+        "",
+        f"Scans: `{settings['scans']}`; training sweeps {settings['train']}, test sweeps "
+        f"{settings['test']}; {before['samples']} test samples (stride {settings['stride']}). "
+        f"Poses: {before['logs'][0]['poses']} (KISS-ICP LiDAR odometry at conversion). "
+        f"Mount: {mount['note']}.",
+        "",
+        "Paper protocol, logged poses, near-field L1 (m): model / paper's ray tracing / "
+        "voxel ray tracing, per horizon (s) and the mean over the horizon.",
+        "",
+        "| model | " + " | ".join(keys) + " |",
+        "|---|" + "---:|" * len(keys),
+        _row("shipped `cpu-1s`", before, keys),
+        _row("fine-tuned", after, keys),
+        "",
+        f"Times on {settings['cpu']} ({os.cpu_count()} cores): "
+        + ", ".join(f"{k} {v:.0f} s" for k, v in times.items()) + ".",
+        "",
+    ]
+    text = "\n".join(lines)
+    (out / "report.md").write_text(text)
+    (out / "report.json").write_text(json.dumps(
+        {"settings": settings, "times_s": times, "before": before, "after": after},
+        indent=1, default=str))
+    return text
+
+
+def _cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scans", type=Path, default=DEFAULT_SCANS)
+    parser.add_argument("--out", type=Path, default=REPO / "runs" / "real-drive")
+    parser.add_argument("--checkpoint", type=Path, default=REPO / "models" / "cpu-1s.pt")
+    parser.add_argument("--rate", type=float, default=10.0, help="sweeps per second")
+    parser.add_argument("--train", type=_span, default=(0, 60), metavar="FIRST:END")
+    parser.add_argument("--test", type=_span, default=(60, 100), metavar="FIRST:END")
+    parser.add_argument("--epochs", type=int, default=4)
+    parser.add_argument("--stride", type=int, default=1, help="evaluate every N-th window")
+    parser.add_argument("--max-samples", type=int, default=0, help="evaluate at most N")
+    parser.add_argument("--max-steps", type=int, default=0, help="train at most N steps")
+    parser.add_argument("--threads", type=int, default=2)
+    args = parser.parse_args(argv)
+
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    times: dict[str, float] = {}
+    bags = {}
+    for part, span in (("train", args.train), ("test", args.test)):
+        link_sweeps(args.scans, span, out / f"scans_{part}")
+        bags[part] = out / f"{part}.mcap"
+        run_step(f"convert {part}", ["convert", "pcd", str(out / f"scans_{part}"), "--out",
+                                     str(bags[part]), "--rate", str(args.rate), "--overwrite",
+                                     "--quiet"], out / f"convert_{part}.log", times)
+    evaluate = ["evaluate", "--no-progress", "--stride", str(args.stride), "--max-samples",
+                str(args.max_samples), "--device", "cpu"]
+    run_step("score shipped", [*evaluate, "--checkpoint", str(args.checkpoint), "--out",
+                               str(out / "eval_shipped"), str(bags["test"])],
+             out / "eval_shipped.log", times)
+    train = ["train", "--init", str(args.checkpoint), "--epochs", str(args.epochs),
+             "--val-fraction", "0.1", "--threads", str(args.threads), "--no-progress",
+             "--device", "cpu", "--out", str(out / "finetune"), str(bags["train"])]
+    if args.max_steps:
+        train += ["--max-steps", str(args.max_steps)]
+    run_step("fine-tune", train, out / "finetune.log", times)
+    run_step("score fine-tuned", [*evaluate, "--checkpoint", str(out / "finetune" / "model.pt"),
+                                  "--out", str(out / "eval_finetuned"), str(bags["test"])],
+             out / "eval_finetuned.log", times)
+
+    before = json.loads((out / "eval_shipped" / "metrics.json").read_text())
+    after = json.loads((out / "eval_finetuned" / "metrics.json").read_text())
+    settings = {"scans": str(args.scans), "train": "%d-%d" % (args.train[0], args.train[1] - 1),
+                "test": "%d-%d" % (args.test[0], args.test[1] - 1), "epochs": args.epochs,
+                "stride": args.stride, "checkpoint": str(args.checkpoint), "cpu": _cpu_name()}
+    print(write_report(out, before, after, times, settings))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
