@@ -93,7 +93,8 @@ def write_report(out: Path, before: dict, after: dict, times: dict[str, float],
         "",
         f"Scans: `{settings['scans']}`; training sweeps {settings['train']}, test sweeps "
         f"{settings['test']}; {before['samples']} test samples (stride {settings['stride']}). "
-        f"Poses: {before['logs'][0]['poses']} (KISS-ICP LiDAR odometry at conversion). "
+        f"Poses: {before['logs'][0]['poses']}, written by KISS-ICP LiDAR odometry at "
+        "conversion. "
         f"Mount: {mount['note']}.",
         "",
         "Paper protocol, logged poses, near-field L1 (m): model / paper's ray tracing / "
@@ -138,6 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--stride", type=int, default=1, help="evaluate every N-th window")
     parser.add_argument("--max-samples", type=int, default=0, help="evaluate at most N")
     parser.add_argument("--max-steps", type=int, default=0, help="train at most N steps")
+    parser.add_argument("--plots", type=int, default=3, help="samples to plot per evaluation")
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
 
@@ -152,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
                                      str(bags[part]), "--rate", str(args.rate), "--overwrite",
                                      "--quiet"], out / f"convert_{part}.log", times)
     evaluate = ["evaluate", "--no-progress", "--stride", str(args.stride), "--max-samples",
-                str(args.max_samples), "--device", "cpu"]
+                str(args.max_samples), "--plots", str(args.plots), "--device", "cpu"]
     run_step("score shipped", [*evaluate, "--checkpoint", str(args.checkpoint), "--out",
                                str(out / "eval_shipped"), str(bags["test"])],
              out / "eval_shipped.log", times)
