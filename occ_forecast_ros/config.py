@@ -62,9 +62,11 @@ class GridConfig:
         the heading of base_link (the vehicle), whatever the LiDAR's mounting yaw, tilt
         or roll; so one checkpoint serves any mounting;
       * ``"level_base"``: the same axes, with the origin moved down from the LiDAR by its
-        height above base_link, so z is height above base_link's plane whatever the
-        mounting height: the road lies in the same layer for every LiDAR (the CPU
-        presets; ``base_height_m``).
+        height above the road (``Frame.sensor_height_m``: base_link's plane where the
+        mount puts base_link on the road, else the road estimated from the sweeps;
+        estimation/ground.py), so z is height above the road whatever the mounting height
+        and wherever base_link sits: the road lies in the same layer for every LiDAR (the
+        CPU presets; ``base_height_m``).
     The voxel size is the same along x, y and z, so renderer distances in voxel units
     convert to metres by one factor. Tensors index it as [..., Z, Y, X].
     """
@@ -181,7 +183,7 @@ class GridConfig:
         return self.centres(2, np.arange(self.shape_zyx[0]))
 
     def base_height_m(self, lidar_height_m: float) -> float:
-        """Height of base_link's plane in this grid, for a LiDAR lidar_height_m above it."""
+        """Height of the road (base) plane in this grid, for a LiDAR lidar_height_m above it."""
         return 0.0 if self.frame == "level_base" else -float(lidar_height_m)
 
     def layers_between(self, z_low: float, z_high: float) -> np.ndarray:

@@ -1,0 +1,51 @@
+"""
+`make real-drive` on a few real sweeps: convert, score, fine-tune, score again.
+
+tools/real_drive.py runs each step as the `occ-forecast` command a user would run, on 42
+of the 100 real KITTI sweeps of ../shared/data (22 to train on, 20 to score), with one
+training step and one scored sample, so that the recipe's plumbing is checked on real
+scans in every test run; `make real-drive` runs the same code on the whole drive.
+"""
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import pytest
+
+from helpers.processes import REPO
+
+STEPS = ["convert train", "convert test", "score shipped", "fine-tune", "score fine-tuned"]
+
+
+def load_tool():
+    spec = importlib.util.spec_from_file_location("real_drive", REPO / "tools" / "real_drive.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_recipe_on_a_few_real_sweeps(shared_data, tmp_path, capsys):
+    out = tmp_path / "real-drive"
+    tool = load_tool()
+    assert tool.main(["--scans", str(shared_data / "kitti_raw_drive_pcd"), "--out", str(out),
+                      "--train", "0:22", "--test", "22:42", "--epochs", "1", "--max-steps", "1",
+                      "--max-samples", "1", "--plots", "0"]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert list(report["times_s"]) == STEPS and all(t > 0 for t in report["times_s"].values())
+    assert len(list((out / "scans_train").iterdir())) == 22
+    assert sorted(p.name for p in (out / "scans_test").iterdir())[0] == "0000000022.pcd"
+    for part in ("before", "after"):
+        scores = report[part]
+        assert scores["samples"] == 1 and scores["protocol"] == "paper"
+        for method in ("model", "ray_tracing", "voxel_ray_tracing"):
+            assert 0.0 < scores[method]["mean"]["l1"] < 10.0, (part, method)
+        log = scores["logs"][0]
+        assert log["poses"] == "/odom (nav_msgs/Odometry)"  # written by the odometry
+        assert log["mount"]["height_m"] == pytest.approx(1.73, abs=0.1)  # KITTI's mount
+    # The fine-tuned model is a different model on the same rays; the baselines are not.
+    assert report["before"]["ray_tracing"] == report["after"]["ray_tracing"]
+    assert (out / "finetune" / "model.pt").is_file()
+    text = (out / "report.md").read_text()
+    assert "| shipped `cpu-1s` |" in text and "| fine-tuned |" in text
+    assert "[fine-tune]" in capsys.readouterr().out
