@@ -82,13 +82,13 @@ def _median_p95(values: list[float]) -> tuple[float, float]:
 
 def scene_frames(seconds: float = 2.2, seed: int = 3):
     """Frames of a short simulated drive (the data owner's simulator, vlp32c at 10 Hz)."""
-    from occ_forecast_ros.io.bags import BagReader
+    from occ_forecast_ros.core.samples import frames_from_bag
     from occ_forecast_ros.sim.simulate import simulate
 
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "bench.mcap"
         simulate(bag, seed=seed, duration_s=seconds, progress=False)
-        return list(BagReader(bag).frames())
+        return list(frames_from_bag(bag))
 
 
 def first_sample(frames, config: Config):

@@ -31,13 +31,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import OccForecastError
-from ..io.bags import BagReader
 from ..config import Config
 from ..evaluation.metrics import MetricAccumulator, format_table
 from ..evaluation.plots import plot_rendered_vs_real
 from .params import default_checkpoint, source_root
 from .session import run_session
-from ..core.samples import SampleBuilder
+from ..core.samples import SampleBuilder, frames_from_bag
 from ..io.transforms import invert, transform_points, yaw_only
 
 DEFAULT_BAG = "bags/sim_heldout.mcap"
@@ -89,7 +88,7 @@ def score(result, bag: Path, config, log=print):
     kept = []
     n_scored = 0
     t_start = time.monotonic()
-    for sample in SampleBuilder(config).build(BagReader(bag).frames()):
+    for sample in SampleBuilder(config).build(frames_from_bag(bag, grid=config.grid)):
         if sample.stamp_ns not in by_stamp:
             continue
         depths = {m.name: m.predict(sample).depth for m in methods}
