@@ -43,6 +43,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-samples", type=int, default=0, help="stop after N samples")
     parser.add_argument("--plots", type=int, default=3, help="samples to plot (PNG)")
     parser.add_argument("--device", default="auto", help="auto, cpu, cuda, ...")
+    parser.add_argument("--breakdown", action="store_true",
+                        help="also bin every method's per-ray L1 by range, surface, grazing "
+                             "rays, gaps and occlusion: breakdown.md, breakdown.json and "
+                             "breakdown_*.png in --out")
     parser.add_argument("--no-progress", action="store_true")
     add_log_arguments(parser)
 
@@ -68,7 +72,10 @@ def run(args: argparse.Namespace) -> int:
                       poses=args.poses, stride=args.stride, max_samples=args.max_samples,
                       n_plots=args.plots, device=resolve_device(args.device),
                       progress=not args.no_progress, depth_estimate=args.depth_estimate,
-                      free_space=args.free_space, log=log_options(args))
+                      free_space=args.free_space, log=log_options(args),
+                      breakdown=args.breakdown)
     print(report["table"])
     print(f"wrote {args.out / 'metrics.json'} and {args.out / 'metrics.md'}")
+    if args.breakdown:
+        print(f"wrote {args.out / 'breakdown.json'} and {args.out / 'breakdown.md'}")
     return 0

@@ -20,7 +20,10 @@ L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
   each bag's pose source and LiDAR height above the road (core/samples.LogFrames);
 * DIR/metrics.md: the Markdown table (metrics.format_table), also printed;
 * DIR/bev_<i>.png (forecast occupancy per horizon beside the real future scan) and
-  DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples.
+  DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples;
+* with ``breakdown=True`` (``--breakdown``): DIR/breakdown.md and DIR/breakdown.json,
+  every method's per-ray L1 binned by range, surface, geometry and occlusion
+  (breakdown.py), and DIR/breakdown_bev_<i>.png, DIR/breakdown_scanline_<i>.png.
 
 Future sensor poses: ``--poses gt`` (default) uses the logged poses, as the paper does;
 ``--poses constant-velocity`` replaces them, for every method, by a constant-velocity
@@ -48,6 +51,7 @@ from ..io.frames import Frame, Sample
 from .groundtruth import GroundTruth, GroundTruthMissing
 from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table
 from .occupancy_metrics import OccupancyAccumulator, format_occupancy_table
+from .breakdown import Breakdown, plot_breakdown
 from .plots import plot_bev_forecast, plot_rendered_vs_real
 from .predictors import METHOD_LABELS, Prediction, Predictor, labelled, predictors_for, score_depths
 from ..core.render import ray_visibility
@@ -128,7 +132,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
              device: str | torch.device = "cpu", progress: bool = True,
              methods: Sequence[Predictor] | None = None,
              depth_estimate: str = "median", free_space: str = "carve",
-             log: LogOptions | None = None) -> dict[str, Any]:
+             log: LogOptions | None = None, breakdown: bool = False) -> dict[str, Any]:
     """
     Score `model` (None: baselines only) and both baselines, or the given ``methods``.
 
@@ -138,6 +142,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     depth per ray, its median termination distance or its expectation
     (render.DEPTH_ESTIMATES). ``free_space``: "carve" zeroes the model's density where the
     newest input sweep saw empty space, "keep" does not (core/free_space.py).
+    ``breakdown``: also bin every method's per-ray errors (breakdown.py) into
+    breakdown.md / breakdown.json and the report's "breakdown" key.
     """
     if poses not in POSE_MODES:
         raise ConfigError(f"--poses {poses!r} is not one of {', '.join(POSE_MODES)}")
@@ -150,6 +156,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
         methods = predictors_for(config, model, device, depth_estimate, free_space)
     scores = {m.name: MetricAccumulator(times, protocol) for m in methods}
     occupancy = OccupancyScores(config)
+    rays = Breakdown(config.grid, [m.name for m in methods]) if breakdown else None
     bag_paths = resolve_bags(bags)
     bar = _progress_bar(progress, max_samples)
     n_done = 0
@@ -169,6 +176,12 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
                 occupancy.add(truth, sample, predictions)
             if n_done < n_plots:
                 _plot_sample(sample, predictions, points, config, out_dir, n_done)
+            if rays is not None:
+                depths = {name: p.depth for name, p in predictions.items()}
+                table = rays.add_sample(sample, depths)
+                if n_done < n_plots:
+                    plot_breakdown(table, sample, depths, config.grid, out_dir, n_done,
+                                   METHOD_LABELS)
             n_done += 1
             bar.update(1)
         logs.append(frames.record())
@@ -184,6 +197,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
                   free_space=free_space if model is not None else None,
                   bags=[str(b) for b in bag_paths], logs=logs, config=config.to_dict())
     report["table"] = _write_report(out_dir, report, [m.name for m in methods])
+    if rays is not None:
+        report["breakdown"] = rays.write(out_dir, METHOD_LABELS)
     return report
 
 

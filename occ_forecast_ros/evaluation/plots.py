@@ -7,6 +7,10 @@ Figures for training and evaluation (matplotlib, Agg backend: no display needed)
   z of 1 - exp(-sigma)) beside the real future scan at that time.
 * plot_rendered_vs_real: the rendered future point cloud (origin + depth * direction of
   each query ray) beside the real one, per future time, bird's-eye view.
+* plot_ray_errors_bev: per-ray errors of a few methods at the rays' real end points,
+  bird's-eye view, one panel per method, one colour scale (``evaluate --breakdown``).
+* plot_scanline: the methods' depths and the real depth along one scan line, against
+  azimuth (``evaluate --breakdown``).
 """
 from __future__ import annotations
 
@@ -133,6 +137,71 @@ def plot_rendered_vs_real(rendered: Sequence[np.ndarray], real: Sequence[np.ndar
                                        grid.x_range[1] - grid.x_range[0],
                                        grid.y_range[1] - grid.y_range[0],
                                        fill=False, ec="0.5", lw=0.8, ls="--"))
+    return _save(fig, path, title)
+
+
+def plot_ray_errors_bev(ends: np.ndarray, errors: dict[str, np.ndarray], origins: np.ndarray,
+                        grid, path: str | Path, title: str = "", vmax: float | None = None
+                        ) -> Path:
+    """
+    Per-ray error (m) of each method at its ray's real end point, bird's-eye view.
+
+    ends: (n, 3) real returns; errors: {panel label: (n,) error, NaN where none};
+    origins: (T, 3) future sensor origins. Every panel shares one colour scale, up to
+    ``vmax`` (default: the 98th percentile of all errors, at least 0.5 m); the rays
+    are drawn in order of error, the largest on top.
+    """
+    path = Path(path)
+    ends = np.asarray(ends, dtype=np.float64).reshape(-1, 3)
+    n = max(1, len(errors))
+    fig, axes = plt.subplots(1, n, figsize=(5.6 * n + 1.0, 5.4), squeeze=False,
+                             layout="constrained")
+    finite = np.concatenate([e[np.isfinite(e)] for e in errors.values()] or [np.zeros(0)])
+    if vmax is None:
+        vmax = max(0.5, float(np.percentile(finite, 98))) if finite.size else 1.0
+    image = None
+    for ax, (label, err) in zip(axes[0], errors.items()):
+        err = np.asarray(err, dtype=np.float64)
+        ok = np.isfinite(err)
+        order = np.argsort(err[ok], kind="stable")
+        pts = ends[ok][order]
+        image = ax.scatter(pts[:, 0], pts[:, 1], s=0.6, c=err[ok][order], cmap="inferno_r",
+                           vmin=0.0, vmax=vmax, linewidths=0)
+        ax.plot(*np.asarray(origins)[:, :2].T, "c^-", ms=4, lw=1)
+        mean = float(err[ok].mean()) if ok.any() else float("nan")
+        ax.set_title(f"{label}: mean {mean:.2f} m, {int(ok.sum())} rays", fontsize=10)
+        _limits(ax, grid)
+        ax.set_facecolor("0.85")
+    if image is not None:
+        fig.colorbar(image, ax=axes[0].tolist(), shrink=0.8, label="near-field L1 (m)")
+    if title:
+        fig.suptitle(title)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def plot_scanline(azimuth_deg: np.ndarray, real: np.ndarray, depths: dict[str, np.ndarray],
+                  path: str | Path, exit_m: np.ndarray | None = None, title: str = "") -> Path:
+    """
+    Depth along one scan line against azimuth: the real depth and each method's.
+
+    azimuth_deg, real: (n,) the rays' azimuth and real depth |OQ|; depths: {label: (n,)
+    depth}; exit_m: (n,) where each ray leaves the volume (drawn dashed), or None.
+    """
+    path = Path(path)
+    order = np.argsort(np.asarray(azimuth_deg), kind="stable")
+    az = np.asarray(azimuth_deg)[order]
+    fig, ax = plt.subplots(figsize=(12, 4.2))
+    if exit_m is not None:
+        ax.plot(az, np.asarray(exit_m)[order], "--", color="0.6", lw=0.8, label="volume boundary")
+    ax.plot(az, np.asarray(real)[order], ".", color="k", ms=2.5, label="real")
+    for i, (label, depth) in enumerate(depths.items()):
+        ax.plot(az, np.asarray(depth)[order], ".", color=f"C{i}", ms=2.0, alpha=0.8,
+                label=label)
+    ax.set(xlabel="azimuth (deg)", ylabel="depth along the ray (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, markerscale=4, loc="upper right")
     return _save(fig, path, title)
 
 
