@@ -14,7 +14,7 @@ nothing about motion in the scene.
   prediction. The authors measure the angle in the plane (atan2(x, y), atan2(z, y)) of
   nuScenes axes, which is close to the true angle ahead of the vehicle and has seams
   behind it; here the angle is the true angle between directions (the nearest unit
-  vector by chord length, found with scipy's k-d tree).
+  vector by chord length, found with pykdtree's exact k-d tree).
 * ``voxel_ray_tracing`` (:func:`voxel_ray_tracing_depths`): one binary grid of the past
   returns rendered as an opaque world (density ``render.OCCUPIED_SIGMA`` on occupied
   voxels). A ray stops in the first voxel that held a past return, and a ray that
@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from scipy.spatial import cKDTree
+from pykdtree.kdtree import KDTree
 
 from ..config import GridConfig
 from ..io.frames import Sample
@@ -94,8 +94,10 @@ def nearest_angle_ranges(past: np.ndarray, origin: np.ndarray, ends: np.ndarray,
     if not keep.any() or not ok.any():
         return depth
     # For unit vectors the chord |u - v| = 2 sin(angle / 2) grows with the angle, so the
-    # Euclidean nearest neighbour is the nearest in angle.
-    _, nearest = cKDTree(past_dir[keep]).query(query_dir[ok], k=1, workers=workers)
+    # Euclidean nearest neighbour is the nearest in angle. pykdtree (exact, float64)
+    # builds and queries several times faster than scipy's cKDTree; its threads are
+    # OpenMP's, so ``workers`` is only kept for compatibility.
+    _, nearest = KDTree(past_dir[keep]).query(query_dir[ok], k=1)
     depth[ok] = past_range[keep][nearest]
     return depth
 

@@ -56,7 +56,8 @@ import math
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-from scipy.spatial import cKDTree
+from numba import njit
+from pykdtree.kdtree import KDTree
 
 from ..core.rays import as_points
 
@@ -141,7 +142,7 @@ def clamp_rays(origins: np.ndarray, ends: np.ndarray, lower: np.ndarray, upper: 
     moves towards the origin until it touches the box, never passing the (moved) origin.
     Points inside the box, or on its faces, edges and corners, already touch it.
 
-    Slab method, vectorised: with the segment x(t) = o + t (e - o), t in [0, 1], each
+    Slab method (compiled, :func:`_clamp_kernel`): with the segment x(t) = o + t (e - o), t in [0, 1], each
     axis keeps the t interval where lower <= x <= upper (an axis the segment is parallel
     to keeps all t when o lies within that slab, none otherwise); the segment touches
     the box on [t_near, t_far] = intersection of the axes' intervals and [0, 1].
@@ -164,32 +165,83 @@ def clamp_rays(origins: np.ndarray, ends: np.ndarray, lower: np.ndarray, upper: 
     e = as_points("ends", ends)
     if o.shape != e.shape:
         raise ValueError(f"origins {o.shape} and ends {e.shape} must have the same shape")
-    lower = np.asarray(lower, dtype=np.float64).reshape(1, 3)
-    upper = np.asarray(upper, dtype=np.float64).reshape(1, 3)
-    d = e - o
-    parallel = d == 0.0
-    in_slab = (o >= lower) & (o <= upper)
-    safe_d = np.where(parallel, 1.0, d)
-    t_a = (lower - o) / safe_d
-    t_b = (upper - o) / safe_d
-    t_lo = np.minimum(t_a, t_b)
-    t_hi = np.maximum(t_a, t_b)
-    # A parallel axis constrains nothing when inside its slab and excludes everything otherwise.
-    t_lo = np.where(parallel, np.where(in_slab, -np.inf, np.inf), t_lo)
-    t_hi = np.where(parallel, np.where(in_slab, np.inf, -np.inf), t_hi)
-    t_near = np.maximum(t_lo.max(axis=1), 0.0)
-    t_far = np.minimum(t_hi.min(axis=1), 1.0)
-    finite = np.isfinite(o).all(axis=1) & np.isfinite(e).all(axis=1)
-    valid = finite & (t_near <= t_far)
-    # Invalid rows may hold +-inf parameters; park them at 0 so no inf * 0 is formed.
-    t_near = np.where(valid, t_near, 0.0)
-    t_far = np.where(valid, t_far, 0.0)
-    # Clipping to the box only removes rounding error: a valid clamped point is on or in it.
-    o_c = np.clip(o + t_near[:, None] * d, lower, upper)
-    e_c = np.clip(o + t_far[:, None] * d, lower, upper)
-    o_c[~valid] = np.nan
-    e_c[~valid] = np.nan
+    lower = np.asarray(lower, dtype=np.float64).reshape(3)
+    upper = np.asarray(upper, dtype=np.float64).reshape(3)
+    return _clamp(o, e, lower, upper, tolerance=None)
+
+
+def _clamp(o: np.ndarray, e: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+           tolerance: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Run :func:`_clamp_kernel` on float64 (N, 3) segments; ``tolerance`` as paper_clamp's.
+
+    ``None`` is clamp_rays (no tolerance). The kernel needs C-contiguous rows.
+    """
+    o = np.ascontiguousarray(o)
+    e = np.ascontiguousarray(e)
+    o_c = np.empty_like(o)
+    e_c = np.empty_like(e)
+    valid = np.empty(len(o), dtype=np.bool_)
+    use_tol = tolerance is not None
+    # The widened box exactly as inside_volume(p, box, -tolerance) forms it.
+    margin = -tolerance if use_tol else 0.0
+    _clamp_kernel(o, e, lower, upper, lower + margin, upper - margin, use_tol, o_c, e_c, valid)
     return o_c, e_c, valid
+
+
+# The slab method of clamp_rays, one segment at a time. It forms the same float64
+# operations as the former array version (t = (bound - o) / d, o + t * d, the clip to the
+# box; no fast-math, so no fused multiply-add), hence bit-identical points, without the
+# dozen (N, 3) temporaries that made it cost 0.3 s per 600k rays. With ``use_tol`` it is
+# paper_clamp: a point inside the widened box [near_lo, near_hi] stays where it is.
+@njit(cache=True)
+def _clamp_kernel(o, e, lower, upper, near_lo, near_hi, use_tol, o_c, e_c, valid):
+    for i in range(o.shape[0]):
+        finite = True
+        t_near = 0.0
+        t_far = 1.0
+        for j in range(3):
+            oj = o[i, j]
+            ej = e[i, j]
+            if not (np.isfinite(oj) and np.isfinite(ej)):
+                finite = False
+                continue
+            d = ej - oj
+            if d == 0.0:  # parallel to the slab: all t inside it, none outside
+                if oj < lower[j] or oj > upper[j]:
+                    t_near = np.inf
+                    t_far = -np.inf
+                continue
+            t_a = (lower[j] - oj) / d
+            t_b = (upper[j] - oj) / d
+            t_near = max(t_near, min(t_a, t_b))
+            t_far = min(t_far, max(t_a, t_b))
+        ok = finite and t_near <= t_far
+        for j in range(3):
+            if ok:
+                d = e[i, j] - o[i, j]
+                o_c[i, j] = min(max(o[i, j] + t_near * d, lower[j]), upper[j])
+                e_c[i, j] = min(max(o[i, j] + t_far * d, lower[j]), upper[j])
+            else:
+                o_c[i, j] = np.nan
+                e_c[i, j] = np.nan
+        if use_tol:
+            o_near = True
+            e_near = True
+            for j in range(3):
+                o_near = o_near and o[i, j] >= near_lo[j] and o[i, j] <= near_hi[j]
+                e_near = e_near and e[i, j] >= near_lo[j] and e[i, j] <= near_hi[j]
+            if o_near:
+                o_c[i, :] = o[i, :]
+            if e_near:
+                e_c[i, :] = e[i, :]
+            ok = True
+            for j in range(3):
+                ok = ok and np.isfinite(o_c[i, j]) and np.isfinite(e_c[i, j])
+            if not ok:
+                o_c[i, :] = np.nan
+                e_c[i, :] = np.nan
+        valid[i] = ok
 
 
 def near_field_errors(origins: np.ndarray, gt_ends: np.ndarray, pred_ends: np.ndarray, grid: Any
@@ -251,15 +303,9 @@ def paper_clamp(origins: np.ndarray, ends: np.ndarray, grid: Any
     lower, upper = volume_bounds(grid)
     o = as_points("origins", origins)
     e = as_points("ends", ends)
-    o_c, e_c, _ = clamp_rays(o, e, lower, upper)
-    o_near = inside_volume(o, (lower, upper), -PAPER_BOX_TOLERANCE_M)
-    e_near = inside_volume(e, (lower, upper), -PAPER_BOX_TOLERANCE_M)
-    o_c = np.where(o_near[:, None], o, o_c)
-    e_c = np.where(e_near[:, None], e, e_c)
-    valid = np.isfinite(o_c).all(axis=1) & np.isfinite(e_c).all(axis=1)
-    o_c[~valid] = np.nan
-    e_c[~valid] = np.nan
-    return o_c, e_c, valid
+    if o.shape != e.shape:
+        raise ValueError(f"origins {o.shape} and ends {e.shape} must have the same shape")
+    return _clamp(o, e, lower, upper, tolerance=PAPER_BOX_TOLERANCE_M)
 
 
 def paper_ray_errors(origins: np.ndarray, gt_ends: np.ndarray, pred_ends: np.ndarray,
@@ -299,17 +345,13 @@ def chamfer_distance(pred: np.ndarray, gt: np.ndarray, workers: int = -1) -> flo
 
     d = 1/(2N) sum_{x in gt} min_{x_hat in pred} ||x - x_hat||^2
       + 1/(2M) sum_{x_hat in pred} min_{x in gt} ||x - x_hat||^2,
-    N = |gt|, M = |pred|. Nearest neighbours come from scipy's k-d tree (exact), which
-    handles 100k x 100k points in well under a second on two cores. Non-finite points
-    are dropped first. Returns NaN when either cloud is empty.
+    N = |gt|, M = |pred|. Nearest neighbours are exact (pykdtree's k-d tree, float64;
+    its distances are those of scipy's cKDTree bit for bit, test/test_chamfer_fast.py).
+    Non-finite points are dropped first. Returns NaN when either cloud is empty.
+    ``workers`` is kept for compatibility: the tree queries use the OpenMP threads.
     """
-    a = _finite_points("pred", pred)
-    b = _finite_points("gt", gt)
-    if len(a) == 0 or len(b) == 0:
-        return math.nan
-    d_ba, _ = cKDTree(a).query(b, k=1, workers=workers)
-    d_ab, _ = cKDTree(b).query(a, k=1, workers=workers)
-    return float(0.5 * np.mean(d_ba ** 2) + 0.5 * np.mean(d_ab ** 2))
+    return _chamfer_pair(_Cloud(_finite_points("pred", pred)),
+                         _Cloud(_finite_points("gt", gt)), None)[0]
 
 
 def chamfer_near_field(pred: np.ndarray, gt: np.ndarray, grid: Any, workers: int = -1) -> float:
@@ -323,7 +365,93 @@ def chamfer_near_field(pred: np.ndarray, gt: np.ndarray, grid: Any, workers: int
     a = _finite_points("pred", pred)
     b = _finite_points("gt", gt)
     return chamfer_distance(a[inside_volume(a, grid, NEAR_FIELD_MARGIN_M)],
-                            b[inside_volume(b, grid, NEAR_FIELD_MARGIN_M)], workers=workers)
+                            b[inside_volume(b, grid, NEAR_FIELD_MARGIN_M)])
+
+
+class _Cloud:
+    """
+    The finite points of one cloud, their k-d tree, and which are in the near field.
+
+    ``inside`` is None until a grid is given (inside_volume with NEAR_FIELD_MARGIN_M).
+    """
+
+    def __init__(self, points: np.ndarray, grid: Any = None):
+        self.points = points
+        self.tree = KDTree(points) if len(points) else None
+        self.inside = (None if grid is None
+                       else inside_volume(points, grid, NEAR_FIELD_MARGIN_M))
+
+
+def _chamfer_value(d_gt: np.ndarray, d_pred: np.ndarray) -> float:
+    """Return the Chamfer distance from the nearest-neighbour distances of both sides."""
+    return float(0.5 * np.mean(d_gt ** 2) + 0.5 * np.mean(d_pred ** 2))
+
+
+def _chamfer_pair(pred: _Cloud, gt: _Cloud, grid: Any) -> tuple[float, float]:
+    """
+    (vanilla, near-field) Chamfer distances of two clouds; near-field NaN when grid is None.
+
+    Both come from one query each way on the whole clouds' trees. The near-field
+    distances reuse them (:func:`_near_field_distances`), so the clouds' near-field
+    parts need no trees of their own.
+    """
+    if gt.tree is None or pred.tree is None:
+        return math.nan, math.nan
+    d_gt, i_gt = pred.tree.query(gt.points, k=1)    # each real point -> nearest predicted
+    d_pred, i_pred = gt.tree.query(pred.points, k=1)  # each predicted point -> nearest real
+    cd = _chamfer_value(d_gt, d_pred)
+    if grid is None or not gt.inside.any() or not pred.inside.any():
+        return cd, math.nan
+    d_gt_nf = _near_field_distances(gt.points[gt.inside], d_gt[gt.inside], i_gt[gt.inside], pred)
+    d_pred_nf = _near_field_distances(pred.points[pred.inside], d_pred[pred.inside],
+                                      i_pred[pred.inside], gt)
+    return cd, _chamfer_value(d_gt_nf, d_pred_nf)
+
+
+def _near_field_distances(queries: np.ndarray, dist: np.ndarray, nearest: np.ndarray,
+                          target: _Cloud) -> np.ndarray:
+    """
+    Distances from ``queries`` to the nearest near-field point of ``target``.
+
+    ``dist`` / ``nearest`` are to the nearest point of the whole target. Where that point
+    is in the near field it is also the nearest of the near-field part (the minimum over
+    a subset that holds the minimiser), with the same float distance; the other queries
+    are searched again with the points outside the near field masked out.
+    """
+    again = ~target.inside[nearest]
+    if not again.any():
+        return dist
+    dist = dist.copy()
+    dist[again] = target.tree.query(queries[again], k=1, mask=~target.inside)[0]
+    return dist
+
+
+class _RealClouds:
+    """
+    The real cloud of each recent frame with its tree, shared by the methods scored on it.
+
+    Every method of a sample is scored against the same real returns, one
+    MetricAccumulator per method; keeping the last few real clouds (matched by their
+    exact coordinates and the volume) builds each real tree once per frame instead of
+    once per method.
+    """
+
+    def __init__(self, size: int = 16):
+        self.size = size
+        self._entries: list[tuple[np.ndarray, tuple, _Cloud]] = []
+
+    def get(self, gt: np.ndarray, grid: Any) -> _Cloud:
+        bounds = tuple(np.concatenate(volume_bounds(grid)).tolist())
+        for points, key, cloud in self._entries:
+            if key == bounds and points.shape == gt.shape and np.array_equal(points, gt):
+                return cloud
+        cloud = _Cloud(_finite_points("gt", gt), grid)
+        self._entries.append((gt.copy(), bounds, cloud))
+        del self._entries[:-self.size]
+        return cloud
+
+
+_REAL_CLOUDS = _RealClouds()
 
 
 def _finite_points(name: str, pts: np.ndarray) -> np.ndarray:
@@ -450,13 +578,15 @@ class MetricAccumulator:
 
     @staticmethod
     def _add_chamfer(acc: dict, pred_k: np.ndarray, gt_k: np.ndarray, grid: Any) -> None:
-        cd = chamfer_distance(pred_k, gt_k)
+        # The same figures as chamfer_distance and chamfer_near_field, with the real
+        # cloud's tree shared between methods and the near field from the same queries.
+        cd, cd_nf = _chamfer_pair(_Cloud(_finite_points("pred", pred_k), grid),
+                                  _REAL_CLOUDS.get(gt_k, grid), grid)
         if math.isnan(cd):
             acc["samples_no_chamfer"] += 1
         else:
             acc["chamfer_sum"] += cd
             acc["samples"] += 1
-        cd_nf = chamfer_near_field(pred_k, gt_k, grid)
         if math.isnan(cd_nf):
             acc["samples_no_chamfer_near_field"] += 1
         else:
