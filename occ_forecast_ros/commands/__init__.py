@@ -19,6 +19,8 @@ COMMANDS: dict[str, str] = {
     "export": "write a small inference checkpoint (float16 weights, no optimiser state)",
     "replay": "publish a bag's clouds, odometry and TF on live ROS 2 topics",
     "demo": "the held-out bag through the forecaster node over DDS, scored (make demo)",
+    "odometry": "poses for a bag without them: KISS-ICP LiDAR odometry, written as /odom and "
+                "/tf beside the original messages",
 }
 
 
