@@ -78,12 +78,14 @@ def test_the_trajectory_follows_the_simulator(drive):
     """
     base_link from KISS-ICP against the simulator's exact poses, both from the first frame.
 
-    Measured on this drive (30 frames, 28.4 m): at most 0.13 m per frame, 0.085 m at the
-    end (0.30 % of the path), heading within 0.1 deg. The bounds are about twice that.
-    They are not met by every drive: of 8 seeds x 2 worlds of 3 s, 9 stay within them;
-    the others start at speed and lose 0.4-5 m in the first second, while KISS-ICP's map
-    holds one or few sweeps and the ground rings (which move with the sensor) pull the
-    registration towards standing still (tools/measure_odometry.py, docs/data.md).
+    Measured on this drive (30 frames, 28.4 m): at most 0.13 m per frame, 0.084 m at the
+    end (0.30 % of the path), heading and rotation within 0.1 deg. The bounds are two to
+    three times that for the position, five to six times for the angles.
+    They are not met by every drive: of 8 seeds x 2 worlds of 3 s (LiDAR poses), 9 stay
+    within them and the others end 0.34-5.45 m off. The worst start at speed while
+    KISS-ICP's map holds one or few sweeps, and the ground rings (which move with the
+    sensor) pull the registration towards standing still (tools/measure_odometry.py,
+    docs/data.md).
     """
     sim, _, out, summary = drive
     truth = [f.T_world_sensor @ invert(f.T_base_sensor) for f in BagReader(sim).frames(False)]
