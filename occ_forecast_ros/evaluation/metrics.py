@@ -142,10 +142,11 @@ def clamp_rays(origins: np.ndarray, ends: np.ndarray, lower: np.ndarray, upper: 
     moves towards the origin until it touches the box, never passing the (moved) origin.
     Points inside the box, or on its faces, edges and corners, already touch it.
 
-    Slab method (compiled, :func:`_clamp_kernel`): with the segment x(t) = o + t (e - o), t in [0, 1], each
-    axis keeps the t interval where lower <= x <= upper (an axis the segment is parallel
-    to keeps all t when o lies within that slab, none otherwise); the segment touches
-    the box on [t_near, t_far] = intersection of the axes' intervals and [0, 1].
+    Slab method (a compiled loop, :func:`_clamp_kernel`): with the segment
+    x(t) = o + t (e - o), t in [0, 1], each axis keeps the t interval where
+    lower <= x <= upper (an axis the segment is parallel to keeps all t when o lies
+    within that slab, none otherwise); the segment touches the box on [t_near, t_far] =
+    intersection of the axes' intervals and [0, 1].
 
     Parameters
     ----------
@@ -346,7 +347,7 @@ def chamfer_distance(pred: np.ndarray, gt: np.ndarray, workers: int = -1) -> flo
     d = 1/(2N) sum_{x in gt} min_{x_hat in pred} ||x - x_hat||^2
       + 1/(2M) sum_{x_hat in pred} min_{x in gt} ||x - x_hat||^2,
     N = |gt|, M = |pred|. Nearest neighbours are exact (pykdtree's k-d tree, float64;
-    its distances are those of scipy's cKDTree bit for bit, test/test_chamfer_fast.py).
+    its distances are those of scipy's cKDTree bit for bit, test/test_metrics_fast_path.py).
     Non-finite points are dropped first. Returns NaN when either cloud is empty.
     ``workers`` is kept for compatibility: the tree queries use the OpenMP threads.
     """
