@@ -434,10 +434,11 @@ class _RealClouds:
     Every method of a sample is scored against the same real returns, one
     MetricAccumulator per method; keeping the last few real clouds (matched by their
     exact coordinates and the volume) builds each real tree once per frame instead of
-    once per method.
+    once per method. ``size`` frames cover the presets' horizons (at most 6 future steps);
+    a longer one only builds the trees again, with the same figures.
     """
 
-    def __init__(self, size: int = 16):
+    def __init__(self, size: int = 8):
         self.size = size
         self._entries: list[tuple[np.ndarray, tuple, _Cloud]] = []
 
