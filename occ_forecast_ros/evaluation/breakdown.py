@@ -50,7 +50,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .metrics import (NEAR_FIELD_MARGIN_M, MIN_RAY_LENGTH_M, clamp_rays, escaped_rays,
-                      inside_volume, paper_ray_errors, volume_bounds)
+                      inside_volume, json_safe, paper_ray_errors, volume_bounds)
 from .plots import plot_ray_errors_bev, plot_scanline
 from ..core.rays import points_along_rays, unit_rows
 
@@ -373,7 +373,7 @@ class Breakdown:
         """Write breakdown.json and breakdown.md into ``out_dir``; return the summary."""
         out_dir = Path(out_dir)
         summary = self.summary()
-        (out_dir / "breakdown.json").write_text(json.dumps(_json_safe(summary), indent=1))
+        (out_dir / "breakdown.json").write_text(json.dumps(json_safe(summary), indent=1))
         (out_dir / "breakdown.md").write_text(format_breakdown(summary, labels))
         return summary
 
@@ -491,15 +491,3 @@ def _pct(value: float | None) -> str:
 def _ratio(num: float, den: float) -> float:
     return float(num / den) if den > 0 else math.nan
 
-
-def _json_safe(value: Any) -> Any:
-    """Map NaN -> None so that breakdown.json is strict JSON."""
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, (float, np.floating)):
-        return None if math.isnan(value) else float(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    return value

@@ -33,7 +33,6 @@ then starts at the extrapolated sensor origin and points at the real return.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -49,7 +48,7 @@ from ..core.samples import (DatasetError, LogFrames, LogOptions, frames_from_bag
                             samples_from_frames)
 from ..io.frames import Frame, Sample
 from .groundtruth import GroundTruth, GroundTruthMissing
-from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table
+from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table, json_safe
 from .occupancy_metrics import OccupancyAccumulator, format_occupancy_table
 from .breakdown import Breakdown, plot_breakdown
 from .plots import plot_bev_forecast, plot_rendered_vs_real
@@ -221,7 +220,7 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
         occ = {k: v for k, v in report["occupancy"].items() if k != "samples"}
         text += (f"\nOccupancy against ground truth ({report['occupancy']['samples']} samples)"
                  f"\n\n{format_occupancy_table(labelled(occ))}\n")
-    (out_dir / "metrics.json").write_text(json.dumps(_json_safe(report), indent=1))
+    (out_dir / "metrics.json").write_text(json.dumps(json_safe(report), indent=1))
     (out_dir / "metrics.md").write_text(text)
     return text
 
@@ -259,15 +258,3 @@ def _plot_sample(sample: Sample, predictions: dict[str, Prediction],
                           title=f"rendered ({METHOD_LABELS.get(first, first)}) "
                                 f"vs real future cloud, {t0}")
 
-
-def _json_safe(value: Any) -> Any:
-    """Map NaN -> None so that metrics.json is strict JSON."""
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, (float, np.floating)):
-        return None if math.isnan(value) else float(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    return value

@@ -691,3 +691,16 @@ def format_table(summaries: Mapping[str, Mapping[str, Mapping[str, float]]],
                 cells.append("n/a" if math.isnan(value) else f"{value:.{digits}f}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def json_safe(value: Any) -> Any:
+    """Map NaN -> None (and numpy scalars to Python ones) so that metrics files are strict JSON."""
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return None if math.isnan(value) else float(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
