@@ -490,4 +490,3 @@ def _pct(value: float | None) -> str:
 
 def _ratio(num: float, den: float) -> float:
     return float(num / den) if den > 0 else math.nan
-

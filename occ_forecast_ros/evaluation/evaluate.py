@@ -257,4 +257,3 @@ def _plot_sample(sample: Sample, predictions: dict[str, Prediction],
     plot_rendered_vs_real(rendered, real, grid, times, out_dir / f"cloud_{i}.png",
                           title=f"rendered ({METHOD_LABELS.get(first, first)}) "
                                 f"vs real future cloud, {t0}")
-
