@@ -13,6 +13,7 @@ import logging
 
 import numpy as np
 import pytest
+import torch
 
 from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.config import load_config
@@ -23,8 +24,11 @@ from occ_forecast_ros.estimation.ground import (SOURCE_ESTIMATE, SOURCE_OVERRIDE
                                                 choose_sensor_height, estimate_sensor_height,
                                                 fit_ground)
 from occ_forecast_ros.evaluation.evaluate import evaluate
+from occ_forecast_ros.io.frames import Frame
 from occ_forecast_ros.io.scans import read_scan, scan_files
 from occ_forecast_ros.io.transforms import make_transform
+from occ_forecast_ros.learning.model import OccupancyNet
+from occ_forecast_ros.online.forecaster import Forecaster
 from occ_forecast_ros.sim.simulate import simulate
 
 from helpers.poses import rot_x
@@ -190,3 +194,35 @@ def test_a_grid_that_misses_the_road_is_warned_about(drives, caplog):
         assert frames.mount.source == SOURCE_OVERRIDE
     assert frames.road_fraction < 0.02
     assert "the grid may miss the road" in caplog.text
+
+
+def _road_frames(height: float, n: int, period_s: float = 0.2):
+    """Return frames of a level LiDAR `height` above a flat road, base_link at the LiDAR."""
+    out = []
+    for k in range(n):
+        T = make_transform(t=(1.0 * k, 0.0, height))
+        out.append(Frame(stamp_ns=int(1e9 + k * period_s * 1e9),
+                         points=_plane(height, n=8000, seed=k).astype(np.float32),
+                         T_world_sensor=T, frame_id="lidar"))
+    return out
+
+
+def test_the_forecaster_takes_the_same_rule_online():
+    config = load_config("cpu-1s")
+    torch.manual_seed(0)
+    net = OccupancyNet(config)
+    fc = Forecaster(net, config, sensor="vlp16", max_rays=200)
+    for f in _road_frames(1.6, config.horizon.n_input):
+        fc.add_frame(f)
+    forecast = fc.forecast(render_future=False, visibility=False)
+    assert fc.mount.source == SOURCE_ESTIMATE  # base_link at the LiDAR: the road is estimated
+    assert fc.mount.height_m == pytest.approx(1.6, abs=0.03)
+    # The grid sits on the road: its origin 1.6 m below the LiDAR.
+    assert forecast.T_world_ref[2, 3] == pytest.approx(0.0, abs=0.03)
+    assert fc.road_fraction > 0.5
+    forced = Forecaster(net, config, sensor="vlp16", max_rays=200, sensor_height_m=5.0)
+    for f in _road_frames(1.6, config.horizon.n_input):
+        forced.add_frame(f)
+    forced.forecast(render_future=False, visibility=False)
+    assert (forced.mount.source, forced.mount.height_m) == (SOURCE_OVERRIDE, 5.0)
+    assert forced.road_fraction < 0.02  # the road lies 3.4 m above the grid's z = 0

@@ -166,6 +166,7 @@ def test_base_link_at_the_lidar_puts_the_grid_on_the_estimated_road(tmp_path: Pa
     height, _, source = inp["sensor_height"].partition(" m ")
     assert source == "(ground estimate)" and float(height) == pytest.approx(LIDAR_HEIGHT, abs=0.05)
     assert inp["sensor_height_tf"] == "0.00 m"
+    assert float(inp["road_fraction"]) > 0.1  # the grid holds the street's road
     assert "the grid counts z from the road" in node_log.read_text()
     # The grids lie on the road (odom z = 0), not at base_link (1.7 m up).
     check_grids_placed(rec.horizon, stamps, np.eye(4), config.grid,

@@ -26,8 +26,9 @@ import numpy as np
 
 from ..config import REFERENCE_FRAMES, Config, GridConfig, SampleConfig
 from ..errors import OccForecastError
-from ..estimation.ground import (SOURCE_TF, MountHeight, choose_sensor_height,
-                                 estimate_sensor_height, level_rotation, road_fraction)
+from ..estimation.ground import (MIN_ROAD_FRACTION, SOURCE_TF, MountHeight,
+                                 choose_sensor_height, estimate_sensor_height, level_rotation,
+                                 road_fraction)
 from ..io.bags import DEFAULT_BASE_FRAME, DEFAULT_ODOM_FRAME, BagReader
 from ..io.frames import Frame, Sample
 from ..io.transforms import extrapolate_constant_velocity, invert, transform_points, yaw_only
@@ -289,11 +290,6 @@ class LogOptions:
     odom_frame: str = DEFAULT_ODOM_FRAME
     base_frame: str = DEFAULT_BASE_FRAME
     height_sweeps: int = 12
-
-
-#: Below this share of a sweep's returns on the road inside the grid, the grid is taken
-#: to miss the road (a wrong mount height), and a warning says so.
-MIN_ROAD_FRACTION = 0.02
 
 
 class LogFrames:

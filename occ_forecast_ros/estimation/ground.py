@@ -51,6 +51,10 @@ TRACKER_WINDOW = 25            # sweeps in the running median
 #: kept: half a CPU-preset layer (0.4 m), so the road stays in its layer either way.
 TF_TOLERANCE_M = 0.2
 
+#: Below this share of a sweep's returns on the road inside the grid, the grid is taken
+#: to miss the road (a wrong height), and the tools and the node warn.
+MIN_ROAD_FRACTION = 0.02
+
 SOURCE_OVERRIDE = "override"
 SOURCE_TF = "tf"
 SOURCE_ESTIMATE = "ground estimate"

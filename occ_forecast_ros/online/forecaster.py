@@ -39,7 +39,7 @@ from ..io import transforms
 from ..choices import MOTION_MODELS, PRECISIONS
 from ..config import Config
 from ..device import resolve_device
-from ..estimation.ground import GroundTracker, MountHeight, choose_sensor_height
+from ..estimation.ground import GroundTracker, MountHeight, choose_sensor_height, road_fraction
 from ..io.frames import Frame
 from .self_check import SelfCheck
 from ..core.batch import network_input
@@ -271,6 +271,9 @@ class Forecaster:
         self._ground = GroundTracker()
         self._ground_fit_ns: int | None = None  # stamp of the last sweep fitted
         self.mount: MountHeight | None = None
+        # Share of the last fitted sweep's returns on the road inside the grid (level_base).
+        self.road_fraction: float | None = None
+        self._fitted_now = False
 
     @classmethod
     def from_checkpoint(cls, path: str | Path,
@@ -491,6 +494,9 @@ class Forecaster:
                              f"expected ({h.n_output}, 4, 4)")
         inputs = [*inputs[:-1], self._levelled(inputs[-1])]
         sample = samples.make_sample(inputs, None, cfg, output_poses_world=future_poses_world)
+        if self._fitted_now:  # the t0 sweep's share of returns on the road, in the grid
+            newest = sample.input_points[:, 3] == h.n_input - 1
+            self.road_fraction = road_fraction(sample.input_points[newest], grid.z_range)
         timings["prepare"] = _ms_since(t_start)
 
         seen = None
@@ -544,20 +550,26 @@ class Forecaster:
         Return the t0 frame with the LiDAR height the level_base grid counts from (self.mount).
 
         The ground is refitted on t0's sweep when GROUND_REFIT_S of input time has passed
-        since the last fit, and on every sweep until the estimate holds a few of them.
+        since the last fit, and on every sweep until the estimate holds a few of them; at
+        the same cadence (with an override too) forecast() measures the sweep's share of
+        returns on the road (self.road_fraction).
         """
         if self.config.grid.frame != "level_base":
             return t0
         tf_height = float(np.asarray(t0.T_base_sensor)[2, 3])
-        if self.sensor_height_m is not None:
-            self.mount = choose_sensor_height(tf_height, None, self.sensor_height_m)
-            return replace(t0, sensor_height_m=self.mount.height_m)
         last = self._ground_fit_ns
-        if (last is None or t0.stamp_ns < last or self._ground.estimate.sweeps_used < 3
-                or t0.stamp_ns - last >= GROUND_REFIT_S * 1e9):
-            self._ground.update(t0.points, t0.T_world_sensor)
+        self._fitted_now = (last is None or t0.stamp_ns < last
+                            or t0.stamp_ns - last >= GROUND_REFIT_S * 1e9)
+        if self.sensor_height_m is not None:
+            estimate = None
+        else:
+            if self._fitted_now or self._ground.estimate.sweeps_used < 3:
+                self._ground.update(t0.points, t0.T_world_sensor)
+                self._fitted_now = True
+            estimate = self._ground.estimate
+        if self._fitted_now:
             self._ground_fit_ns = t0.stamp_ns
-        self.mount = choose_sensor_height(tf_height, self._ground.estimate)
+        self.mount = choose_sensor_height(tf_height, estimate, self.sensor_height_m)
         return replace(t0, sensor_height_m=self.mount.height_m)
 
     def _ray_pattern(self, sensor: "sensors.SensorModel") -> tuple[np.ndarray, np.ndarray]:

@@ -54,6 +54,7 @@ from rclpy.utilities import remove_ros_args
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64
 
+from ..estimation.ground import MIN_ROAD_FRACTION
 from ..io import pointcloud2, transforms
 from .. import runtime
 from ..io.transforms import matrix_to_quat
@@ -477,7 +478,7 @@ class ForecasterNode(LifecycleNode):
                     throttle_duration_sec=THROTTLE_S)
                 continue
             self.stats.outputs_unheard(set(FORECAST_OUTPUTS) - listened)
-            self._report_mount(forecaster.mount)
+            self._report_mount(forecaster.mount, forecaster.road_fraction)
             try:
                 self.publish_forecast(fc, received, listened)
             except Exception as exc:
@@ -492,12 +493,20 @@ class ForecasterNode(LifecycleNode):
                 self.get_logger().error(f"self-check at {stamp} ns failed: {exc}",
                                         throttle_duration_sec=THROTTLE_S)
 
-    def _report_mount(self, mount) -> None:
+    def _report_mount(self, mount, road_fraction: float | None) -> None:
         """Put the grid's LiDAR height and its source in /diagnostics; log when it changes."""
         if mount is None:
             return
         self.stats.set_sources(sensor_height=f"{mount.height_m:.2f} m ({mount.source})",
                                sensor_height_tf=f"{mount.tf_height_m:.2f} m")
+        if road_fraction is not None:
+            self.stats.set_sources(road_fraction=f"{road_fraction:.3f}")
+            if road_fraction < MIN_ROAD_FRACTION:
+                self.get_logger().warning(
+                    f"only {100 * road_fraction:.1f}% of the newest sweep's returns lie on the "
+                    f"road inside the grid (LiDAR {mount.height_m:.2f} m above it, "
+                    f"{mount.source}): the grid may miss the road; check the parameter "
+                    "sensor_height", throttle_duration_sec=THROTTLE_S)
         if mount.source != self._mount_source:
             self._mount_source = mount.source
             log = self.get_logger().info if mount.source == "tf" else self.get_logger().warning
