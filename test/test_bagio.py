@@ -567,3 +567,17 @@ def test_poses_from_tf_when_the_bag_has_no_odometry(tmp_path, capsys):
         list(BagReader(tf_only, odom_frame="map").frames())
     assert main(["info", str(tf_only), "--odom-frame", "map"]) == 2
     assert "--odom-frame, --base-frame" in capsys.readouterr().err
+
+
+def test_info_train_evaluate_name_the_fix_for_a_bag_without_poses(tmp_path, capsys):
+    bag = write_synthetic(tmp_path / "driver_only", n_clouds=2, odom_topics=())
+    fix = f"add them with LiDAR odometry: occ-forecast odometry {bag} --out BAG_WITH_POSES"
+    for command, args in (("info", []),
+                          ("train", ["--preset", "cpu-1s", "--out", str(tmp_path / "t")]),
+                          ("evaluate", ["--baseline-only", "--preset", "cpu-1s", "--out",
+                                        str(tmp_path / "e"), "--no-progress"])):
+        assert main([command, *args, str(bag)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"occ-forecast {command}: error: {bag}: no poses: no "
+                              "nav_msgs/msg/Odometry topic and no /tf"), err
+        assert fix in err
