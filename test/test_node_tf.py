@@ -50,6 +50,31 @@ def recording(env: dict[str, str], node: subprocess.Popen, node_log: Path, n_out
         yield client, executor, recorder
 
 
+def replay_through_node(tmp_path: Path, ckpt: Path, bag: Path, n_clouds: int, n_output: int,
+                        *params: str):
+    """
+    Replay ``bag`` into a node (TF mount, reliable input) and record every forecast.
+
+    Returns (the recorder's snapshot, the replay's output, the node's log file), after the
+    node has stopped cleanly.
+    """
+    env = isolated_ros_env()
+    node_log = tmp_path / "node.log"
+    extra = [a for p in params for a in ("-p", p)]
+    node = start(node_command(ckpt, *extra, "-p", "input_qos:=reliable", *PATIENT_WAITS,
+                              extrinsic="tf"), env, node_log)
+    try:
+        with recording(env, node, node_log, n_output) as (_, executor, recorder):
+            out = replay(env, bag, executor)
+            spin_until(executor, lambda: all_forecasts_in(recorder, n_clouds), 60)
+            rec = recorder.snapshot()
+        assert node.poll() is None, node_log.read_text()
+    finally:
+        code = stop(node)
+    assert code == 0, node_log.read_text()
+    return rec, out, node_log
+
+
 def last_input_status(recorder: ForecastRecorder) -> dict:
     diags = recorder.snapshot().diagnostics
     return diags[-1]["forecaster: input"] if diags else {}
@@ -102,20 +127,9 @@ def test_mount_through_a_static_chain_from_the_replayed_tf_static(tmp_path: Path
     ckpt = make_checkpoint(tmp_path / "tiny.pt", config)
     bag = tmp_path / "chain"
     stamps = write_street_bag(bag, n_frames=20, lidar_frame="os_sensor", mount=MOUNT)
-    env = isolated_ros_env()
-    node_log = tmp_path / "node.log"
-    node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1", "-p", "input_qos:=reliable",
-                              *PATIENT_WAITS, extrinsic="tf"), env, node_log)
-    try:
-        with recording(env, node, node_log, config.horizon.n_output) as (_, executor, recorder):
-            out = replay(env, bag, executor)
-            assert "/tf_static" in out and "/tf" in out
-            spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60)
-            rec = recorder.snapshot()
-        assert node.poll() is None, node_log.read_text()
-    finally:
-        code = stop(node)
-    assert code == 0, node_log.read_text()
+    rec, out, node_log = replay_through_node(tmp_path, ckpt, bag, len(stamps),
+                                             config.horizon.n_output, "occupancy_threshold:=0.1")
+    assert "/tf_static" in out and "/tf" in out
     assert len(rec.horizon) >= 5, node_log.read_text()
     for k in (1, 2):
         check_grids_placed(rec.bev[k], stamps, T_BASE_SENSOR, config.grid)
@@ -149,19 +163,8 @@ def test_base_link_at_the_lidar_puts_the_grid_on_the_estimated_road(tmp_path: Pa
     bag = tmp_path / "slam"
     stamps = write_street_bag(bag, n_frames=20, mount=[("base_link", "lidar", np.eye(4))],
                               base_z=LIDAR_HEIGHT)
-    env = isolated_ros_env()
-    node_log = tmp_path / "node.log"
-    node = start(node_command(ckpt, "-p", "input_qos:=reliable", *PATIENT_WAITS,
-                              extrinsic="tf"), env, node_log)
-    try:
-        with recording(env, node, node_log, config.horizon.n_output) as (_, executor, recorder):
-            replay(env, bag, executor)
-            spin_until(executor, lambda: all_forecasts_in(recorder, len(stamps)), 60)
-            rec = recorder.snapshot()
-        assert node.poll() is None, node_log.read_text()
-    finally:
-        code = stop(node)
-    assert code == 0, node_log.read_text()
+    rec, _, node_log = replay_through_node(tmp_path, ckpt, bag, len(stamps),
+                                           config.horizon.n_output)
     inp = rec.diagnostics[-1]["forecaster: input"]
     height, _, source = inp["sensor_height"].partition(" m ")
     assert source == "(ground estimate)" and float(height) == pytest.approx(LIDAR_HEIGHT, abs=0.05)
