@@ -42,7 +42,9 @@ def test_evaluate_writes_table_json_and_pngs(small_bag, small_checkpoint, tmp_pa
     assert "voxel ray tracing" in printed and "escaped (%)" in printed
     report = json.loads((out / "metrics.json").read_text())
     assert report["protocol"] == "paper"
-    for method in ("model", "ray_tracing", "voxel_ray_tracing"):
+    assert "model + past returns" in printed
+    assert report["past_returns"] == {"k": 4, "max_angle_deg": 0.4, "max_range_ratio": 1.5}
+    for method in ("model", "model_past", "ray_tracing", "voxel_ray_tracing"):
         for horizon in ("0.2", "0.4", "0.6", "0.8", "1.0"):
             row = report[method][horizon]
             assert METRICS | {"escaped", "rays_escaped", "frames"} <= set(row), row
@@ -93,11 +95,13 @@ def test_free_space_modes_score_the_same_rays_and_are_recorded(small_bag, small_
     args = ["evaluate", "--checkpoint", str(small_checkpoint), "--max-samples", "1",
             "--plots", "0", "--no-progress", str(small_bag)]
     reports = {}
-    for mode in ("carve", "keep"):
-        assert cli_main(args + ["--out", str(tmp_path / mode), "--free-space", mode]) == 0
+    for mode, more in (("carve", []), ("keep", ["--no-past-returns"])):
+        assert cli_main(args + ["--out", str(tmp_path / mode), "--free-space", mode, *more]) == 0
         reports[mode] = json.loads((tmp_path / mode / "metrics.json").read_text())
         assert reports[mode]["free_space"] == mode
         assert f"free space: {mode}" in (tmp_path / mode / "metrics.md").read_text()
+    assert "model_past" in reports["carve"] and "model_past" not in reports["keep"]
+    assert reports["keep"]["past_returns"] is None
     carved, kept = reports["carve"]["model"]["mean"], reports["keep"]["model"]["mean"]
     assert carved["rays_total"] == kept["rays_total"]
     # The untrained network leaves density in the space the newest sweep saw through:

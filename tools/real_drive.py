@@ -32,6 +32,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_SCANS = REPO.parent / "shared" / "data" / "kitti_raw_drive_pcd"
 HORIZON_KEYS = ("0.2", "0.4", "0.6", "0.8", "1.0", "mean")
+REPORT_METHODS = ("model", "model_past", "ray_tracing", "voxel_ray_tracing")
 
 
 def _span(text: str) -> tuple[int, int]:
@@ -78,9 +79,8 @@ def run_step(name: str, args: list[str], log: Path, times: dict[str, float]) -> 
 def _row(label: str, report: dict, keys: list[str]) -> str:
     cells = []
     for key in keys:
-        m, rt, vx = (report[name].get(key, {}).get("l1") for name in
-                     ("model", "ray_tracing", "voxel_ray_tracing"))
-        cells.append("n/a" if m is None else f"{m:.2f} / {rt:.2f} / {vx:.2f}")
+        values = [report[name].get(key, {}).get("l1") for name in REPORT_METHODS]
+        cells.append("n/a" if None in values else " / ".join(f"{v:.2f}" for v in values))
     return f"| {label} | " + " | ".join(cells) + " |"
 
 
@@ -97,8 +97,9 @@ def write_report(out: Path, before: dict, after: dict, times: dict[str, float],
         "conversion. "
         f"Mount: {mount['note']}.",
         "",
-        "Paper protocol, logged poses, near-field L1 (m): model / paper's ray tracing / "
-        "voxel ray tracing, per horizon (s) and the mean over the horizon.",
+        "Paper protocol, logged poses, near-field L1 (m): model / model + past returns / "
+        "paper's ray tracing / voxel ray tracing, per horizon (s) and the mean over the "
+        "horizon.",
         "",
         "| model | " + " | ".join(keys) + " |",
         "|---|" + "---:|" * len(keys),

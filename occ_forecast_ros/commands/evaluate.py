@@ -39,6 +39,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the model's density where the newest input sweep saw empty "
                              "space: zeroed at every future time (carve; default) or left "
                              "as the network gives it (keep)")
+    parser.add_argument("--no-past-returns", action="store_true",
+                        help="leave out the 'model + past returns' row: the model's depth "
+                             "where the past returns around a ray disagree, their range where "
+                             "they lie on one surface (docs/learning.md 'The past returns as "
+                             "a prior')")
     parser.add_argument("--stride", type=int, default=1, help="use every N-th sample window")
     parser.add_argument("--max-samples", type=int, default=0, help="stop after N samples")
     parser.add_argument("--plots", type=int, default=3, help="samples to plot (PNG)")
@@ -73,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
                       n_plots=args.plots, device=resolve_device(args.device),
                       progress=not args.no_progress, depth_estimate=args.depth_estimate,
                       free_space=args.free_space, log=log_options(args),
-                      breakdown=args.breakdown)
+                      breakdown=args.breakdown, past_returns=not args.no_past_returns)
     print(report["table"])
     print(f"wrote {args.out / 'metrics.json'} and {args.out / 'metrics.md'}")
     if args.breakdown:

@@ -27,12 +27,10 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from pykdtree.kdtree import KDTree
 
 from ..config import GridConfig
 from ..io.frames import Sample
-from .metrics import MIN_RAY_LENGTH_M
-from ..core.rays import unit_rows
+from ..core.past_returns import nearest_angle_returns
 from ..core.render import OCCUPIED_SIGMA, render
 from ..core.voxelize import voxelize
 
@@ -83,23 +81,10 @@ def nearest_angle_ranges(past: np.ndarray, origin: np.ndarray, ends: np.ndarray,
 
     For rays from ``origin`` towards ``ends`` (K, 3): the range from ``origin`` of the
     point of ``past`` (M, 3) nearest in angle (NaN for a zero-length ray, or when no past
-    point lies farther than 1 cm from the origin).
+    point lies farther than 1 cm from the origin). ``workers`` is kept for compatibility:
+    pykdtree's threads are OpenMP's.
     """
-    origin = np.asarray(origin, dtype=np.float64).reshape(3)
-    depth = np.full(len(ends), np.nan)
-    past_dir, past_range = unit_rows(np.asarray(past, np.float64).reshape(-1, 3) - origin)
-    keep = past_range > MIN_RAY_LENGTH_M
-    query_dir, query_range = unit_rows(np.asarray(ends, np.float64).reshape(-1, 3) - origin)
-    ok = query_range > 0
-    if not keep.any() or not ok.any():
-        return depth
-    # For unit vectors the chord |u - v| = 2 sin(angle / 2) grows with the angle, so the
-    # Euclidean nearest neighbour is the nearest in angle. pykdtree (exact, float64)
-    # builds and queries several times faster than scipy's cKDTree; its threads are
-    # OpenMP's, so ``workers`` is only kept for compatibility.
-    _, nearest = KDTree(past_dir[keep]).query(query_dir[ok], k=1)
-    depth[ok] = past_range[keep][nearest]
-    return depth
+    return nearest_angle_returns(past, origin, ends, k=1)[0][:, 0]
 
 
 def voxel_ray_tracing_depths(sample: Sample, grid: GridConfig, *,

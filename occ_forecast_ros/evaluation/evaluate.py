@@ -6,15 +6,16 @@ The command is ``occ-forecast evaluate`` (commands/evaluate.py):
     occ-forecast evaluate --checkpoint CK --out DIR BAG...
     occ-forecast evaluate --baseline-only --preset NAME --out DIR BAG...
 
-For every sample of the bags, each method (predictors.py: the model, the paper's
-nearest-angle ray tracing, the voxel ray tracing) gives a depth along every future
+For every sample of the bags, each method (predictors.py: the model, the model kept
+sharp by the past returns, the paper's nearest-angle ray tracing, the voxel ray
+tracing) gives a depth along every future
 query ray (origin = the sensor at the future time, end = the real return), and one
 ``metrics.MetricAccumulator`` per method scores P = O + depth * direction: near-field
 L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
 ``--protocol paper`` (default: the authors' averaging) or ``pooled``. Outputs:
 
 * DIR/metrics.json: {"model": {"<horizon s>": {"l1", "absrel", "chamfer_near_field",
-  "chamfer", "escaped", counts}, ..., "mean": {...}}, "ray_tracing": {...},
+  "chamfer", "escaped", counts}, ..., "mean": {...}}, "model_past": {...}, "ray_tracing": {...},
   "voxel_ray_tracing": {...}, plus "occupancy" (IoU/AP per horizon) when the bag carries
   ground truth, and the run's settings ("protocol", "poses", ...) with, under "logs",
   each bag's pose source and LiDAR height above the road (core/samples.LogFrames);
@@ -34,7 +35,7 @@ from __future__ import annotations
 
 import json
 import sys
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, Iterator, Sequence
 
@@ -52,7 +53,8 @@ from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table, j
 from .occupancy_metrics import OccupancyAccumulator, format_occupancy_table
 from .breakdown import Breakdown, plot_breakdown
 from .plots import plot_bev_forecast, plot_rendered_vs_real
-from .predictors import METHOD_LABELS, Prediction, Predictor, labelled, predictors_for, score_depths
+from .predictors import (METHOD_LABELS, PastReturnsPredictor, Prediction, Predictor, labelled,
+                         predictors_for, score_depths)
 from ..core.render import ray_visibility
 from ..io.transforms import extrapolate_constant_velocity, invert
 
@@ -131,7 +133,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
              device: str | torch.device = "cpu", progress: bool = True,
              methods: Sequence[Predictor] | None = None,
              depth_estimate: str = "median", free_space: str = "carve",
-             log: LogOptions | None = None, breakdown: bool = False) -> dict[str, Any]:
+             log: LogOptions | None = None, breakdown: bool = False,
+             past_returns: bool = True) -> dict[str, Any]:
     """
     Score `model` (None: baselines only) and both baselines, or the given ``methods``.
 
@@ -142,7 +145,9 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     (render.DEPTH_ESTIMATES). ``free_space``: "carve" zeroes the model's density where the
     newest input sweep saw empty space, "keep" does not (core/free_space.py).
     ``breakdown``: also bin every method's per-ray errors (breakdown.py) into
-    breakdown.md / breakdown.json and the report's "breakdown" key.
+    breakdown.md / breakdown.json and the report's "breakdown" key. ``past_returns``:
+    with a model, also score it kept sharp by the past returns ("model_past",
+    predictors.PastReturnsPredictor).
     """
     if poses not in POSE_MODES:
         raise ConfigError(f"--poses {poses!r} is not one of {', '.join(POSE_MODES)}")
@@ -152,7 +157,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     out_dir.mkdir(parents=True, exist_ok=True)
     times = config.horizon.output_times_s
     if methods is None:
-        methods = predictors_for(config, model, device, depth_estimate, free_space)
+        methods = predictors_for(config, model, device, depth_estimate, free_space, past_returns)
     scores = {m.name: MetricAccumulator(times, protocol) for m in methods}
     occupancy = OccupancyScores(config)
     rays = Breakdown(config.grid, [m.name for m in methods]) if breakdown else None
@@ -194,6 +199,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     report.update(samples=n_done, protocol=protocol, poses=poses,
                   depth_estimate=depth_estimate if model is not None else None,
                   free_space=free_space if model is not None else None,
+                  past_returns=next((asdict(m.rule) for m in methods
+                                     if isinstance(m, PastReturnsPredictor)), None),
                   bags=[str(b) for b in bag_paths], logs=logs, config=config.to_dict())
     report["table"] = _write_report(out_dir, report, [m.name for m in methods])
     if rays is not None:
@@ -212,6 +219,11 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
                          metrics=METRIC_NAMES + ("escaped",))
     estimate = (f", model depth: {report['depth_estimate']}, free space: "
                 f"{report['free_space']}" if report.get("depth_estimate") else "")
+    rule = report.get("past_returns")
+    if rule:
+        estimate += (f", past returns kept where the {rule['k']} nearest lie within "
+                     f"{rule['max_angle_deg']} deg and a range ratio of "
+                     f"{rule['max_range_ratio']}")
     logs = "".join(f"- {r['bag']}: poses from {r['poses']}; {r['mount']['note']}\n"
                    for r in report.get("logs", []))
     text = (f"{report['samples']} samples, protocol: {report['protocol']}, "

@@ -11,6 +11,9 @@ which the occupancy metrics and the BEV pictures use.
     model               model                 the network's density, carved where the newest
                                               sweep saw empty space (free_space.py), rendered
                                               (median depth, or the expectation)
+    model_past          model + past returns  the model's depth where the past returns around
+                                              a ray disagree, the nearest one's range where
+                                              they lie on one surface (core/past_returns.py)
     ray_tracing         ray tracing (paper)   nearest-angle past return (baseline.py)
     voxel_ray_tracing   voxel ray tracing     opaque grid of past returns (baseline.py)
     node                node (rendered points) published points through a surface fit
@@ -29,17 +32,20 @@ from ..core.batch import collate_samples
 from ..core.free_space import carve, check_free_space, seen_by_newest_sweep
 from ..io.frames import Sample
 from .metrics import MetricAccumulator
+from ..core.past_returns import PastReturnRule, past_return_depths
 from ..core.rays import points_along_rays
 from ..core.render import check_depth_estimate, occupancy_probability, render
 from .surface_fit import depths_from_points
 
-__all__ = ["Prediction", "Predictor", "ModelPredictor", "RayTracingPredictor",
+__all__ = ["Prediction", "Predictor", "ModelPredictor", "PastReturnsPredictor",
+           "RayTracingPredictor",
            "VoxelRayTracingPredictor", "PublishedPointsPredictor", "score_depths",
            "predictors_for", "labelled", "METHOD_LABELS"]
 
 #: Table labels of the metrics.json method keys.
 METHOD_LABELS = {
     "model": "model",
+    "model_past": "model + past returns",
     "ray_tracing": "ray tracing (paper)",
     "voxel_ray_tracing": "voxel ray tracing",
     "node": "node (rendered points)",
@@ -91,8 +97,16 @@ class ModelPredictor:
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
         self.config = config
+        self._last: tuple[Sample, Prediction] | None = None  # PastReturnsPredictor reuses it
 
     def predict(self, sample: Sample) -> Prediction:
+        if self._last is not None and self._last[0] is sample:
+            return self._last[1]
+        prediction = self._predict(sample)
+        self._last = (sample, prediction)
+        return prediction
+
+    def _predict(self, sample: Sample) -> Prediction:
         with torch.inference_mode():
             # The newest sweep is traced once, for carving and the network's input alike.
             needs_trace = self.free_space == "carve" or self.config.model.free_space_input
@@ -108,6 +122,33 @@ class ModelPredictor:
             depth[~result.valid[0].cpu().numpy()] = np.nan
             prob = occupancy_probability(sigma)[0].cpu().numpy()
         return Prediction(depth[:len(sample.output_points)], prob)
+
+
+class PastReturnsPredictor:
+    """
+    The network's forecast, kept sharp by the past returns where they agree (beyond the paper).
+
+    Per future frame, core/past_returns.past_return_depths: a query ray whose nearest past
+    returns (seen from the future origin) lie on one surface takes the nearest one's
+    range, the paper baseline's depth; every other ray the model's rendered depth. The
+    model's prediction of the same sample is computed once and shared with ``model``.
+    """
+
+    name = "model_past"
+
+    def __init__(self, model: ModelPredictor, rule: PastReturnRule = PastReturnRule()):
+        self.model = model
+        self.rule = rule
+
+    def predict(self, sample: Sample) -> Prediction:
+        forecast = self.model.predict(sample)
+        _, ends, t_index = sample.output_rays()
+        depth = forecast.depth.copy()
+        for k in np.unique(t_index):
+            rays = np.flatnonzero(t_index == k)
+            depth[rays], _ = past_return_depths(forecast.depth[rays], sample.input_points[:, :3],
+                                                sample.output_origins[k], ends[rays], self.rule)
+        return Prediction(depth, forecast.occupancy)
 
 
 class RayTracingPredictor:
@@ -167,11 +208,19 @@ class PublishedPointsPredictor:
 
 def predictors_for(config: Config, model: torch.nn.Module | None = None,
                    device: torch.device | str = "cpu", depth_estimate: str = "median",
-                   free_space: str = "carve") -> list[Predictor]:
-    """Return the model (when given) and both baselines, in the order the tables show them."""
+                   free_space: str = "carve", past_returns: bool = True) -> list[Predictor]:
+    """
+    Return the model (when given) and both baselines, in the order the tables show them.
+
+    ``past_returns``: with a model, also the model kept sharp by the past returns
+    (PastReturnsPredictor).
+    """
     methods: list[Predictor] = []
     if model is not None:
-        methods.append(ModelPredictor(model, config, device, depth_estimate, free_space))
+        network = ModelPredictor(model, config, device, depth_estimate, free_space)
+        methods.append(network)
+        if past_returns:
+            methods.append(PastReturnsPredictor(network))
     methods += [RayTracingPredictor(), VoxelRayTracingPredictor(config)]
     return methods
 
