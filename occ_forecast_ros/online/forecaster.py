@@ -33,7 +33,7 @@ import torch
 
 from ..core import free_space as free_space_mod
 from ..core import render as render_mod
-from ..core import rays, samples
+from ..core import samples, views
 from .. import runtime, sensors
 from ..io import transforms
 from ..choices import MOTION_MODELS, PRECISIONS
@@ -45,9 +45,6 @@ from .self_check import SelfCheck
 from ..core.batch import network_input
 
 
-# A rendered depth this close to where the ray leaves the grid (in voxels) means the ray
-# (mostly) escaped: there is no surface to put a point on.
-_ESCAPE_MARGIN_VOXELS = 0.5
 GROUND_REFIT_S = 2.0  # input time between two ground fits online (a fit costs ~10 ms)
 
 
@@ -587,39 +584,29 @@ class Forecaster:
         n_out = T_ref_future.shape[0]
         if sensor is None:
             return [np.zeros((0, 3), np.float32) for _ in range(n_out)]
-        grid = self.config.grid
+        res, keep = self.render_scans(sigma, T_ref_future, sensor)
+        points = res.points()
+        return [points[k][keep[k]].astype(np.float32) for k in range(n_out)]
+
+    def render_scans(self, sigma: torch.Tensor, T_ref_views: np.ndarray,
+                     sensor: "sensors.SensorModel") -> tuple[views.RayDepths, np.ndarray]:
+        """
+        Render the sensor's rays from T_ref_views (T, 4, 4) through sigma [1, T, Z, Y, X].
+
+        Returns the rendered rays (core/views.RayDepths) and the (T, Q) mask of those that
+        make a return: a surface inside the grid within the sensor's range (its min_range
+        for named sensor models only: an observed pattern's is only the nearest return of
+        one scan, not a property of the sensor).
+        """
         o_sensor, d_sensor = self._ray_pattern(sensor)  # (Q, 3) sensor frame
-        q = len(d_sensor)
-        rot, trans = T_ref_future[:, :3, :3], T_ref_future[:, :3, 3]
-        # (T, Q, 3) in the reference frame: one BLAS product per step. np.einsum (and a
-        # batched matmul with 3x3 blocks) loop without BLAS: measured 30 ms each for
-        # 5 x 20000 rays on the 2-core CPU, against under 2 ms.
-        dirs = np.stack([d_sensor @ r.T for r in rot])
-        origins = np.stack([o_sensor @ r.T for r in rot]) + trans[:, None, :]
-        # End points only set the direction (the renderer runs to the grid boundary);
-        # put them past the grid so that the target length never clips the depth.
-        extent = float(np.linalg.norm(np.subtract(grid.upper, grid.lower)))
-        ray_len = extent + float(np.abs(origins).max(initial=0.0))
-        ends = origins + dirs * ray_len
-        dev = sigma.device
-        o_t = torch.from_numpy(origins.reshape(1, -1, 3).astype(np.float32)).to(dev)
-        e_t = torch.from_numpy(ends.reshape(1, -1, 3).astype(np.float32)).to(dev)
-        t_idx = torch.arange(n_out, dtype=torch.int64).repeat_interleave(q).reshape(1, -1).to(dev)
-        valid = torch.ones_like(t_idx, dtype=torch.bool)
-        with torch.inference_mode():
-            res = render_mod.render(sigma, o_t, e_t, t_idx, valid, grid,
-                                    early_stop_eps=1e-4)
-        depth = res.estimate(self.depth_estimate)[0].float().cpu().numpy().reshape(n_out, q)
-        d_exit = res.d_exit[0].float().cpu().numpy().reshape(n_out, q)
-        ok = res.valid[0].cpu().numpy().reshape(n_out, q)
-        ok &= depth < d_exit - _ESCAPE_MARGIN_VOXELS * grid.voxel_size
-        # An observed pattern's min_range is only the nearest return of one scan, not a
-        # property of the sensor: apply it for named sensor models only.
-        if self.fixed_sensor is not None:
-            ok &= depth >= float(sensor.min_range)
-        ok &= depth <= float(sensor.max_range)
-        points = rays.point_at_depth(origins, dirs, depth)
-        return [points[k][ok[k]].astype(np.float32) for k in range(n_out)]
+        origins, dirs = views.pose_rays(T_ref_views, o_sensor, d_sensor)
+        res = views.render_rays(sigma, origins, dirs, self.config.grid, self.depth_estimate)
+        keep = res.surface.copy()
+        with np.errstate(invalid="ignore"):  # NaN depths of rays that never entered
+            if sensor is not self._observed_sensor:
+                keep &= res.depth >= float(sensor.min_range)
+            keep &= res.depth <= float(sensor.max_range)
+        return res, keep
 
 
 def _ms_since(t: float) -> float:
