@@ -21,6 +21,8 @@ COMMANDS: dict[str, str] = {
     "demo": "the held-out bag through the forecaster node over DDS, scored (make demo)",
     "odometry": "poses for a bag without them: KISS-ICP LiDAR odometry, written as /odom and "
                 "/tf beside the original messages",
+    "render": "novel views of the forecast at a sweep of a bag: LiDAR scans of any sensor model "
+              "and pinhole depth images, from any viewpoint",
 }
 
 

@@ -30,6 +30,8 @@ from . import rays
 # (mostly) escaped: there is no surface to put a point on.
 ESCAPE_MARGIN_VOXELS = 0.5
 EARLY_STOP_EPS = 1e-4  # as the online future scans render: remaining mass below 1e-4
+# Per-ray outcome codes (RayDepths.status): the flags image of a camera view.
+SURFACE, ESCAPED, OUTSIDE = 0, 1, 2
 
 
 @dataclass
@@ -54,6 +56,13 @@ class RayDepths:
     def surface(self) -> np.ndarray:
         """(T, Q) bool: rays whose depth is a surface inside the grid."""
         return self.entered & ~self.escaped
+
+    def status(self) -> np.ndarray:
+        """(T, Q) uint8 per-ray outcome: SURFACE (0), ESCAPED (1) or OUTSIDE (2)."""
+        out = np.full(self.depth.shape, SURFACE, dtype=np.uint8)
+        out[self.escaped] = ESCAPED
+        out[~self.entered] = OUTSIDE
+        return out
 
     def points(self) -> np.ndarray:
         """(T, Q, 3) float64 origin + depth * direction (NaN rows where the ray never entered)."""

@@ -11,6 +11,8 @@ the finite points and the other per-point fields aligned with them:
          finite are dropped.
   .bin   KITTI Velodyne scans: float32 x, y, z, reflectance per point (16 bytes); the
          reflectance is the field "intensity".
+``write_pcd(path, xyz, fields)`` writes a binary PCD of float32 fields that ``read_scan``
+reads back (the rendered clouds of ``occ-forecast render``).
 Every problem with a file raises ``ScanError`` naming the file and the problem: a
 truncated file, a header that cannot be read, a PCD without x, y or z.
 """
@@ -220,3 +222,26 @@ def _read_pcd(path: Path, size: int) -> tuple[np.ndarray, dict[str, np.ndarray]]
         else:
             fields[name] = np.stack([data[f"{name}__{i:04d}"] for i in range(count)], axis=1)
     return xyz, fields
+
+
+def write_pcd(path: str | Path, xyz: np.ndarray, fields: dict[str, np.ndarray] | None = None
+              ) -> Path:
+    """
+    Write (N, 3) points and (N,) per-point fields as a binary PCD v0.7 file (float32).
+
+    ``read_scan`` reads it back; returns the path.
+    """
+    path = Path(path)
+    xyz = np.asarray(xyz, dtype=np.float32).reshape(-1, 3)
+    names = ["x", "y", "z"]
+    columns = [xyz]
+    for name, values in (fields or {}).items():
+        values = np.asarray(values, dtype=np.float32).reshape(-1, 1)
+        if len(values) != len(xyz):
+            raise ValueError(f"write_pcd: field {name!r} has {len(values)} values for "
+                             f"{len(xyz)} points")
+        names.append(name)
+        columns.append(values)
+    data = np.concatenate(columns, axis=1)
+    pypcd4.PointCloud.from_points(data, names, [np.float32] * len(names)).save(path)
+    return path
