@@ -54,7 +54,7 @@ class WallModel(torch.nn.Module):
 
 @pytest.fixture(scope="module")
 def wall():
-    """Return a Forecaster of the wall (density kept as it is) and its forecast at t0 = 0.2 s."""
+    """Return a Forecaster of the wall, its density kept as it is, and its forecast at t0."""
     config = tiny_config(grid=GRID, n_in=3, n_out=2, period=0.1)
     fc = Forecaster(WallModel(config), config, "cpu", free_space="keep")
     points = np.array([[1.0, 0.0, 0.0]] * 200, np.float32)
@@ -324,3 +324,19 @@ def test_render_at_errors_name_the_valid_range(drive, tmp_path, capsys):
                 str(tmp_path), "--sensor", "vlp16", "--device", "cpu"]
         assert cli_main(argv) == 2
         assert capsys.readouterr().err == f"occ-forecast render: error: {message}\n"
+
+
+def test_render_from_a_trajectory_file(drive, tmp_path):
+    bag, checkpoint, _ = drive
+    path = tmp_path / "views.csv"
+    path.write_text("t, x, y, z, yaw\n0, 0, 0, 1, 0\n0.2, 2, -2, 1, -90\n")
+    argv = ["render", "--checkpoint", str(checkpoint), str(bag), "--at", "4", "--out",
+            str(tmp_path / "out"), "--camera", "8x6", "--trajectory", str(path),
+            "--device", "cpu"]
+    assert cli_main(argv) == 0
+    summary = json.loads((tmp_path / "out" / "render.json").read_text())
+    assert summary["viewpoints"] == str(path)
+    assert summary["poses"][0] == pytest.approx({"x": 1, "y": -1, "z": 1, "yaw": -45,
+                                                 "pitch": 0})
+    assert summary["poses"][1] == pytest.approx({"x": 2, "y": -2, "z": 1, "yaw": -90,
+                                                 "pitch": 0})

@@ -5,7 +5,7 @@ For each future step: a LiDAR model's rendered scan (``--sensor``; PCD and a pic
 a pinhole camera's dense depth image (``--camera``; PNG, raw float32 .npy, the pixels'
 status and the back-projected cloud), from the vehicle's own future LiDAR poses or from
 viewpoints it did not drive (``--pose``, ``--trajectory``). The library is
-online/novel_views.py; docs/learning.md "Novel views" describes the outputs.
+online/novel_views.py; docs/renderer.md "Novel views" describes the options and outputs.
 """
 from __future__ import annotations
 
