@@ -11,6 +11,7 @@ from pathlib import Path
 from . import add_log_arguments, log_options
 from ..choices import DEPTH_ESTIMATES, FREE_SPACE_MODES
 from ..evaluation.evaluate import POSE_MODES
+from ..evaluation.forecasts import SURFACES
 from ..evaluation.metrics import PROTOCOLS
 
 
@@ -47,6 +48,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also bin every method's per-ray L1 by range, surface, grazing "
                              "rays, gaps and occlusion: breakdown.md, breakdown.json and "
                              "breakdown_*.png in --out")
+    parser.add_argument("--forecasts", action="append", default=[], metavar="[NAME=]PATH",
+                        help="also score another method's point-cloud forecasts (a rosbag2 or a "
+                             "folder, docs/forecasts.md) on the same rays, as NAME (default "
+                             "forecasts); repeatable")
+    parser.add_argument("--min-confidence", type=float, default=None, metavar="C",
+                        help="drop forecast points whose confidence field is below C before "
+                             "the fit (the paper filters at 0.05)")
+    parser.add_argument("--surface", choices=SURFACES, default="nearest-angle",
+                        help="how a forecast cloud gives a depth per query ray: the range of "
+                             "the point nearest in angle (the authors' interpolation; default) "
+                             "or a range-image mesh")
     parser.add_argument("--no-progress", action="store_true")
     add_log_arguments(parser)
 
@@ -55,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
     from ..learning.checkpoint import check_compatible, load_checkpoint
     from ..config import ConfigError, load_config
     from ..device import resolve_device
+    from ..errors import UsageError
     from ..evaluation.evaluate import evaluate
 
     wanted = load_config(args.config or args.preset) if args.preset or args.config else None
@@ -68,12 +81,23 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--baseline-only needs --preset NAME or --config YAML")
     else:
         config = wanted
+    methods = None
+    if args.forecasts:
+        from ..evaluation.forecasts import forecast_predictors
+        from ..evaluation.predictors import predictors_for
+
+        methods = predictors_for(config, model, resolve_device(args.device),
+                                 args.depth_estimate, args.free_space)
+        methods += forecast_predictors(args.forecasts, config.horizon, args.odom_frame,
+                                       args.min_confidence, args.surface)
+    elif args.min_confidence is not None:
+        raise UsageError("--min-confidence filters the points of --forecasts; none given")
     report = evaluate(args.bags, config, args.out, model, protocol=args.protocol,
                       poses=args.poses, stride=args.stride, max_samples=args.max_samples,
                       n_plots=args.plots, device=resolve_device(args.device),
                       progress=not args.no_progress, depth_estimate=args.depth_estimate,
                       free_space=args.free_space, log=log_options(args),
-                      breakdown=args.breakdown)
+                      breakdown=args.breakdown, methods=methods)
     print(report["table"])
     print(f"wrote {args.out / 'metrics.json'} and {args.out / 'metrics.md'}")
     if args.breakdown:

@@ -189,6 +189,10 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
         raise DatasetError(f"{', '.join(map(str, bag_paths))}: no sample with future returns "
                            "to evaluate")
     report: dict[str, Any] = {name: acc.summary() for name, acc in scores.items()}
+    # What predictors that read other methods' forecasts read and dropped (forecasts.py).
+    inputs = {m.name: m.record() for m in methods if callable(getattr(m, "record", None))}
+    if inputs:
+        report["forecasts"] = inputs
     if occupancy.samples:
         report["occupancy"] = occupancy.report()
     report.update(samples=n_done, protocol=protocol, poses=poses,
@@ -214,6 +218,7 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
                 f"{report['free_space']}" if report.get("depth_estimate") else "")
     logs = "".join(f"- {r['bag']}: poses from {r['poses']}; {r['mount']['note']}\n"
                    for r in report.get("logs", []))
+    logs += "".join(f"- {name}: {r['note']}\n" for name, r in report.get("forecasts", {}).items())
     text = (f"{report['samples']} samples, protocol: {report['protocol']}, "
             f"poses: {report['poses']}{estimate}\n\n{logs}\n{table}\n")
     if "occupancy" in report:
