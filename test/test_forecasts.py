@@ -288,3 +288,12 @@ def test_mesh_surface_through_the_baseline_points(street, tmp_path):
     err = np.abs(got - depth)
     assert np.isfinite(got).mean() > 0.99
     assert np.nanmedian(err) < 1e-6 and np.nanmean(err < 1e-3) > 0.8
+
+
+def test_min_confidence_without_forecasts_is_refused(street, tmp_path, capsys):
+    bag, _ = street
+    rc = cli_main(["evaluate", "--baseline-only", "--preset", "cpu-1s", "--out", str(tmp_path),
+                   "--min-confidence", "0.05", str(bag)])
+    assert rc == 2
+    assert "error: --min-confidence filters the points of --forecasts; none given" in \
+        capsys.readouterr().err

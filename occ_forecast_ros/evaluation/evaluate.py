@@ -21,6 +21,8 @@ L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
 * DIR/metrics.md: the Markdown table (metrics.format_table), also printed;
 * DIR/bev_<i>.png (forecast occupancy per horizon beside the real future scan) and
   DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples;
+* with ``--forecasts`` (forecasts.py): each forecast's figures under its name, beside
+  the other methods, and under "forecasts" what was read and dropped;
 * with ``breakdown=True`` (``--breakdown``): DIR/breakdown.md and DIR/breakdown.json,
   every method's per-ray L1 binned by range, surface, geometry and occlusion
   (breakdown.py), and DIR/breakdown_bev_<i>.png, DIR/breakdown_scanline_<i>.png.
