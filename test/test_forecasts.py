@@ -297,3 +297,33 @@ def test_min_confidence_without_forecasts_is_refused(street, tmp_path, capsys):
     assert rc == 2
     assert "error: --min-confidence filters the points of --forecasts; none given" in \
         capsys.readouterr().err
+
+
+def test_duplicates_and_stray_files_are_errors(street, tmp_path):
+    _, samples = street
+    s = samples[0]
+    cloud = past_cloud(s, 0, "odom")
+    twice = tmp_path / "twice.mcap"
+    with ForecastWriter(twice) as w:
+        w.write(s.stamp_ns, s.output_stamps_ns[0], cloud, "odom")
+        w.write(s.stamp_ns, s.output_stamps_ns[0] + 1000, cloud, "odom")
+    with pytest.raises(ForecastError, match=f"a second forecast for the future time "
+                                            f"{s.output_stamps_ns[0]} ns of t0 = {s.stamp_ns}"):
+        ForecastPredictor(twice, CONFIG.horizon).predict(s)
+    two_methods = tmp_path / "two.mcap"
+    with BagWriter(two_methods) as bag:
+        for namespace in ("/a", "/b"):
+            bag.write_cloud(forecast_topic(s.stamp_ns, namespace), s.output_stamps_ns[0], "odom",
+                            {"xyz": cloud[:5].astype(np.float32)})
+    with pytest.raises(ForecastError, match=f"topics '/a/t0_{s.stamp_ns}' and '/b/t0_"
+                                            f"{s.stamp_ns}' both hold forecasts"):
+        ForecastPredictor(two_methods, CONFIG.horizon)
+    ros1 = tmp_path / "old.bag"
+    ros1.write_bytes(b"")
+    with pytest.raises(ForecastError, match=r"old.bag: forecasts are a rosbag2 .* not '.bag'"):
+        ForecastPredictor(ros1, CONFIG.horizon)
+    folder = write_past_clouds(tmp_path / "folder", samples[:1], frame_of=lambda i: "odom",
+                               folder=True)
+    (folder / "notes.txt").write_text("exported by hand\n")
+    with pytest.raises(ForecastError, match=r"notes.txt: not a forecast folder t0_<t0"):
+        ForecastPredictor(folder, CONFIG.horizon)
