@@ -22,6 +22,8 @@ L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
 * DIR/metrics.md: the Markdown table (metrics.format_table), also printed;
 * DIR/bev_<i>.png (forecast occupancy per horizon beside the real future scan) and
   DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples;
+* with ``--forecasts`` (forecasts.py): each forecast's figures under its name, beside
+  the other methods, and under "forecasts" what was read and dropped;
 * with ``breakdown=True`` (``--breakdown``): DIR/breakdown.md and DIR/breakdown.json,
   every method's per-ray L1 binned by range, surface, geometry and occlusion
   (breakdown.py), and DIR/breakdown_bev_<i>.png, DIR/breakdown_scanline_<i>.png.
@@ -194,6 +196,10 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
         raise DatasetError(f"{', '.join(map(str, bag_paths))}: no sample with future returns "
                            "to evaluate")
     report: dict[str, Any] = {name: acc.summary() for name, acc in scores.items()}
+    # What predictors that read other methods' forecasts read and dropped (forecasts.py).
+    inputs = {m.name: m.record() for m in methods if callable(getattr(m, "record", None))}
+    if inputs:
+        report["forecasts"] = inputs
     if occupancy.samples:
         report["occupancy"] = occupancy.report()
     report.update(samples=n_done, protocol=protocol, poses=poses,
@@ -226,6 +232,7 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
                      f"{rule['max_range_ratio']}")
     logs = "".join(f"- {r['bag']}: poses from {r['poses']}; {r['mount']['note']}\n"
                    for r in report.get("logs", []))
+    logs += "".join(f"- {name}: {r['note']}\n" for name, r in report.get("forecasts", {}).items())
     text = (f"{report['samples']} samples, protocol: {report['protocol']}, "
             f"poses: {report['poses']}{estimate}\n\n{logs}\n{table}\n")
     if "occupancy" in report:
