@@ -9,8 +9,11 @@ config/forecaster.param.yaml and docs/parameters.md), and the command-line tools
 from __future__ import annotations
 
 MOTION_MODELS = ("constant_velocity", "stationary")
-# auto = bf16 where the device computes it natively, else fp32 (forecaster.resolve_precision)
-PRECISIONS = ("auto", "fp32", "bf16")
+# The network's inference engine and its arithmetic (core/engines.py): auto = the fastest
+# candidate measured at start-up; bf16 only where the device computes it natively; int8
+# (OpenVINO + NNCF, calibrated on a bag) only when asked for by name
+BACKENDS = ("auto", "torch", "openvino", "onnxruntime")
+PRECISIONS = ("auto", "fp32", "bf16", "int8")
 # auto = CUDA when available, else the CPU; cuda:N is accepted beside these names
 DEVICES = ("auto", "cpu", "cuda")
 EXTRINSIC_SOURCES = ("tf", "parameters")
