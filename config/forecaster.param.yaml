@@ -14,10 +14,21 @@
     #   core). 2 measured best on a 2-core CPU (BENCHMARKS.md "Node"); 1 leaves a core to
     #   other processes on a shared CPU (range [0, 256])
     num_threads: 2
-    # network arithmetic: auto = bf16 (torch.autocast, density handed on in float32) where the
-    #   CPU/GPU computes it natively (AVX512-BF16/AMX through oneDNN, recent GPUs), else fp32
-    #   (one of auto, fp32, bf16)
+    # the network's inference engine on the CPU: torch, openvino, onnxruntime; auto = the
+    #   fastest candidate measured at start-up (a few timed passes each; /diagnostics
+    #   "forecaster: latency" engine, engine_reason); on a GPU torch (one of auto, torch,
+    #   openvino, onnxruntime)
+    backend: auto
+    # network arithmetic (density handed on in float32): fp32; bf16 (a candidate of auto only
+    #   where the CPU/GPU computes it natively: AVX512-BF16/AMX, recent GPUs); int8 (openvino,
+    #   NNCF-calibrated on calibration_bag, within 1 % of fp32's L1: BENCHMARKS.md "Inference
+    #   engines"; a candidate of auto only with a calibration_bag); auto = the fastest of
+    #   those measured (one of auto, fp32, bf16, int8)
     precision: auto
+    # precision int8: a bag (or folder of bags) of the sensor's drives whose first samples
+    #   calibrate the int8 network (NNCF; 8 samples, seconds at start-up); empty = none (int8
+    #   then fails, auto leaves it out)
+    calibration_bag: ""
     # ---- life cycle
     # configure and activate at start-up (a lifecycle manager is not needed); false = stay
     #   unconfigured until a manager calls change_state

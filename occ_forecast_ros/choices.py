@@ -11,7 +11,7 @@ from __future__ import annotations
 MOTION_MODELS = ("constant_velocity", "stationary")
 # The network's inference engine and its arithmetic (core/engines.py): auto = the fastest
 # candidate measured at start-up; bf16 only where the device computes it natively; int8
-# (OpenVINO + NNCF, calibrated on a bag) only when asked for by name
+# (OpenVINO + NNCF) only where a bag to calibrate on is named
 BACKENDS = ("auto", "torch", "openvino", "onnxruntime")
 PRECISIONS = ("auto", "fp32", "bf16", "int8")
 # auto = CUDA when available, else the CPU; cuda:N is accepted beside these names

@@ -6,10 +6,11 @@ The library is evaluate.py.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from . import add_log_arguments, log_options
-from ..choices import DEPTH_ESTIMATES, FREE_SPACE_MODES
+from ..choices import BACKENDS, DEPTH_ESTIMATES, FREE_SPACE_MODES, PRECISIONS
 from ..evaluation.evaluate import POSE_MODES
 from ..evaluation.metrics import PROTOCOLS
 
@@ -43,6 +44,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-samples", type=int, default=0, help="stop after N samples")
     parser.add_argument("--plots", type=int, default=3, help="samples to plot (PNG)")
     parser.add_argument("--device", default="auto", help="auto, cpu, cuda, ...")
+    parser.add_argument("--backend", choices=BACKENDS, default="auto",
+                        help="the network's inference engine on the CPU: torch, openvino, "
+                             "onnxruntime, or auto (default: the fastest measured here)")
+    parser.add_argument("--precision", choices=PRECISIONS, default="auto",
+                        help="the network's arithmetic: fp32, bf16 (where the CPU has it), "
+                             "int8 (openvino, needs --calibration-bag) or auto (default)")
+    parser.add_argument("--calibration-bag", action="append", default=[], metavar="BAG",
+                        help="int8: calibrate on a few samples of this bag (repeatable; "
+                             "best a drive not evaluated)")
     parser.add_argument("--breakdown", action="store_true",
                         help="also bin every method's per-ray L1 by range, surface, grazing "
                              "rays, gaps and occlusion: breakdown.md, breakdown.json and "
@@ -52,10 +62,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import torch
+
     from ..learning.checkpoint import check_compatible, load_checkpoint
     from ..config import ConfigError, load_config
     from ..device import resolve_device
+    from ..core import engines
     from ..evaluation.evaluate import evaluate
+    from ..learning.model import fuse_for_inference, prepare_for_inference
 
     wanted = load_config(args.config or args.preset) if args.preset or args.config else None
     model = None
@@ -68,9 +82,26 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--baseline-only needs --preset NAME or --config YAML")
     else:
         config = wanted
+    device = resolve_device(args.device)
+    selection = None
+    if model is not None:
+        # The inference form the node runs (BN folded; channels_last on the CPU), then the
+        # engine: --backend / --precision, auto = the fastest measured on this machine.
+        with torch.inference_mode():
+            model = (prepare_for_inference(model) if device.type == "cpu"
+                     else fuse_for_inference(model)).to(device)
+        calibration = (engines.calibration_inputs(args.calibration_bag, config)
+                       if args.calibration_bag else None)
+        selection = engines.select_engine(model, engines.example_input(config, device),
+                                          args.backend, args.precision,
+                                          threads=torch.get_num_threads(),
+                                          calibration=calibration)
+        print(f"network: {selection.backend} {selection.precision} ({selection.reason}"
+              f"{'; ' + selection.times_text() if selection.times_ms else ''}); CPU: "
+              f"{selection.cpu.summary()}", file=sys.stderr, flush=True)
     report = evaluate(args.bags, config, args.out, model, protocol=args.protocol,
                       poses=args.poses, stride=args.stride, max_samples=args.max_samples,
-                      n_plots=args.plots, device=resolve_device(args.device),
+                      n_plots=args.plots, device=device, engine=selection,
                       progress=not args.no_progress, depth_estimate=args.depth_estimate,
                       free_space=args.free_space, log=log_options(args),
                       breakdown=args.breakdown)

@@ -44,10 +44,11 @@ from ..io.bags import resolve_bags
 from .batch import network_input
 from .samples import frames_from_bag, samples_from_frames
 
-#: Accuracy of int8 (OpenVINO + NNCF) on bags/sim_heldout.mcap against torch fp32 (near-field
-#: L1, paper protocol; test/test_engines.py): outside the 1 % bound, so `auto` never picks it
-#: (BENCHMARKS.md "Inference engines"). Set True only with a measurement that says otherwise.
-INT8_WITHIN_BOUND = False
+#: Whether int8 (OpenVINO + NNCF) keeps within 1 % of torch fp32's near-field L1 (paper
+#: protocol) on bags/sim_heldout.mcap: measured 0.13 % off (BENCHMARKS.md "Inference
+#: engines"), and test/test_engines.py holds it to the bound while this says True. Only then
+#: is int8 a candidate of `auto`, and only where calibration samples are at hand.
+INT8_WITHIN_BOUND = True
 #: Timed passes per candidate at least, and the seconds the timing may take in all.
 MIN_TIMED_PASSES = 3
 SELECTION_BUDGET_S = 4.0

@@ -53,6 +53,7 @@ from .occupancy_metrics import OccupancyAccumulator, format_occupancy_table
 from .breakdown import Breakdown, plot_breakdown
 from .plots import plot_bev_forecast, plot_rendered_vs_real
 from .predictors import METHOD_LABELS, Prediction, Predictor, labelled, predictors_for, score_depths
+from ..core.engines import Selection
 from ..core.render import ray_visibility
 from ..io.transforms import extrapolate_constant_velocity, invert
 
@@ -131,7 +132,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
              device: str | torch.device = "cpu", progress: bool = True,
              methods: Sequence[Predictor] | None = None,
              depth_estimate: str = "median", free_space: str = "carve",
-             log: LogOptions | None = None, breakdown: bool = False) -> dict[str, Any]:
+             log: LogOptions | None = None, breakdown: bool = False,
+             engine: Selection | None = None) -> dict[str, Any]:
     """
     Score `model` (None: baselines only) and both baselines, or the given ``methods``.
 
@@ -143,6 +145,9 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     newest input sweep saw empty space, "keep" does not (core/free_space.py).
     ``breakdown``: also bin every method's per-ray errors (breakdown.py) into
     breakdown.md / breakdown.json and the report's "breakdown" key.
+    ``engine``: the model's inference engine as core/engines.select_engine chose it (None:
+    the torch model in fp32); the choice, its reasons and the CPU's features go into the
+    report's "engine" key and metrics.md.
     """
     if poses not in POSE_MODES:
         raise ConfigError(f"--poses {poses!r} is not one of {', '.join(POSE_MODES)}")
@@ -152,7 +157,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     out_dir.mkdir(parents=True, exist_ok=True)
     times = config.horizon.output_times_s
     if methods is None:
-        methods = predictors_for(config, model, device, depth_estimate, free_space)
+        methods = predictors_for(config, model, device, depth_estimate, free_space,
+                                 engine.engine if engine is not None else None)
     scores = {m.name: MetricAccumulator(times, protocol) for m in methods}
     occupancy = OccupancyScores(config)
     rays = Breakdown(config.grid, [m.name for m in methods]) if breakdown else None
@@ -195,6 +201,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
                   depth_estimate=depth_estimate if model is not None else None,
                   free_space=free_space if model is not None else None,
                   bags=[str(b) for b in bag_paths], logs=logs, config=config.to_dict())
+    if engine is not None and model is not None:
+        report["engine"] = engine.to_dict()
     report["table"] = _write_report(out_dir, report, [m.name for m in methods])
     if rays is not None:
         report["breakdown"] = rays.write(out_dir, METHOD_LABELS)
@@ -215,7 +223,7 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
     logs = "".join(f"- {r['bag']}: poses from {r['poses']}; {r['mount']['note']}\n"
                    for r in report.get("logs", []))
     text = (f"{report['samples']} samples, protocol: {report['protocol']}, "
-            f"poses: {report['poses']}{estimate}\n\n{logs}\n{table}\n")
+            f"poses: {report['poses']}{estimate}\n\n{logs}{engine_line(report)}\n{table}\n")
     if "occupancy" in report:
         occ = {k: v for k, v in report["occupancy"].items() if k != "samples"}
         text += (f"\nOccupancy against ground truth ({report['occupancy']['samples']} samples)"
@@ -223,6 +231,19 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
     (out_dir / "metrics.json").write_text(json.dumps(json_safe(report), indent=1))
     (out_dir / "metrics.md").write_text(text)
     return text
+
+
+def engine_line(report: dict[str, Any]) -> str:
+    """'- network: openvino fp32 (why; times); CPU: features' for metrics.md, or ''."""
+    e = report.get("engine")
+    if not e:
+        return ""
+    times = ", ".join(f"{k} {v:.1f} ms" for k, v in sorted(e["times_ms"].items(),
+                                                           key=lambda kv: kv[1]))
+    cpu = e["cpu"]
+    return (f"- network: {e['backend']} {e['precision']} ({e['reason']}"
+            f"{'; ' + times if times else ''}); CPU: {cpu['model']}: "
+            f"{' '.join(cpu['flags']) or 'no listed flags'}\n")
 
 
 def _plot_sample(sample: Sample, predictions: dict[str, Prediction],

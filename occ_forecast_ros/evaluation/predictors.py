@@ -26,6 +26,7 @@ import torch
 from .baseline import aggregate_occupancy, nearest_angle_depths, voxel_ray_tracing_depths
 from ..config import Config
 from ..core.batch import collate_samples
+from ..core.engines import Engine, TorchEngine
 from ..core.free_space import carve, check_free_space, seen_by_newest_sweep
 from ..io.frames import Sample
 from .metrics import MetricAccumulator
@@ -79,18 +80,21 @@ class ModelPredictor:
 
     free_space "carve" zeroes the density where the newest input sweep saw empty space
     (core/free_space.py), "keep" renders the network's density as it is. The depth of a
-    ray is its median termination distance or its expectation.
+    ray is its median termination distance or its expectation. ``engine`` runs the network
+    (core/engines.py: torch, OpenVINO or ONNX Runtime); None = the torch model in fp32.
     """
 
     name = "model"
 
     def __init__(self, model: torch.nn.Module, config: Config, device: torch.device | str = "cpu",
-                 depth_estimate: str = "median", free_space: str = "carve"):
+                 depth_estimate: str = "median", free_space: str = "carve",
+                 engine: Engine | None = None):
         self.depth_estimate = check_depth_estimate(depth_estimate)
         self.free_space = check_free_space(free_space)
         self.device = torch.device(device)
         self.model = model.to(self.device).eval()
         self.config = config
+        self.engine = engine if engine is not None else TorchEngine(self.model)
 
     def predict(self, sample: Sample) -> Prediction:
         with torch.inference_mode():
@@ -99,7 +103,7 @@ class ModelPredictor:
             seen = seen_by_newest_sweep(sample, self.config.grid) if needs_trace else None
             batch = collate_samples([sample], self.config, self.device,
                                     seen=[seen] if seen is not None else None)
-            sigma = self.model(batch.occupancy).float()
+            sigma = self.engine(batch.occupancy).float()
             if self.free_space == "carve":
                 sigma = carve(sigma, seen.carvable)
             result = render(sigma, batch.origins, batch.ends, batch.t_index, batch.valid,
@@ -167,11 +171,16 @@ class PublishedPointsPredictor:
 
 def predictors_for(config: Config, model: torch.nn.Module | None = None,
                    device: torch.device | str = "cpu", depth_estimate: str = "median",
-                   free_space: str = "carve") -> list[Predictor]:
-    """Return the model (when given) and both baselines, in the order the tables show them."""
+                   free_space: str = "carve", engine: Engine | None = None) -> list[Predictor]:
+    """
+    Return the model (when given) and both baselines, in the order the tables show them.
+
+    ``engine`` runs the model's network (ModelPredictor).
+    """
     methods: list[Predictor] = []
     if model is not None:
-        methods.append(ModelPredictor(model, config, device, depth_estimate, free_space))
+        methods.append(ModelPredictor(model, config, device, depth_estimate, free_space,
+                                      engine))
     methods += [RayTracingPredictor(), VoxelRayTracingPredictor(config)]
     return methods
 

@@ -7,7 +7,8 @@ the frames the model needs by time (the checkpoint's `horizon.input_period_s`, w
 
     history -> samples.make_sample (reference frame = sensor at t0, ego box removed)
             -> free_space.seen_by_newest_sweep (what the t0 sweep saw empty, hit, observed)
-            -> batch.network_input -> OccupancyNet -> density sigma [T_out, Z, Y, X]
+            -> batch.network_input -> the network (engines.Engine: torch, OpenVINO or
+               ONNX Runtime, chosen by engines.select_engine) -> density sigma [T_out, Z, Y, X]
             -> free_space.carve (zero density where the t0 sweep saw empty space)
             -> occupancy probability (render.occupancy_probability)
             -> future sensor poses (constant-velocity extrapolation by default)
@@ -33,6 +34,7 @@ import torch
 
 from ..core import free_space as free_space_mod
 from ..core import render as render_mod
+from ..core import engines as engines_mod
 from ..core import rays, samples
 from .. import runtime, sensors
 from ..io import transforms
@@ -154,9 +156,8 @@ def resolve_precision(name: str, device: torch.device) -> str:
     Resolve the precision name 'fp32', 'bf16', or 'auto' to 'fp32' or 'bf16'.
 
     'auto': bf16 where the device computes it natively (CPUs with AVX512-BF16/AMX through
-    oneDNN, CUDA GPUs that support it), else fp32. On this project's CPU the cpu-1s network
-    runs about 3x faster in bf16 (BENCHMARKS.md "Node") while its density changes by under
-    1e-3 on average.
+    oneDNN, CUDA GPUs that support it), else fp32: torch's own rule, for the benches. The
+    Forecaster's 'auto' measures instead (engines.select_engine).
     """
     if name not in PRECISIONS:
         raise ValueError(f"precision = {name!r} is not one of {', '.join(PRECISIONS)}")
@@ -178,13 +179,18 @@ class ForecasterOptions:
     for the ones it passes on.
 
     device: "auto" (CUDA when available), "cpu", "cuda" or "cuda:N" (resolve_device).
+    backend, precision: the network's engine and arithmetic (core/engines.py; "auto" =
+        the fastest candidate measured at start-up).
+    calibration_bags: bags whose first samples calibrate int8 (precision "int8").
     num_threads: torch and numba CPU threads (runtime.configure); 0 = leave their setting.
     warm_up: compile the renderer and run the network once before returning, so that
         the first real forecast is not the slow one.
     """
 
     device: str = "auto"
+    backend: str = "auto"
     precision: str = "auto"
+    calibration_bags: tuple[str, ...] = ()
     num_threads: int = 0
     sensor: str | None = None
     forecast_period_s: float = 0.0
@@ -214,8 +220,12 @@ class Forecaster:
     max_history_frames: hard cap on the buffer length, whatever the input rate.
     max_rays: cap on the rays of a rendered future scan per time step (beams are kept,
         azimuths subsampled evenly); 0 = every ray of the sensor model.
-    precision: the network's arithmetic: "fp32", "bf16" (torch.autocast; the density is
-        handed on in float32) or "auto" (resolve_precision).
+    backend, precision: the network's inference engine ("torch", "openvino", "onnxruntime")
+        and arithmetic ("fp32", "bf16", "int8"), each a name or "auto"
+        (core/engines.select_engine: the fastest candidate measured here); the density is
+        handed on in float32. ``selection`` says what was chosen and why.
+    engine: an engines.Selection made already (it overrides backend and precision).
+    calibration: input grids for int8 (engines.calibration_inputs).
     self_check_rays: > 0 remembers forecasts so that ``run_self_check`` can score each
         against the sweep that arrives at its horizon, with that many of the sweep's rays,
         beside the paper's ray tracing (self_check.SelfCheck; ``self_check.summary()`` has
@@ -236,7 +246,9 @@ class Forecaster:
                  forecast_period_s: float = 0.0, motion_model: str = "constant_velocity",
                  max_history_frames: int = 32, max_rays: int = 0, precision: str = "fp32",
                  self_check_rays: int = 0, depth_estimate: str = "median",
-                 free_space: str = "carve", sensor_height_m: float | None = None):
+                 free_space: str = "carve", sensor_height_m: float | None = None,
+                 backend: str = "torch", engine: "engines_mod.Selection | None" = None,
+                 calibration: Sequence[np.ndarray] | None = None):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of "
                              f"{', '.join(MOTION_MODELS)}")
@@ -248,7 +260,14 @@ class Forecaster:
         self.config = config
         self.device = resolve_device(device)
         self.model = model.to(self.device).eval()
-        self.precision = resolve_precision(precision, self.device)
+        if engine is None:
+            engines_mod.check_choice(backend, precision)
+            engine = engines_mod.select_engine(
+                self.model, engines_mod.example_input(config, self.device), backend, precision,
+                threads=torch.get_num_threads(), calibration=calibration)
+        self.selection = engine
+        self.engine = engine.engine
+        self.backend, self.precision = engine.backend, engine.precision
         self.forecast_period_s = float(forecast_period_s)
         self.motion_model = motion_model
         self.max_rays = int(max_rays)
@@ -305,13 +324,18 @@ class Forecaster:
             net = (prepare_for_inference(loaded.model) if device.type == "cpu"
                    else fuse_for_inference(loaded.model))
         config = loaded.config
+        wants_int8 = options.precision == "int8" or (
+            options.precision == "auto" and engines_mod.INT8_WITHIN_BOUND)
+        calibration = (engines_mod.calibration_inputs(options.calibration_bags, config)
+                       if wants_int8 and options.calibration_bags else None)
         forecaster = cls(
             net.to(device), config, device, options.sensor or None,
             forecast_period_s=options.forecast_period_s, motion_model=options.motion_model,
             max_history_frames=max(options.max_history_frames, config.horizon.n_input),
             max_rays=options.max_rays, precision=options.precision,
             self_check_rays=options.self_check_rays, depth_estimate=options.depth_estimate,
-            free_space=options.free_space, sensor_height_m=options.sensor_height or None)
+            free_space=options.free_space, sensor_height_m=options.sensor_height or None,
+            backend=options.backend, calibration=calibration)
         forecaster.checkpoint_path = path
         if options.warm_up:
             forecaster.warm_up()
@@ -326,7 +350,7 @@ class Forecaster:
         """
         h = self.config.horizon
         probe = Forecaster(self.model, self.config, self.device, self.fixed_sensor or "vlp16",
-                           max_rays=512, precision=self.precision)
+                           max_rays=512, engine=self.selection)
         rng = np.random.default_rng(0)
         pts = (rng.normal(size=(2000, 3)) * [10, 10, 1]).astype(np.float32)
         for k in range(h.n_input):
@@ -507,12 +531,11 @@ class Forecaster:
         t = time.perf_counter()
         occupancy = network_input([sample], cfg, self.device,
                                   seen=[seen] if seen is not None else None)
-        with torch.inference_mode(), torch.autocast(self.device.type, dtype=torch.bfloat16,
-                                                    enabled=self.precision == "bf16"):
+        with torch.inference_mode():
             # A channels_last network (model.prepare_for_inference) hands back a strided
             # view: make it dense once, here, or every later pass (probability, renderer,
             # threshold, BEV max) walks it out of order (measured: BEV 8 ms instead of 1).
-            sigma = self.model(occupancy).float().contiguous()  # [1, T_out, Z, Y, X]
+            sigma = self.engine(occupancy).contiguous()  # [1, T_out, Z, Y, X] float32
             if self.free_space == "carve":
                 sigma = free_space_mod.carve(sigma, seen.carvable)
         timings["network"] = _ms_since(t)

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..io import transforms
-from ..choices import (DEPTH_ESTIMATES, DEVICES, EXTRINSIC_SOURCES, FREE_SPACE_MODES,
+from ..choices import (BACKENDS, DEPTH_ESTIMATES, DEVICES, EXTRINSIC_SOURCES, FREE_SPACE_MODES,
                        INPUT_QOS, MOTION_MODELS, ODOMETRY_SOURCES, PRECISIONS)
 
 PACKAGE = "occ_forecast_ros"
@@ -60,10 +60,21 @@ SECTIONS: tuple[tuple[str, tuple[ParamSpec, ...]], ...] = (
                   "defaults (one per core). 2 measured best"
                   " on a 2-core CPU (BENCHMARKS.md \"Node\"); 1 leaves a core to other processes "
                   "on a shared CPU", range=(0, 256)),
+        ParamSpec("backend", "auto",
+                  "the network's inference engine on the CPU: torch, openvino, onnxruntime; auto "
+                  "= the fastest candidate measured at start-up (a few timed passes each; "
+                  "/diagnostics \"forecaster: latency\" engine, engine_reason); on a GPU torch",
+                  choices=BACKENDS),
         ParamSpec("precision", "auto",
-                  "network arithmetic: auto = bf16 (torch.autocast, density handed on in float32) "
-                  "where the CPU/GPU computes it natively (AVX512-BF16/AMX through oneDNN, recent "
-                  "GPUs), else fp32", choices=PRECISIONS),
+                  "network arithmetic (density handed on in float32): fp32; bf16 (a candidate of"
+                  " auto only where the CPU/GPU computes it natively: AVX512-BF16/AMX, recent "
+                  "GPUs); int8 (openvino, NNCF-calibrated on calibration_bag, within 1 % of fp32's "
+                  "L1: BENCHMARKS.md \"Inference engines\"; a candidate of auto only with a "
+                  "calibration_bag); auto = the fastest of those measured", choices=PRECISIONS),
+        ParamSpec("calibration_bag", "",
+                  "precision int8: a bag (or folder of bags) of the sensor's drives whose first "
+                  "samples calibrate the int8 network (NNCF; 8 samples, seconds at start-up); "
+                  "empty = none (int8 then fails, auto leaves it out)"),
     )),
     ("life cycle", (
         ParamSpec("autostart", True,
