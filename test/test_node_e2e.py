@@ -143,10 +143,22 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
             t0 = (g["stamp_ns"] - stamps[0]) * 1e-9
             assert g["origin_xyz"][0] == pytest.approx(5.0 * t0 - 12.0, abs=1e-3)
 
-    assert len(rec["latency_ms"]) >= len(occ) - 1 and len(rec["processing_ms"]) >= len(occ) - 1
+    assert len(rec["processing_ms"]) >= len(occ) - 1
     assert all(np.isfinite(rec["processing_ms"])) and min(rec["processing_ms"]) > 0
     assert rec["n_diagnostics"] >= 2
     diag = rec["diagnostics"][-1]
+    # The bag's stamps (2023) replayed without /clock are not the node's clock's: no
+    # latency is told from them, and /diagnostics says why instead of years of latency.
+    latency = diag["forecaster: latency"]
+    assert rec["latency_ms"] == []
+    assert latency["_message"] == ("n/a: input stamps are not this clock's (replay without "
+                                   "/clock?)") and latency["_level"] == "1"
+    assert latency["latency_ms_p95"] == "" and float(latency["clock_offset_s"]) > 3e7
+    assert int(latency["stamps_off_clock"]) >= 1 and latency["sim_time"] == "False"
+    # backend / precision auto (the parameter file's): the engine it measured, and the CPU
+    assert latency["engine"].split()[0] in ("torch", "openvino", "onnxruntime")
+    assert latency["engine_reason"].startswith(latency["engine"])
+    assert "ms" in latency["engine_times"] and latency["cpu"]
     assert set(diag) == {"forecaster: latency", "forecaster: input", "forecaster: buffer",
                          "forecaster: self-check"}
     # Each arriving sweep scored the forecast made for its time (0.1 or 0.2 s before) on

@@ -4,7 +4,8 @@ Counters of the forecaster node and their /diagnostics report.
 `PipelineStats` is plain Python (thread-safe, filled from the executor thread and the
 inference worker); `diagnostic_array` turns a snapshot into diagnostic_msgs with
 WARN / ERROR levels from the node's thresholds. Three statuses are reported:
-``forecaster: latency`` (pipeline latency and processing time), ``forecaster: input``
+``forecaster: latency`` (pipeline latency and processing time, the network's engine and
+the CPU's features), ``forecaster: input``
 (clouds received, dropped by inference, bad input by kind, odometry problems) and
 ``forecaster: buffer`` (history length, resets, whether a forecast can be made yet).
 """
@@ -22,6 +23,24 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 BAD_INPUT_KINDS = ("malformed_cloud", "unknown_frame", "no_odometry", "odometry_late",
                    "stamp_backwards", "duplicate_stamp", "odometry_frame_mismatch",
                    "transform_missing", "forecast_failed")
+#: Input stamps further than this from the node's clock are not that clock's (a bag
+#: replayed without /clock, a sensor on another clock): no latency can be told from them.
+CLOCK_MISMATCH_S = 10.0
+
+
+def pipeline_latency_ms(now_ns: int, stamp_ns: int) -> float | None:
+    """Return now - stamp in ms; None when the stamp is not this clock's (CLOCK_MISMATCH_S)."""
+    offset_ns = int(now_ns) - int(stamp_ns)
+    if abs(offset_ns) > CLOCK_MISMATCH_S * 1e9:
+        return None
+    return offset_ns * 1e-6
+
+
+def clock_mismatch_text(sim_time: bool) -> str:
+    """What the latency status says while the input stamps are not the node's clock's."""
+    if sim_time:
+        return "n/a: input stamps are not the sim clock's (use_sim_time: is /clock the bag's?)"
+    return "n/a: input stamps are not this clock's (replay without /clock?)"
 
 
 @dataclass(frozen=True)
@@ -60,6 +79,17 @@ class PipelineStats:
         self.unheard: Counter = Counter()
         # Where the pose and the extrinsic come from (reported with the input status).
         self.sources: dict[str, str] = {}
+        # 1 = the forecast's input stamp was not this clock's (no latency), 0 = it was.
+        self._off_clock: deque[int] = deque(maxlen=window)
+        self.clock_offset_s: float | None = None  # node clock - input stamp, last forecast
+        # The network's engine and why, the CPU's features (reported with the latency).
+        self.engine: dict[str, str] = {}
+
+    def set_engine(self, backend: str, precision: str, reason: str, times: str,
+                   cpu: str) -> None:
+        with self._lock:
+            self.engine = {"engine": f"{backend} {precision}", "engine_reason": reason,
+                           "engine_times": times, "cpu": cpu}
 
     def set_sources(self, **sources: str) -> None:
         with self._lock:
@@ -101,13 +131,18 @@ class PipelineStats:
         with self._lock:
             self._callback_ms.append(ms)
 
-    def forecast_published(self, latency_ms: float, processing_ms: float,
-                           timings_ms: dict[str, float] | None = None) -> None:
+    def forecast_published(self, latency_ms: float | None, processing_ms: float,
+                           timings_ms: dict[str, float] | None = None,
+                           clock_offset_s: float | None = None) -> None:
+        """Count a forecast out; latency_ms None: its input stamp was not this clock's."""
         with self._lock:
             if timings_ms is not None:
                 self.last_timings_ms = dict(timings_ms)
             self.forecasts += 1
-            self._latency_ms.append(latency_ms)
+            if latency_ms is not None:
+                self._latency_ms.append(latency_ms)
+            self._off_clock.append(int(latency_ms is None))
+            self.clock_offset_s = clock_offset_s
             self._processing_ms.append(processing_ms)
             self._drop_events.append(0)
             self._forecast_times.append(time.monotonic())
@@ -129,6 +164,8 @@ class PipelineStats:
                 "occupancy_truncated": self.occupancy_truncated,
                 "history_frames": self.history_frames, "history_resets": self.history_resets,
                 "waiting_reason": self.waiting_reason, "sources": dict(self.sources),
+                "stamps_off_clock": int(sum(self._off_clock)),
+                "clock_offset_s": self.clock_offset_s, "engine": dict(self.engine),
                 "since_last_cloud_s": (None if self.last_cloud_monotonic is None
                                        else time.monotonic() - self.last_cloud_monotonic),
             }
@@ -149,7 +186,10 @@ def levels(snap: dict, th: Thresholds) -> dict[str, tuple[int, str]]:
     """(level 0 OK / 1 WARN / 2 ERROR, message) of the latency, input and buffer statuses."""
     out = {}
     p95 = snap["latency_ms_p95"]
-    if p95 is None:
+    off_clock = snap.get("stamps_off_clock", 0)
+    if p95 is None and off_clock:
+        out["latency"] = (1, clock_mismatch_text(bool(snap.get("sim_time"))))
+    elif p95 is None:
         out["latency"] = (0, "no forecast yet")
     elif p95 > th.latency_error_ms:
         out["latency"] = (2, f"p95 pipeline latency {p95:.0f} ms > {th.latency_error_ms:g} ms")
@@ -157,6 +197,10 @@ def levels(snap: dict, th: Thresholds) -> dict[str, tuple[int, str]]:
         out["latency"] = (1, f"p95 pipeline latency {p95:.0f} ms > {th.latency_warn_ms:g} ms")
     else:
         out["latency"] = (0, f"p95 pipeline latency {p95:.0f} ms")
+    if p95 is not None and off_clock:
+        level, text = out["latency"]
+        out["latency"] = (max(level, 1), f"{text}; {off_clock} of the last forecasts' input "
+                                         "stamps were not this clock's")
 
     ratio = snap["drop_ratio"]
     stale = snap["since_last_cloud_s"]
@@ -199,6 +243,9 @@ def diagnostic_array(snap: dict, th: Thresholds, stamp, hardware_id: str):
                       processing_ms_p95=snap["processing_ms_p95"],
                       forecasts_per_s=snap["forecasts_per_s"],
                       cloud_callback_ms_p95=snap["cloud_callback_ms_p95"],
+                      clock_offset_s=snap.get("clock_offset_s"),
+                      stamps_off_clock=snap.get("stamps_off_clock", 0),
+                      sim_time=bool(snap.get("sim_time")), **snap.get("engine", {}),
                       **{f"stage_{k}_ms": v for k, v in snap["stage_ms"].items()},
                       warn_ms=th.latency_warn_ms, error_ms=th.latency_error_ms),
         "input": kv(clouds=snap["clouds"], forecasts=snap["forecasts"],

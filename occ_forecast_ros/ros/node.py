@@ -60,7 +60,7 @@ from .. import runtime
 from ..io.transforms import matrix_to_quat
 from . import params as params_mod
 from .conversions import stamp_to_ns
-from .diagnostics import PipelineStats, Thresholds, diagnostic_array
+from .diagnostics import PipelineStats, Thresholds, diagnostic_array, pipeline_latency_ms
 from .mailbox import LatestMailbox
 from ..online.intake import OnlineFrames, OnlineSettings, SkipReason, Skipped
 from .tf_listener import TransformSource
@@ -286,7 +286,9 @@ class ForecasterNode(LifecycleNode):
         p = self.p
         path = Path(p.checkpoint) if p.checkpoint else params_mod.default_checkpoint()
         options = ForecasterOptions(
-            device=p.device, precision=p.precision, num_threads=p.num_threads,
+            device=p.device, backend=p.backend, precision=p.precision,
+            calibration_bags=(p.calibration_bag,) if p.calibration_bag else (),
+            num_threads=p.num_threads,
             sensor=p.sensor or None, forecast_period_s=p.forecast_period_s,
             motion_model=p.motion_model, max_history_frames=p.max_history_frames,
             max_rays=p.max_rays, self_check_rays=p.self_check_rays,
@@ -297,8 +299,9 @@ class ForecasterNode(LifecycleNode):
         except CheckpointError as exc:
             raise StartupError(f"{exc} (parameter checkpoint)") from None
         except (KeyError, ValueError) as exc:
-            raise StartupError(f"parameter device / sensor / motion_model / precision / "
-                               f"depth_estimate / free_space: {exc}") from None
+            raise StartupError(f"parameter device / backend / precision / calibration_bag / "
+                               f"sensor / motion_model / depth_estimate / free_space: "
+                               f"{exc}") from None
         self.config = self.forecaster.config
         self.checkpoint_path = path
         g, h = self.config.grid, self.config.horizon
@@ -306,6 +309,14 @@ class ForecasterNode(LifecycleNode):
             f"checkpoint {path} ({self.config.name}): grid {g.shape_zyx} at {g.voxel_size} m, "
             f"{h.n_input} in / {h.n_output} out every {h.output_period_s} s, device "
             f"{self.forecaster.device}, {self.forecaster.precision}; forecaster ready")
+        sel = self.forecaster.selection
+        self.get_logger().info(
+            f"network engine {sel.backend} {sel.precision}: {sel.reason}"
+            + (f" ({sel.times_text()})" if sel.times_ms else "")
+            + "".join(f"; {k} failed: {v}" for k, v in sel.failed.items())
+            + f"; CPU {sel.cpu.summary()}")
+        self.stats.set_engine(sel.backend, sel.precision, sel.reason, sel.times_text(),
+                              sel.cpu.summary())
 
     def _make_publishers(self) -> None:
         lifecycle = self.create_lifecycle_publisher
@@ -556,15 +567,21 @@ class ForecasterNode(LifecycleNode):
             self.pub_points.publish(outputs.future_points_msg(fc, frame))
         fc.timings_ms["publish"] = _ms_since(t)
         processing_ms = (time.monotonic() - received) * 1e3
-        latency_ms = (self.get_clock().now().nanoseconds - fc.stamp_ns) * 1e-6
+        # The node's clock: sim time under use_sim_time. Stamps of another clock (a bag
+        # replayed without /clock) give no latency: none is published, /diagnostics says so.
+        now_ns = self.get_clock().now().nanoseconds
+        latency_ms = pipeline_latency_ms(now_ns, fc.stamp_ns)
         self.pub_processing.publish(Float64(data=processing_ms))
-        self.pub_latency.publish(Float64(data=latency_ms))
-        self.stats.forecast_published(latency_ms, processing_ms, fc.timings_ms)
+        if latency_ms is not None:
+            self.pub_latency.publish(Float64(data=latency_ms))
+        self.stats.forecast_published(latency_ms, processing_ms, fc.timings_ms,
+                                      clock_offset_s=(now_ns - fc.stamp_ns) * 1e-9)
 
     def publish_diagnostics(self) -> None:
         snap = self.stats.snapshot()
         check = self.forecaster.self_check if self.forecaster is not None else None
         snap["self_check"] = check.summary() if check is not None else None
+        snap["sim_time"] = bool(self.get_parameter("use_sim_time").value)
         self.pub_diag.publish(diagnostic_array(snap, self.thresholds,
                                                self.get_clock().now().to_msg(),
                                                self.get_fully_qualified_name()))
