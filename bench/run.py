@@ -51,12 +51,25 @@ def machine_info() -> dict:
     """Describe what the figures were measured on."""
     info = {"platform": platform.platform(), "python": platform.python_version(),
             "cpu_count": os.cpu_count(), "cpu_model": _cpu_model()}
-    for lib in ("numpy", "torch", "numba"):
+    for lib in ("numpy", "torch", "numba", "openvino", "onnxruntime"):
         try:
             info[lib] = __import__(lib).__version__
         except Exception as exc:  # the harness reports, it does not need them
             info[lib] = f"unavailable ({exc})"
+    info["cpu_features"] = _cpu_features()
     return info
+
+
+def _cpu_features() -> dict:
+    """The CPU's instruction sets the inference engines care about (core/engines.py)."""
+    try:
+        if str(REPO) not in sys.path:
+            sys.path.insert(0, str(REPO))
+        from occ_forecast_ros.core import engines  # the package's own reading of the flags
+        return {**engines.cpu_features().to_dict(),
+                "openvino_capabilities": list(engines.openvino_capabilities())}
+    except Exception as exc:  # the harness reports, it does not need them
+        return {"unavailable": f"{type(exc).__name__}: {exc}"}
 
 
 def _cpu_model() -> str:
