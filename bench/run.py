@@ -61,7 +61,7 @@ def machine_info() -> dict:
 
 
 def _cpu_features() -> dict:
-    """The CPU's instruction sets the inference engines care about (core/engines.py)."""
+    """Return the CPU's instruction sets that the inference engines care about."""
     try:
         if str(REPO) not in sys.path:
             sys.path.insert(0, str(REPO))

@@ -77,12 +77,13 @@ def test_checkpoint_that_does_not_load_fails_at_start_up(tmp_path: Path):
 def test_out_of_range_parameter_fails_at_start_up(tmp_path: Path):
     ckpt = make_checkpoint(tmp_path / "tiny.pt")
     env = isolated_ros_env()
+    int8 = ("precision int8 needs samples to calibrate on: name a bag of the sensor's drives "
+            "(node parameter calibration_bag")
     for arg, name in (("occupancy_threshold:=1.5", "occupancy_threshold"),
                       ("device:=tpu", "device"), ("lidar_rotation:=[0.0, 1.0]", "lidar_rotation"),
-                      ("precision:=int8", "precision int8 needs samples to calibrate on: name a "
-                                          "bag of the sensor's drives (node parameter "
-                                          "calibration_bag")):
-        r = subprocess.run(node_command(ckpt, "-p", arg), env=env, capture_output=True,
+                      ("precision:=int8", int8)):
+        extra = ["-p", "backend:=auto"] if arg == "precision:=int8" else []
+        r = subprocess.run(node_command(ckpt, "-p", arg, *extra), env=env, capture_output=True,
                            text=True, timeout=60, cwd=REPO)
         assert r.returncode != 0 and name in r.stderr, (arg, r.stderr)
 

@@ -76,7 +76,7 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
     try:
         node_log = tmp_path / "node.log"
         # An explicit parameter file (the node then loads no default one); -p after it wins.
-        node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1",
+        node = start(node_command(ckpt, "-p", "occupancy_threshold:=0.1", "-p", "backend:=auto",
                                   params_file="config/forecaster.param.yaml"), env, node_log)
         procs.append(node)
         assert wait_until_active(env, node, 90), node_log.read_text()
@@ -155,7 +155,7 @@ def test_replayed_bag_gives_every_output(tmp_path: Path):
                                    "/clock?)") and latency["_level"] == "1"
     assert latency["latency_ms_p95"] == "" and float(latency["clock_offset_s"]) > 3e7
     assert int(latency["stamps_off_clock"]) >= 1 and latency["sim_time"] == "False"
-    # backend / precision auto (the parameter file's): the engine it measured, and the CPU
+    # backend / precision auto (the parameter file's defaults): the engine it measured, the CPU
     assert latency["engine"].split()[0] in ("torch", "openvino", "onnxruntime")
     assert latency["engine_reason"].startswith(latency["engine"])
     assert "ms" in latency["engine_times"] and latency["cpu"]

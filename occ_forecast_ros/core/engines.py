@@ -115,7 +115,7 @@ def cpu_features(cpuinfo: str | Path = "/proc/cpuinfo") -> CpuFeatures:
 
 
 def openvino_capabilities() -> tuple[str, ...]:
-    """OpenVINO's CPU OPTIMIZATION_CAPABILITIES (FP32, BF16, INT8, ...); () without OpenVINO."""
+    """Return OpenVINO's CPU OPTIMIZATION_CAPABILITIES (FP32, BF16, INT8, ...); () if absent."""
     try:
         import openvino as ov  # optional: only where the engines are used
         return tuple(ov.Core().get_property("CPU", "OPTIMIZATION_CAPABILITIES"))
@@ -157,7 +157,7 @@ class TorchEngine(Engine):
 
 
 def export_onnx(model: torch.nn.Module, example: torch.Tensor) -> bytes:
-    """The network as an ONNX graph (bytes) with the example's fixed input shape."""
+    """Export the network as an ONNX graph (bytes) with the example's fixed input shape."""
     buf = io.BytesIO()
     with warnings.catch_warnings():  # tracer warnings about the shape checks: shapes are fixed
         warnings.simplefilter("ignore")
@@ -330,7 +330,7 @@ def torch_bf16_native(device: torch.device) -> bool:
 def candidates(backend: str, precision: str, device: torch.device,
                have_calibration: bool = False) -> list[tuple[str, str]]:
     """
-    The (backend, precision) pairs that ``auto`` tries on this device, best guess first.
+    Return the (backend, precision) pairs that ``auto`` tries on this device.
 
     bf16 only where the machine computes it natively; int8 only where it is within the
     accuracy bound (INT8_WITHIN_BOUND) and calibration grids are at hand, or when asked
@@ -396,7 +396,7 @@ def select_engine(model: torch.nn.Module, example: torch.Tensor, backend: str = 
                   calibration: Sequence[np.ndarray] | None = None,
                   budget_s: float = SELECTION_BUDGET_S) -> Selection:
     """
-    The engine for backend / precision, each a name or "auto"; see the module docstring.
+    Choose the engine for backend / precision, each a name or "auto" (module docstring).
 
     ``example``: an input of the shape every later call has, on the model's device.
     With a single candidate nothing is timed. A candidate that fails to build is skipped
@@ -441,7 +441,7 @@ def select_engine(model: torch.nn.Module, example: torch.Tensor, backend: str = 
 # ---------------------------------------------------------------------- inputs
 def example_input(config, device: torch.device | str = "cpu", seed: int = 0) -> torch.Tensor:
     """
-    A made-up network input of the config's shape, [1, T_in (+1), Z, Y, X], 2 % occupied.
+    Return a made-up network input of the config's shape, [1, T_in (+1), Z, Y, X], 2 % full.
 
     What the engines are exported with and timed on: every real input has this shape.
     """
@@ -454,7 +454,7 @@ def example_input(config, device: torch.device | str = "cpu", seed: int = 0) -> 
 def calibration_inputs(bags: Sequence[str | Path], config, count: int = 8,
                        stride: int = 4) -> list[np.ndarray]:
     """
-    Input grids of ``count`` samples of the bags, every ``stride``-th window, for int8.
+    Return the input grids of ``count`` samples of the bags, every ``stride``-th window.
 
     The network's input as the Forecaster builds it (core/batch.network_input), as
     (1, T_in, Z, Y, X) float32 arrays.

@@ -37,7 +37,7 @@ def pipeline_latency_ms(now_ns: int, stamp_ns: int) -> float | None:
 
 
 def clock_mismatch_text(sim_time: bool) -> str:
-    """What the latency status says while the input stamps are not the node's clock's."""
+    """Return the latency status text while the input stamps are not the node's clock's."""
     if sim_time:
         return "n/a: input stamps are not the sim clock's (use_sim_time: is /clock the bag's?)"
     return "n/a: input stamps are not this clock's (replay without /clock?)"

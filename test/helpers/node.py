@@ -35,9 +35,10 @@ def node_command(checkpoint: Path, *ros_args: str, params_file: str | None = Non
     mount = (["-p", "extrinsic_source:=parameters", "-p", "lidar_frame:=lidar",
               "-p", f"lidar_xyz:=[0.0, 0.0, {LIDAR_HEIGHT}]"] if extrinsic == "parameters"
              else ["-p", "extrinsic_source:=tf"])
+    # backend torch: no engines to measure at start-up (test_node_e2e.py runs auto)
     return [*FORECASTER, "--ros-args", *first, "-p", f"checkpoint:={checkpoint}",
-            "-p", "device:=cpu", *mount, "-r", "~/input/pointcloud:=/points",
-            "-r", "~/input/odometry:=/odom", *ros_args]
+            "-p", "device:=cpu", "-p", "backend:=torch", *mount,
+            "-r", "~/input/pointcloud:=/points", "-r", "~/input/odometry:=/odom", *ros_args]
 
 
 def replay(env: dict[str, str], bag: Path, executor, timeout: float = 120.0) -> str:
