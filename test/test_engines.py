@@ -119,8 +119,12 @@ def test_bad_choices_name_what_is_wrong(tiny):
 
 def test_evaluate_names_the_missing_calibration_bag(tmp_path, capsys):
     ckpt = make_checkpoint(tmp_path / "tiny.pt")
-    rc = cli_main(["evaluate", "--checkpoint", str(ckpt), "--precision", "int8", "--out",
-                   str(tmp_path / "eval"), "--no-progress", str(tmp_path / "any.mcap")])
+    args = ["evaluate", "--checkpoint", str(ckpt), "--precision", "int8", "--out",
+            str(tmp_path / "eval"), "--no-progress", str(tmp_path / "any.mcap")]
+    assert cli_main(args) == 2  # evaluate's default backend is torch
+    assert ("backend torch runs precision fp32 or bf16, not 'int8' (int8 needs backend "
+            "openvino)") in capsys.readouterr().err
+    rc = cli_main(args + ["--backend", "openvino"])
     assert rc == 2
     err = capsys.readouterr().err
     assert "occ-forecast evaluate: error: precision int8 needs samples to calibrate on" in err
