@@ -64,6 +64,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="how a forecast cloud gives a depth per query ray: the range of "
                              "the point nearest in angle (the authors' interpolation; default) "
                              "or a range-image mesh")
+    parser.add_argument("--by-class", action="store_true",
+                        help="also score every method on the rays of each class (pedestrians, "
+                             "vehicles, all foreground, background) from the bags' labels "
+                             "(simulator ground truth or a class_group cloud field): tables "
+                             "in metrics.md, \"by_class\" in metrics.json")
     parser.add_argument("--no-progress", action="store_true")
     add_log_arguments(parser)
 
@@ -104,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
                       progress=not args.no_progress, depth_estimate=args.depth_estimate,
                       free_space=args.free_space, log=log_options(args),
                       breakdown=args.breakdown, methods=methods,
-                      past_returns=not args.no_past_returns)
+                      past_returns=not args.no_past_returns, by_class=args.by_class)
     print(report["table"])
     print(f"wrote {args.out / 'metrics.json'} and {args.out / 'metrics.md'}")
     if args.breakdown:

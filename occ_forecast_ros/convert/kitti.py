@@ -6,6 +6,7 @@ Input, in the KITTI odometry layout of one sequence folder:
   poses.txt            camera-0 pose of each scan in the camera-0 frame of scan 0 (3x4 rows)
   calib.txt            Tr: Velodyne -> camera 0 (3x4)
   times.txt            seconds since the start of the sequence, one line per scan
+  labels/NNNNNN.label  optional, SemanticKITTI: uint32 per point, class in the low 16 bits
 
 The Velodyne frame already has ROS axes (x forward, y left, z up), so the LiDAR pose of
 scan i is T_odom_velodyne = inv(Tr) @ P_i @ Tr: the odom frame is the Velodyne frame of
@@ -17,6 +18,9 @@ Frames written:
   base_link -> velodyne   /tf_static: base_link lies on the ground straight below the
       Velodyne, which KITTI mounts 1.73 m above the road (Geiger et al., 2013), so
       T_base_velodyne is a pure translation (0, 0, 1.73).
+Fields: x, y, z, intensity (float32); where a labels/ folder lies beside velodyne/, also
+class_group (uint8, io/labels.py: the SemanticKITTI class mapped to the forecasting
+classes that `evaluate --by-class` scores), unlabelled for a scan without a .label file.
 Stamps: start_stamp_ns + times.txt seconds (rounded to ns). KITTI odometry carries no
 absolute time; the default start of 1 s after the epoch keeps every stamp non-zero
 (stamp 0 means "latest" to tf) and makes the output reproducible.
@@ -30,6 +34,7 @@ from tqdm import tqdm
 
 from ..io.bags import DEFAULT_CLOUD_TOPIC, DEFAULT_ODOM_TOPIC, BagWriter
 from ..errors import OccForecastError
+from ..io.labels import CLASS_FIELD, UNLABELLED, read_semantic_kitti_label
 from ..io.transforms import invert, make_transform
 
 VELODYNE_HEIGHT_M = 1.73
@@ -150,6 +155,7 @@ def convert_kitti(sequence_dir, out_path, start: int = 0, count: int | None = No
     T_odom_velo = lidar_poses(poses[wanted], T_cam0_velo)
     T_velo_base = invert(T_BASE_VELODYNE)
     stamps = [int(start_stamp_ns) + int(round(times[i] * 1e9)) for i in wanted]
+    labels_dir = seq / "labels"
     with BagWriter(out_path, overwrite=overwrite) as bag:
         bag.write_tf_static(stamps[0], [(BASE_FRAME, LIDAR_FRAME, T_BASE_VELODYNE)])
         for k, i in enumerate(tqdm(wanted, desc=f"KITTI {seq.name}", unit="scan",
@@ -157,6 +163,11 @@ def convert_kitti(sequence_dir, out_path, start: int = 0, count: int | None = No
             scan = read_scan(by_index[i])
             bag.write_pose(DEFAULT_ODOM_TOPIC, stamps[k], T_odom_velo[k] @ T_velo_base,
                            frame_id=ODOM_FRAME, child_frame_id=BASE_FRAME)
-            bag.write_cloud(DEFAULT_CLOUD_TOPIC, stamps[k], LIDAR_FRAME,
-                            {"xyz": scan[:, :3], "intensity": scan[:, 3]})
+            columns = {"xyz": scan[:, :3], "intensity": scan[:, 3]}
+            if labels_dir.is_dir():
+                label = labels_dir / f"{by_index[i].stem}.label"
+                columns[CLASS_FIELD] = (read_semantic_kitti_label(label, len(scan))
+                                        if label.is_file()
+                                        else np.full(len(scan), UNLABELLED, np.uint8))
+            bag.write_cloud(DEFAULT_CLOUD_TOPIC, stamps[k], LIDAR_FRAME, columns)
     return len(wanted)

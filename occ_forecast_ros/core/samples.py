@@ -31,6 +31,7 @@ from ..estimation.ground import (MIN_ROAD_FRACTION, SOURCE_TF, MountHeight,
                                  road_fraction)
 from ..io.bags import DEFAULT_BASE_FRAME, DEFAULT_ODOM_FRAME, BagReader
 from ..io.frames import Frame, Sample
+from ..io.labels import CLASS_FIELD, UNLABELLED
 from ..io.transforms import extrapolate_constant_velocity, invert, transform_points, yaw_only
 
 log = logging.getLogger(__name__)
@@ -128,6 +129,7 @@ def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, co
             pts, T_ref_output[k] = _points_in_ref(frame, T_ref_world, k, config.samples)
             outputs.append(pts)
         output_points = np.concatenate(outputs) if outputs else np.zeros((0, 4), np.float32)
+        output_labels = _output_labels(output_frames, config.samples)
     else:
         stamps_out = ref.stamp_ns + np.asarray(h.output_offsets_ns, dtype=np.int64)
         if output_poses_world is None:
@@ -139,6 +141,7 @@ def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, co
                              f"({h.n_output}, 4, 4)")
         T_ref_output = T_ref_world @ poses
         output_points = np.zeros((0, 4), dtype=np.float32)
+        output_labels = None
 
     return Sample(
         stamp_ns=int(ref.stamp_ns),
@@ -151,7 +154,22 @@ def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, co
         input_stamps_ns=stamps_in,
         output_stamps_ns=stamps_out,
         frame_id=ref.frame_id,
+        output_labels=output_labels,
     )
+
+
+def _output_labels(frames: list[Frame], samples_cfg: SampleConfig) -> np.ndarray | None:
+    """The class groups of the future returns (ego removed), or None when no frame has any."""
+    if not any(CLASS_FIELD in f.fields for f in frames):
+        return None
+    out = []
+    for f in frames:
+        pts = np.asarray(f.points).reshape(-1, 3)
+        keep = remove_ego(pts, samples_cfg)
+        labels = f.fields.get(CLASS_FIELD)
+        out.append(np.full(int(keep.sum()), UNLABELLED, np.uint8) if labels is None
+                   else np.asarray(labels, np.uint8).reshape(-1)[keep])
+    return np.concatenate(out)
 
 
 def nearest_frames(stamps: Sequence[int], wanted: Sequence[int], tol_ns: int) -> list[int] | None:

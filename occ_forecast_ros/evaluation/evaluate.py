@@ -24,6 +24,8 @@ L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
   DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples;
 * with ``--forecasts`` (forecasts.py): each forecast's figures under its name, beside
   the other methods, and under "forecasts" what was read and dropped;
+* with ``by_class=True`` (``--by-class``): metrics.json's "by_class" and metrics.md's
+  class tables, the ray metrics per class of what each ray hit (classes.py);
 * with ``breakdown=True`` (``--breakdown``): DIR/breakdown.md and DIR/breakdown.json,
   every method's per-ray L1 binned by range, surface, geometry and occlusion
   (breakdown.py), and DIR/breakdown_bev_<i>.png, DIR/breakdown_scanline_<i>.png.
@@ -54,6 +56,7 @@ from .groundtruth import GroundTruth, GroundTruthMissing
 from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table, json_safe
 from .occupancy_metrics import OccupancyAccumulator, format_occupancy_table
 from .breakdown import Breakdown, plot_breakdown
+from .classes import ClassScores, format_class_tables
 from .plots import plot_bev_forecast, plot_rendered_vs_real
 from .predictors import (METHOD_LABELS, PastReturnsPredictor, Prediction, Predictor, labelled,
                          predictors_for, score_depths)
@@ -136,7 +139,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
              methods: Sequence[Predictor] | None = None,
              depth_estimate: str = "median", free_space: str = "carve",
              log: LogOptions | None = None, breakdown: bool = False,
-             past_returns: bool = True) -> dict[str, Any]:
+             past_returns: bool = True, by_class: bool = False) -> dict[str, Any]:
     """
     Score `model` (None: baselines only) and both baselines, or the given ``methods``.
 
@@ -149,7 +152,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     ``breakdown``: also bin every method's per-ray errors (breakdown.py) into
     breakdown.md / breakdown.json and the report's "breakdown" key. ``past_returns``:
     with a model, also score it kept sharp by the past returns ("model_past",
-    predictors.PastReturnsPredictor).
+    predictors.PastReturnsPredictor). ``by_class``: also score every method per
+    class of what the rays hit (classes.py; each bag needs labels).
     """
     if poses not in POSE_MODES:
         raise ConfigError(f"--poses {poses!r} is not one of {', '.join(POSE_MODES)}")
@@ -163,13 +167,15 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     scores = {m.name: MetricAccumulator(times, protocol) for m in methods}
     occupancy = OccupancyScores(config)
     rays = Breakdown(config.grid, [m.name for m in methods]) if breakdown else None
+    classes = ClassScores(times, protocol, [m.name for m in methods]) if by_class else None
     bag_paths = resolve_bags(bags)
     bar = _progress_bar(progress, max_samples)
     n_done = 0
     logs = []
     for bag in bag_paths:
         truth = ground_truth_of(bag)
-        frames = frames_from_bag(bag, log, config.grid)
+        frames = (frames_from_bag(bag, log, config.grid) if classes is None
+                  else classes.frames_of(bag, truth, log, config.grid))
         if progress:
             print(frames.describe(), file=sys.stderr, flush=True)
         for sample in bag_samples(frames, config, poses, stride):
@@ -180,6 +186,9 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
                       for name, p in predictions.items()}
             if truth is not None:
                 occupancy.add(truth, sample, predictions)
+            if classes is not None:
+                classes.add(sample, {name: p.depth for name, p in predictions.items()},
+                            config.grid)
             if n_done < n_plots:
                 _plot_sample(sample, predictions, points, config, out_dir, n_done)
             if rays is not None:
@@ -208,6 +217,8 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
                   past_returns=next((asdict(m.rule) for m in methods
                                      if isinstance(m, PastReturnsPredictor)), None),
                   bags=[str(b) for b in bag_paths], logs=logs, config=config.to_dict())
+    if classes is not None:
+        report["by_class"] = classes.report()
     report["table"] = _write_report(out_dir, report, [m.name for m in methods])
     if rays is not None:
         report["breakdown"] = rays.write(out_dir, METHOD_LABELS)
@@ -239,6 +250,8 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
         occ = {k: v for k, v in report["occupancy"].items() if k != "samples"}
         text += (f"\nOccupancy against ground truth ({report['occupancy']['samples']} samples)"
                  f"\n\n{format_occupancy_table(labelled(occ))}\n")
+    if "by_class" in report:
+        text += format_class_tables(report["by_class"], METHOD_LABELS)
     (out_dir / "metrics.json").write_text(json.dumps(json_safe(report), indent=1))
     (out_dir / "metrics.md").write_text(text)
     return text

@@ -51,6 +51,8 @@ class Sample:
     T_ref_output: (n_output, 4, 4) float64 future sensor poses in the reference frame.
     T_world_ref: (4, 4) float64 the reference frame in the world frame.
     input_stamps_ns / output_stamps_ns: (n,) int64 stamps of the frames used.
+    output_labels: (K,) uint8 class group of each future return (io/labels.py), aligned
+        with output_points; None when no future frame carries labels.
     """
 
     stamp_ns: int
@@ -63,6 +65,7 @@ class Sample:
     input_stamps_ns: np.ndarray
     output_stamps_ns: np.ndarray
     frame_id: str = ""
+    output_labels: np.ndarray | None = None
 
     @property
     def n_input(self) -> int:
