@@ -8,6 +8,7 @@ import pytest
 
 from helpers.bags import assert_tf_carries_odometry
 from occ_forecast_ros.io.bags import BagReader
+from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.convert.kitti import (DEFAULT_START_STAMP_NS, T_BASE_VELODYNE, KittiError,
                                             convert_kitti, read_calib_tr, read_poses, read_scan,
                                             read_times)
@@ -129,3 +130,14 @@ def test_malformed_inputs_are_named(kitti_copy, tmp_path):
     shutil.rmtree(kitti_copy / "velodyne")
     with pytest.raises(KittiError, match=r"KITTI sequence is missing the velodyne/ folder"):
         convert_kitti(kitti_copy, tmp_path / "o8", progress=False)
+
+
+def test_a_label_file_that_does_not_fit_its_scan_is_named(kitti_copy, tmp_path, capsys):
+    (kitti_copy / "labels").mkdir()
+    (kitti_copy / "labels" / "000001.label").write_bytes(b"\0" * 12)
+    rc = cli_main(["convert", "kitti", str(kitti_copy), "--out", str(tmp_path / "o.mcap"),
+                   "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "occ-forecast convert: error: " in err
+    assert "000001.label: 12 bytes, but its scan has 124605 points" in err

@@ -13,6 +13,8 @@ from helpers.bags import assert_tf_carries_odometry
 from occ_forecast_ros.io.bags import BagReader
 from occ_forecast_ros.cli import main
 from occ_forecast_ros.convert.nuscenes import R_NU_ROS, NuScenesError, convert_nuscenes
+from occ_forecast_ros.io.labels import (CLASS_FIELD, NUSCENES_LIDARSEG, PEDESTRIAN, UNLABELLED,
+                                        LabelError)
 from occ_forecast_ros.io.transforms import (make_transform, matrix_to_quat, quat_to_matrix,
                                             transform_points)
 
@@ -155,3 +157,28 @@ def test_missing_files_are_named(nuscenes_root, tmp_path, remove, message, capsy
     assert not (tmp_path / "bad").exists()  # no half-written bag left behind
     assert main(["convert", "nuscenes", str(root), "--out", str(tmp_path / "bad2"), "--quiet"]) == 2
     assert remove.split("/")[-1] in capsys.readouterr().err
+
+
+def test_lidarseg_labels_become_class_groups(nuscenes_root, tmp_path):
+    """A keyframe with nuScenes-lidarseg labels carries their class groups; the rest none."""
+    root, src = nuscenes_root
+    n = len(src["scan"])
+    classes = (np.arange(n) % 32).astype(np.uint8)
+    (root / "lidarseg" / "v1.0-mini").mkdir(parents=True)
+    label = root / "lidarseg" / "v1.0-mini" / "sd_a_lidarseg.bin"
+    classes.tofile(label)
+    (root / "v1.0-mini" / "lidarseg.json").write_text(json.dumps(
+        [{"token": "seg_a", "sample_data_token": "sd_a",
+          "filename": "lidarseg/v1.0-mini/sd_a_lidarseg.bin"}]))
+    out = tmp_path / "seg.mcap"
+    assert convert_nuscenes(root, out, progress=False) == 3
+    frames = list(BagReader(out, extra_fields=(CLASS_FIELD,)).frames())
+    expected = np.array([group for _, group in NUSCENES_LIDARSEG.values()], np.uint8)[classes]
+    np.testing.assert_array_equal(frames[0].fields[CLASS_FIELD], expected)
+    assert (frames[0].fields[CLASS_FIELD] == PEDESTRIAN).sum() == (
+        np.isin(classes, range(2, 9))).sum()
+    for f in frames[1:]:  # the sweep and the unlabelled keyframe
+        assert (f.fields[CLASS_FIELD] == UNLABELLED).all()
+    classes[:7].tofile(label)
+    with pytest.raises(LabelError, match=rf"{label}: 7 bytes, but its sweep has {n} points"):
+        convert_nuscenes(root, tmp_path / "bad.mcap", progress=False)

@@ -15,7 +15,10 @@ so the points land on the same place in the ego and global frames. The ego frame
 (x forward, y left, z up) is `base_link`; the odometry frame `odom` is nuScenes' global
 (map) frame itself: /odom (and /tf) carry ego_pose exactly, at each sample_data timestamp.
 
-Fields: x, y, z, intensity (float32, 0-255) and ring (uint16, 0 = lowest beam).
+Fields: x, y, z, intensity (float32, 0-255) and ring (uint16, 0 = lowest beam); where
+<version>/lidarseg.json is there (nuScenes-lidarseg), also class_group (uint8, io/labels.py:
+the lidarseg class of each point mapped to the forecasting classes that `evaluate
+--by-class` scores; its keyframes are labelled, sweeps without a lidarseg file unlabelled).
 Stamps: sample_data timestamp (microseconds) * 1000.
 """
 from __future__ import annotations
@@ -28,6 +31,7 @@ from tqdm import tqdm
 
 from ..io.bags import DEFAULT_CLOUD_TOPIC, DEFAULT_ODOM_TOPIC, BagWriter
 from ..errors import OccForecastError
+from ..io.labels import CLASS_FIELD, UNLABELLED, read_nuscenes_lidarseg
 from ..io.transforms import make_transform, quat_to_matrix
 
 CHANNEL = "LIDAR_TOP"
@@ -188,6 +192,7 @@ def convert_nuscenes(dataroot, out_path, scene: str | None = None, version: str 
     if any(b <= a for a, b in zip(stamps, stamps[1:])):
         raise NuScenesError(f"{version_dir / 'sample_data.json'}: {channel} timestamps of scene "
                             f"{scene_rec.get('name')} are not increasing")
+    lidarseg = lidarseg_files(version_dir)
     with BagWriter(out_path, overwrite=overwrite) as bag:
         bag.write_tf_static(stamps[0], [(BASE_FRAME, LIDAR_FRAME, T_base_lidar)])
         for sd, stamp in zip(tqdm(chain, desc=f"nuScenes {scene_rec.get('name', '')}", unit="sweep",
@@ -197,8 +202,23 @@ def convert_nuscenes(dataroot, out_path, scene: str | None = None, version: str 
                                 f"ego_pose {sd['ego_pose_token']}")
             bag.write_pose(DEFAULT_ODOM_TOPIC, stamp, ego, frame_id=ODOM_FRAME,
                            child_frame_id=BASE_FRAME)
-            bag.write_cloud(DEFAULT_CLOUD_TOPIC, stamp, LIDAR_FRAME,
-                            {"xyz": to_ros_axes(pts[:, :3]).astype(np.float32),
-                             "intensity": pts[:, 3].copy(),
-                             "ring": pts[:, 4].astype(np.uint16)})
+            columns = {"xyz": to_ros_axes(pts[:, :3]).astype(np.float32),
+                       "intensity": pts[:, 3].copy(), "ring": pts[:, 4].astype(np.uint16)}
+            if lidarseg is not None:
+                label = lidarseg.get(sd["token"])
+                columns[CLASS_FIELD] = (np.full(len(pts), UNLABELLED, np.uint8) if label is None
+                                        else read_nuscenes_lidarseg(root / label, len(pts)))
+            bag.write_cloud(DEFAULT_CLOUD_TOPIC, stamp, LIDAR_FRAME, columns)
     return len(chain)
+
+
+def lidarseg_files(version_dir: Path) -> dict[str, str] | None:
+    """sample_data token -> lidarseg file (relative to the data root), or None without lidarseg."""
+    path = version_dir / "lidarseg.json"
+    if not path.is_file():
+        return None
+    try:
+        return {r["sample_data_token"]: r["filename"] for r in json.loads(path.read_text())}
+    except (ValueError, TypeError, KeyError) as exc:
+        raise NuScenesError(f"{path}: not a JSON list of records with 'sample_data_token' and "
+                            f"'filename' ({exc!r})") from None
