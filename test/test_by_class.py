@@ -21,7 +21,8 @@ from occ_forecast_ros.io.labels import (BACKGROUND, CLASS_FIELD, PEDESTRIAN, SEM
                                         UNLABELLED, VEHICLE, LabelError, groups_of,
                                         read_semantic_kitti_label)
 from occ_forecast_ros.io.transforms import make_transform
-from occ_forecast_ros.sim.markers import GROUND_TRUTH_TOPIC, MARKER_ARRAY_TYPE, primitives_to_markers
+from occ_forecast_ros.sim.markers import (GROUND_TRUTH_TOPIC, MARKER_ARRAY_TYPE,
+                                          primitives_to_markers)
 from occ_forecast_ros.sim.world import CAR, PEDESTRIAN as SIM_PEDESTRIAN, Primitives
 
 START_NS = 1_700_000_000_000_000_000
@@ -57,7 +58,7 @@ def scan(future: bool) -> tuple[np.ndarray, np.ndarray]:
 
 
 def object_markers(stamp_ns: int, future: bool):
-    """The two objects as simulator markers (odom frame: the LiDAR LIDAR_HEIGHT up)."""
+    """Return the two objects as simulator markers (odom frame: the LiDAR LIDAR_HEIGHT up)."""
     height = T_base_lidar()[2, 3]
     boxes, classes, ids = [], [], []
     for (lo, hi), past_m, future_m, group in OBJECTS.values():

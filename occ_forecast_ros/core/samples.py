@@ -159,7 +159,7 @@ def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, co
 
 
 def _output_labels(frames: list[Frame], samples_cfg: SampleConfig) -> np.ndarray | None:
-    """The class groups of the future returns (ego removed), or None when no frame has any."""
+    """Return the future returns' class groups (ego removed); None when no frame has any."""
     if not any(CLASS_FIELD in f.fields for f in frames):
         return None
     out = []
