@@ -17,6 +17,7 @@ shear.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -34,18 +35,25 @@ class PoseFileError(OccForecastError, ValueError):
     """A pose file cannot be read; the message names the file, the line and the problem."""
 
 
-def _rows(path: Path) -> list[tuple[int, list[str]]]:
+def text_rows(path: Path, error: type[Exception], what: str, separators: str = r"\s+"
+              ) -> list[tuple[int, list[str]]]:
+    """
+    Return (line number, words) of each line of a text table, comments (#) left out.
+
+    ``error`` is raised naming ``path`` and ``what`` it is ("pose file") when the file is
+    missing or unreadable; words are split at the regular expression ``separators``.
+    """
     try:
         text = path.read_text()
     except FileNotFoundError:
-        raise PoseFileError(f"{path}: no such pose file") from None
+        raise error(f"{path}: no such {what}") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise PoseFileError(f"{path}: cannot read the pose file: {exc}") from None
+        raise error(f"{path}: cannot read the {what}: {exc}") from None
     rows = []
     for number, line in enumerate(text.splitlines(), start=1):
-        line = line.strip()
-        if line and not line.startswith("#"):
-            rows.append((number, line.split()))
+        line = line.split("#", 1)[0].strip()
+        if line:
+            rows.append((number, [w for w in re.split(separators, line) if w]))
     return rows
 
 
@@ -99,7 +107,7 @@ def read_pose_file(path: str | Path, n_expected: int | None = None
     poses.txt is camera 0's pose, not the LiDAR's (see the module docstring).
     """
     path = Path(path)
-    rows = _rows(path)
+    rows = text_rows(path, PoseFileError, "pose file")
     if not rows:
         raise PoseFileError(f"{path}: no poses (only blank or '#' lines)")
     first_number, first_words = rows[0]

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import OccForecastError
+from .pose_files import text_rows
 
 POSE_COLUMNS = ("x", "y", "z", "yaw", "pitch")
 TIME_COLUMN = "t"
@@ -78,21 +79,6 @@ def _number(word: str) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _rows(path: Path) -> list[tuple[int, list[str]]]:
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ViewpointError(f"{path}: no such trajectory file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ViewpointError(f"{path}: cannot read the trajectory file: {exc}") from None
-    rows = []
-    for number, line in enumerate(text.splitlines(), start=1):
-        line = line.split("#", 1)[0].strip()
-        if line:
-            rows.append((number, [w for w in re.split(r"[,\s]+", line) if w]))
-    return rows
-
-
 def read_trajectory(path: str | Path, step_times_s) -> np.ndarray:
     """
     Return the (T, 4, 4) viewpoints T_ref_view of the future steps at ``step_times_s``.
@@ -102,7 +88,7 @@ def read_trajectory(path: str | Path, step_times_s) -> np.ndarray:
     """
     path = Path(path)
     step_times = np.asarray(step_times_s, dtype=np.float64).reshape(-1)
-    rows = _rows(path)
+    rows = text_rows(path, ViewpointError, "trajectory file", r"[,\s]+")
     if not rows:
         raise ViewpointError(f"{path}: empty trajectory file (expected a header line naming "
                              f"the columns x y z yaw [pitch] [t])")
