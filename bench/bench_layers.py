@@ -1,0 +1,155 @@
+"""
+Where the cpu-1s network spends its time (section "layers"): multiply-adds and time per layer.
+
+    .venv/bin/python bench/bench_layers.py [--out FILE] [--passes N]
+
+run() -> {"layers": {...}} for the shipped models/cpu-1s.pt in the form the node runs it
+(BN folded, channels_last, torch fp32, 2 threads, batch 1, its 200 x 200 x 12 grid):
+
+* rows: every convolution and deconvolution in execution order, with its input and output
+  shape, multiply-adds (MACs: output elements x input channels x kernel area; for a
+  transposed convolution input elements x output channels x kernel area), the median time of
+  the layer alone over --passes passes (forward hooks, perf_counter; the ReLUs and pools
+  between the layers are not in any row) and both as shares of the whole;
+* total_gmac, forward_ms (the whole network, median), layers_ms (the sum of the rows).
+
+The shares say which layers a CPU network redesign must cut first; the MACs are exact,
+the times noisy on a shared machine (the 1-minute load average is reported).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+from occ_forecast_ros import runtime  # noqa: E402
+
+THREADS = 2
+runtime.configure(THREADS)  # before torch loads: passive OpenMP waiting, as the node runs
+
+import torch  # noqa: E402
+from torch import nn  # noqa: E402
+
+from occ_forecast_ros.core import engines  # noqa: E402
+from occ_forecast_ros.learning.checkpoint import load_checkpoint  # noqa: E402
+from occ_forecast_ros.learning.model import prepare_for_inference  # noqa: E402
+
+CHECKPOINT = REPO / "models" / "cpu-1s.pt"
+
+
+def layer_macs(module: nn.Module, inp: torch.Tensor, out: torch.Tensor) -> int:
+    """
+    Multiply-adds of one conv / deconv from ``inp`` to ``out`` [B, C, H, W].
+
+    A convolution multiplies every output element by C_in x k taps; a transposed
+    convolution scatters every input element into C_out x k taps.
+    """
+    k = module.kernel_size[0] * module.kernel_size[1]
+    if isinstance(module, nn.ConvTranspose2d):
+        return int(inp.numel() * (module.out_channels // module.groups) * k)
+    return int(out.numel() * (module.in_channels // module.groups) * k)
+
+
+def named_layers(model: nn.Module) -> list[tuple[str, nn.Module]]:
+    return [(name, m) for name, m in model.named_modules()
+            if isinstance(m, (nn.Conv2d, nn.ConvTranspose2d))]
+
+
+def profile(model: nn.Module, x: torch.Tensor, passes: int) -> tuple[list[dict], list[float]]:
+    """Per-layer rows (shapes, MACs, times per pass) and the whole network's times."""
+    layers = named_layers(model)
+    times: dict[str, list[float]] = {name: [] for name, _ in layers}
+    shapes: dict[str, dict] = {}
+    started: dict[str, float] = {}
+
+    def before(name):
+        def hook(module, inputs):
+            started[name] = time.perf_counter()
+        return hook
+
+    def after(name):
+        def hook(module, inputs, out):
+            times[name].append((time.perf_counter() - started[name]) * 1e3)
+            shapes[name] = {"in": list(inputs[0].shape[1:]), "out": list(out.shape[1:]),
+                            "macs": layer_macs(module, inputs[0], out)}
+        return hook
+
+    handles = []
+    for name, m in layers:
+        handles.append(m.register_forward_pre_hook(before(name)))
+        handles.append(m.register_forward_hook(after(name)))
+    with torch.inference_mode():
+        model(x)  # warm-up, not timed
+        for v in times.values():
+            v.clear()
+        for _ in range(passes):
+            model(x)
+    for h in handles:
+        h.remove()
+    whole = []
+    with torch.inference_mode():
+        for _ in range(passes):
+            t = time.perf_counter()
+            model(x)
+            whole.append((time.perf_counter() - t) * 1e3)
+    rows = [{"layer": name, "kind": type(m).__name__, **shapes[name],
+             "ms": statistics.median(times[name])} for name, m in layers]
+    return rows, whole
+
+
+def run(passes: int = 10) -> dict:
+    torch.set_num_threads(THREADS)
+    load_before = os.getloadavg()[0]
+    loaded = load_checkpoint(CHECKPOINT, map_location="cpu")
+    with torch.inference_mode():
+        model = prepare_for_inference(loaded.model)
+    x = engines.example_input(loaded.config)
+    rows, whole = profile(model, x, passes)
+    total_macs = sum(r["macs"] for r in rows)
+    layers_ms = sum(r["ms"] for r in rows)
+    for r in rows:
+        r["mac_share"] = r["macs"] / total_macs
+        r["time_share"] = r["ms"] / layers_ms
+    return {"layers": {
+        "checkpoint": str(CHECKPOINT.relative_to(REPO)), "threads": THREADS, "passes": passes,
+        "form": "BN folded, channels_last, torch fp32, batch 1",
+        "total_gmac": total_macs / 1e9, "forward_ms": statistics.median(whole),
+        "layers_ms": layers_ms, "rows": rows,
+        "load_1min": [load_before, os.getloadavg()[0]]}}
+
+
+def format_rows(section: dict) -> str:
+    """A Markdown table of the rows, most time first."""
+    lines = ["| layer | in -> out (C, H, W) | GMAC | share of MACs | ms | share of time |",
+             "|---|---|---:|---:|---:|---:|"]
+    for r in sorted(section["rows"], key=lambda r: -r["ms"]):
+        lines.append(f"| `{r['layer']}` ({r['kind']}) | {r['in']} -> {r['out']} | "
+                     f"{r['macs'] / 1e9:.3f} | {100 * r['mac_share']:.1f} % | {r['ms']:.1f} | "
+                     f"{100 * r['time_share']:.1f} % |")
+    lines.append(f"| all ({len(section['rows'])} layers) | | {section['total_gmac']:.3f} | | "
+                 f"{section['layers_ms']:.1f} (whole pass {section['forward_ms']:.1f}) | |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, default=None, help="write the section as JSON")
+    parser.add_argument("--passes", type=int, default=10)
+    args = parser.parse_args(argv)
+    result = run(args.passes)
+    print(format_rows(result["layers"]))
+    if args.out:
+        args.out.write_text(json.dumps(result, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
