@@ -127,7 +127,7 @@ def run(passes: int = 10) -> dict:
 
 
 def format_rows(section: dict) -> str:
-    """A Markdown table of the rows, most time first."""
+    """Return the rows as a Markdown table, most time first."""
     lines = ["| layer | in -> out (C, H, W) | GMAC | share of MACs | ms | share of time |",
              "|---|---|---:|---:|---:|---:|"]
     for r in sorted(section["rows"], key=lambda r: -r["ms"]):
