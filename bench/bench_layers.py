@@ -11,7 +11,11 @@ run() -> {"layers": {...}} for the shipped models/cpu-1s.pt in the form the node
   transposed convolution input elements x output channels x kernel area), the median time of
   the layer alone over --passes passes (forward hooks, perf_counter; the ReLUs and pools
   between the layers are not in any row) and both as shares of the whole;
-* total_gmac, forward_ms (the whole network, median), layers_ms (the sum of the rows).
+* total_gmac, forward_ms (the whole network, median), layers_ms (the sum of the rows);
+* candidates: the whole pass of cheaper variants of the same network, untrained (speed
+  only: what a redesign would save before it is trained and scored), timed interleaved
+  with the shipped form: the skip as a 1x1 conv, the final conv as a 1x1 conv, both, and
+  both with the encoder and decoder widths halved.
 
 The shares say which layers a CPU network redesign must cut first; the MACs are exact,
 the times noisy on a shared machine (the 1-minute load average is reported).
@@ -24,6 +28,7 @@ import os
 import statistics
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -40,7 +45,7 @@ from torch import nn  # noqa: E402
 
 from occ_forecast_ros.core import engines  # noqa: E402
 from occ_forecast_ros.learning.checkpoint import load_checkpoint  # noqa: E402
-from occ_forecast_ros.learning.model import prepare_for_inference  # noqa: E402
+from occ_forecast_ros.learning.model import OccupancyNet, prepare_for_inference  # noqa: E402
 
 CHECKPOINT = REPO / "models" / "cpu-1s.pt"
 
@@ -56,6 +61,19 @@ def layer_macs(module: nn.Module, inp: torch.Tensor, out: torch.Tensor) -> int:
     if isinstance(module, nn.ConvTranspose2d):
         return int(inp.numel() * (module.out_channels // module.groups) * k)
     return int(out.numel() * (module.in_channels // module.groups) * k)
+
+
+def layer_macs_of(model: nn.Module, x: torch.Tensor) -> dict[str, int]:
+    """MACs of every conv / deconv of ``model`` on input ``x`` (one untimed pass)."""
+    macs: dict[str, int] = {}
+    handles = [m.register_forward_hook(
+        lambda mod, inp, out, name=name: macs.__setitem__(name, layer_macs(mod, inp[0], out)))
+        for name, m in named_layers(model)]
+    with torch.inference_mode():
+        model(x)
+    for h in handles:
+        h.remove()
+    return macs
 
 
 def named_layers(model: nn.Module) -> list[tuple[str, nn.Module]]:
@@ -105,6 +123,46 @@ def profile(model: nn.Module, x: torch.Tensor, passes: int) -> tuple[list[dict],
     return rows, whole
 
 
+def candidates(model: nn.Module, config) -> dict[str, nn.Module]:
+    """The shipped network and cheaper untrained variants of it, all in inference form."""
+    def one_by_one(conv: nn.Conv2d) -> nn.Conv2d:
+        return nn.Conv2d(conv.in_channels, conv.out_channels, 1, bias=conv.bias is not None)
+
+    def variant(skip_1x1: bool, final_1x1: bool, half: bool = False) -> nn.Module:
+        cfg = config
+        if half:
+            mc = config.model
+            cfg = replace(config, model=replace(
+                mc, encoder_widths=tuple(w // 2 for w in mc.encoder_widths),
+                decoder_widths=tuple(w // 2 for w in mc.decoder_widths)))
+        net = OccupancyNet(cfg).eval()
+        if skip_1x1:
+            net.skip = one_by_one(net.skip)
+        if final_1x1:
+            net.decoder[-1] = one_by_one(net.decoder[-1])
+        with torch.inference_mode():
+            return prepare_for_inference(net)
+
+    return {"shipped": model, "1x1 skip": variant(True, False),
+            "1x1 final conv": variant(False, True), "1x1 skip and final": variant(True, True),
+            "1x1 skip and final, widths halved": variant(True, True, half=True)}
+
+
+def time_interleaved(models: dict[str, nn.Module], x: torch.Tensor, passes: int
+                     ) -> dict[str, float]:
+    """Median ms of a whole pass of each model, the models taking turns pass by pass."""
+    times: dict[str, list[float]] = {name: [] for name in models}
+    with torch.inference_mode():
+        for m in models.values():
+            m(x)
+        for _ in range(passes):
+            for name, m in models.items():
+                t = time.perf_counter()
+                m(x)
+                times[name].append((time.perf_counter() - t) * 1e3)
+    return {name: statistics.median(v) for name, v in times.items()}
+
+
 def run(passes: int = 10) -> dict:
     torch.set_num_threads(THREADS)
     load_before = os.getloadavg()[0]
@@ -118,11 +176,16 @@ def run(passes: int = 10) -> dict:
     for r in rows:
         r["mac_share"] = r["macs"] / total_macs
         r["time_share"] = r["ms"] / layers_ms
+    variants = candidates(model, loaded.config)
+    variant_ms = time_interleaved(variants, x, passes)
+    variant_gmac = {name: sum(layer_macs_of(m, x).values()) / 1e9 for name, m in variants.items()}
     return {"layers": {
         "checkpoint": str(CHECKPOINT.relative_to(REPO)), "threads": THREADS, "passes": passes,
         "form": "BN folded, channels_last, torch fp32, batch 1",
         "total_gmac": total_macs / 1e9, "forward_ms": statistics.median(whole),
         "layers_ms": layers_ms, "rows": rows,
+        "candidates": {name: {"forward_ms": variant_ms[name], "gmac": variant_gmac[name]}
+                       for name in variants},
         "load_1min": [load_before, os.getloadavg()[0]]}}
 
 
@@ -136,6 +199,9 @@ def format_rows(section: dict) -> str:
                      f"{100 * r['time_share']:.1f} % |")
     lines.append(f"| all ({len(section['rows'])} layers) | | {section['total_gmac']:.3f} | | "
                  f"{section['layers_ms']:.1f} (whole pass {section['forward_ms']:.1f}) | |")
+    lines += ["", "| variant (untrained) | GMAC | whole pass (ms) |", "|---|---:|---:|"]
+    lines += [f"| {name} | {c['gmac']:.2f} | {c['forward_ms']:.1f} |"
+              for name, c in section["candidates"].items()]
     return "\n".join(lines)
 
 
