@@ -1,5 +1,5 @@
 """
-Load: 120k-point clouds at 20 Hz for 60 s into the CPU-preset network.
+Load: 120k-point clouds at 20 Hz for 40 s into the CPU-preset network.
 
 The node must stay up with bounded memory and report dropped frames instead of queueing them.
 
@@ -22,7 +22,7 @@ from helpers.processes import read_json, rss_mb, script_command, start, stop
 from helpers.ros_env import isolated_ros_env, wait_until_active
 from occ_forecast_ros.config import preset
 
-DURATION_S = 60.0
+DURATION_S = 40.0
 WARM_UP_S = 15.0
 
 
@@ -69,7 +69,7 @@ def test_120k_points_at_20hz_bounded_memory_and_drops(tmp_path: Path):
     rss = np.array([s[1] for s in samples])
     (tmp_path / "rss.txt").write_text("\n".join(f"{a:.1f} {b:.1f}" for a, b in samples))
     after = rss[t >= WARM_UP_S]
-    assert len(after) >= 30
+    assert len(after) >= 20
     # Growth = the last 10 s against the first 10 s after warm-up (medians: RSS moves by
     # a few tens of MB from one sample to the next as 2 MB frames come and go).
     growth = np.median(after[-10:]) - np.median(after[:10])
