@@ -64,7 +64,7 @@ def layer_macs(module: nn.Module, inp: torch.Tensor, out: torch.Tensor) -> int:
 
 
 def layer_macs_of(model: nn.Module, x: torch.Tensor) -> dict[str, int]:
-    """MACs of every conv / deconv of ``model`` on input ``x`` (one untimed pass)."""
+    """Return the multiply-adds of every conv / deconv of ``model`` on input ``x``."""
     macs: dict[str, int] = {}
     handles = [m.register_forward_hook(
         lambda mod, inp, out, name=name: macs.__setitem__(name, layer_macs(mod, inp[0], out)))
@@ -124,7 +124,7 @@ def profile(model: nn.Module, x: torch.Tensor, passes: int) -> tuple[list[dict],
 
 
 def candidates(model: nn.Module, config) -> dict[str, nn.Module]:
-    """The shipped network and cheaper untrained variants of it, all in inference form."""
+    """Return the shipped network and cheaper untrained variants of it, in inference form."""
     def one_by_one(conv: nn.Conv2d) -> nn.Conv2d:
         return nn.Conv2d(conv.in_channels, conv.out_channels, 1, bias=conv.bias is not None)
 

@@ -95,6 +95,10 @@
     # forecast density where the newest sweep saw empty space: carve = zeroed at every future
     #   time, before every output reads it; keep = the network's as it is (one of carve, keep)
     free_space: carve
+    # rendered future scans (~/output/future_points): the range of the past returns where the
+    #   4 nearest in angle to a ray lie on one surface, the rendered depth elsewhere
+    #   (evaluate's 'model + past returns'); the grids are the network's either way
+    past_returns: false
     # online self-check: rays of each arriving sweep through the forecast made for its time,
     #   beside the paper's ray tracing on the same rays (/diagnostics "forecaster: self-
     #   check"); 0 = off (range [0, 1e+06])

@@ -167,6 +167,42 @@ def test_constant_velocity_poses_and_rendered_wall(config):
     np.testing.assert_allclose(world[0][:, 0], out.future_points[0][:, 0] + 2.0, atol=1e-4)
 
 
+def dense_wall(x: float, half_az_deg: float = 20.0, half_el_deg: float = 10.0,
+               step_deg: float = 0.2) -> np.ndarray:
+    """Return points on the plane x = ``x`` ahead of the sensor, one every ``step_deg``."""
+    az, el = np.meshgrid(np.radians(np.arange(-half_az_deg, half_az_deg + 1e-9, step_deg)),
+                         np.radians(np.arange(-half_el_deg, half_el_deg + 1e-9, step_deg)))
+    d = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], -1)
+    return (d * (x / d[..., 0:1])).reshape(-1, 3).astype(np.float32)
+
+
+def test_past_returns_sharpen_the_rendered_scans_where_they_agree(config):
+    # The network says a wall at x = 5 m; the past sweeps saw one, densely, at 4.3 m.
+    past = dense_wall(4.3)
+    scans = {}
+    for past_returns in (False, True):
+        fc = Forecaster(WallModel(config, x_wall=5.0), config, sensor="vlp16",
+                        free_space="keep", motion_model="stationary", past_returns=past_returns)
+        for k in range(3):
+            fc.add_frame(frame(1.0 + 0.1 * k, points=past))
+        scans[past_returns] = fc.forecast().future_points[0]
+
+    def facing_the_past_wall(pts):  # well inside the past wall's azimuths and elevations
+        az = np.degrees(np.arctan2(pts[:, 1], pts[:, 0]))
+        el = np.degrees(np.arctan2(pts[:, 2], np.hypot(pts[:, 0], pts[:, 1])))
+        return (np.abs(az) < 15) & (np.abs(el) < 8) & (pts[:, 0] > 0)
+
+    ahead = {key: pts[facing_the_past_wall(pts)] for key, pts in scans.items()}
+    # The rendered wall alone: the near face of the voxel at 5 m; kept sharp by the past
+    # returns: the past wall, where the 4 nearest past returns agree (all of it here).
+    assert len(ahead[False]) > 50 and np.all(np.abs(ahead[False][:, 0] - 5.0) < 0.5 + 1e-3)
+    assert len(ahead[True]) >= len(ahead[False])
+    np.testing.assert_allclose(ahead[True][:, 0], 4.3, atol=0.01)
+    # Rays beyond the past wall's edges keep the network's depth.
+    beyond = scans[True][~facing_the_past_wall(scans[True]) & (scans[True][:, 0] > 4.5)]
+    assert len(beyond) > 0 and np.all(np.abs(beyond[:, 0] - 5.0) < 0.5 + 1e-3)
+
+
 def test_carving_removes_density_the_t0_sweep_saw_through(config):
     # The scans end on a cylinder of radius 6 m, so their rays cross the wall at x = 5 m
     # wherever the wall is within the cylinder: carved, the wall is gone there, and the

@@ -25,6 +25,7 @@ import torch
 from ..config import GridConfig
 from . import render as render_mod
 from . import rays
+from .past_returns import PastReturnRule, past_return_depths
 
 # A rendered depth this close to where the ray leaves the grid (in voxels) means the ray
 # (mostly) escaped: there is no surface to put a point on.
@@ -122,3 +123,29 @@ def render_rays(sigma: torch.Tensor, origins: np.ndarray, directions: np.ndarray
     depth = np.where(entered, depth, np.nan).astype(np.float64)
     d_exit = np.where(entered, d_exit, np.nan).astype(np.float64)
     return RayDepths(origins, directions, depth, d_exit, entered, escaped)
+
+
+def with_past_returns(res: RayDepths, past: np.ndarray, rule: PastReturnRule = PastReturnRule()
+                      ) -> tuple[RayDepths, np.ndarray]:
+    """
+    Return the rendered rays kept sharp by the past returns, and where they were (T, Q).
+
+    core/past_returns.past_return_depths per view, seen from the view's mean ray origin
+    (one sensor: its beams' origins lie centimetres apart): a ray that entered the grid
+    and whose nearest past returns lie on one surface takes the nearest one's range and
+    becomes a surface; every other ray keeps its rendered depth. ``past`` (M, 3): every
+    past return in the reference frame.
+    """
+    depth, escaped = res.depth.copy(), res.escaped.copy()
+    from_past = np.zeros(depth.shape, dtype=bool)
+    for k in range(depth.shape[0]):
+        rays_k = np.flatnonzero(res.entered[k])
+        if not len(rays_k):
+            continue
+        origin = res.origins[k, rays_k].mean(axis=0)
+        ends = origin + res.directions[k, rays_k]
+        depth[k, rays_k], from_past[k, rays_k] = past_return_depths(
+            depth[k, rays_k], past, origin, ends, rule)
+    escaped &= ~from_past
+    return RayDepths(res.origins, res.directions, depth, res.d_exit, res.entered,
+                     escaped), from_past

@@ -197,6 +197,7 @@ class ForecasterOptions:
     self_check_rays: int = 0
     depth_estimate: str = "median"
     free_space: str = "carve"
+    past_returns: bool = False
     sensor_height: float = 0.0
     warm_up: bool = True
 
@@ -232,6 +233,10 @@ class Forecaster:
     free_space: "carve" zeroes the forecast density where the t0 sweep saw empty space, at
         every future time, before anything reads it (core/free_space.py); "keep" leaves
         the network's density as it is.
+    past_returns: the rendered future scans keep the past returns' range where the past
+        returns nearest in angle to a ray lie on one surface (core/past_returns.py, the
+        `model + past returns` of evaluate), the rendered depth elsewhere; the grids and
+        BEV are the network's either way.
     sensor_height_m: the LiDAR's height above the road, which a level_base grid counts z
         from; None: the mount rule (estimation/ground.choose_sensor_height) on the mount
         from TF and a running ground estimate (GroundTracker) refitted every
@@ -244,13 +249,15 @@ class Forecaster:
                  max_history_frames: int = 32, max_rays: int = 0, precision: str = "fp32",
                  self_check_rays: int = 0, depth_estimate: str = "median",
                  free_space: str = "carve", sensor_height_m: float | None = None,
-                 backend: str = "torch", engine: "engines_mod.Selection | None" = None,
+                 past_returns: bool = False, backend: str = "torch",
+                 engine: "engines_mod.Selection | None" = None,
                  calibration: Sequence[np.ndarray] | None = None):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of "
                              f"{', '.join(MOTION_MODELS)}")
         render_mod.check_depth_estimate(depth_estimate)
         self.free_space = free_space_mod.check_free_space(free_space)
+        self.past_returns = bool(past_returns)
         if max_history_frames < config.horizon.n_input:
             raise ValueError(f"max_history_frames = {max_history_frames} is below the model's "
                              f"horizon.n_input = {config.horizon.n_input}")
@@ -332,7 +339,8 @@ class Forecaster:
             max_rays=options.max_rays, precision=options.precision,
             self_check_rays=options.self_check_rays, depth_estimate=options.depth_estimate,
             free_space=options.free_space, sensor_height_m=options.sensor_height or None,
-            backend=options.backend, calibration=calibration)
+            past_returns=options.past_returns, backend=options.backend,
+            calibration=calibration)
         forecaster.checkpoint_path = path
         if options.warm_up:
             forecaster.warm_up()
@@ -541,7 +549,9 @@ class Forecaster:
         T_ref_future = np.asarray(sample.T_ref_output, dtype=np.float64)
         if render_future:
             t = time.perf_counter()
-            future_points = self._render_future(sigma, T_ref_future, self.sensor_for(inputs[-1]))
+            past = sample.input_points[:, :3] if self.past_returns else None
+            future_points = self._render_future(sigma, T_ref_future, self.sensor_for(inputs[-1]),
+                                                past)
             timings["render"] = _ms_since(t)
         else:
             future_points = [np.zeros((0, 3), np.float32) for _ in range(h.n_output)]
@@ -603,27 +613,33 @@ class Forecaster:
         return origins, dirs
 
     def _render_future(self, sigma: torch.Tensor, T_ref_future: np.ndarray,
-                       sensor: "sensors.SensorModel | None") -> list[np.ndarray]:
+                       sensor: "sensors.SensorModel | None", past: np.ndarray | None = None
+                       ) -> list[np.ndarray]:
         n_out = T_ref_future.shape[0]
         if sensor is None:
             return [np.zeros((0, 3), np.float32) for _ in range(n_out)]
-        res, keep = self.render_scans(sigma, T_ref_future, sensor)
+        res, keep = self.render_scans(sigma, T_ref_future, sensor, past)
         points = res.points()
         return [points[k][keep[k]].astype(np.float32) for k in range(n_out)]
 
     def render_scans(self, sigma: torch.Tensor, T_ref_views: np.ndarray,
-                     sensor: "sensors.SensorModel") -> tuple[views.RayDepths, np.ndarray]:
+                     sensor: "sensors.SensorModel", past: np.ndarray | None = None
+                     ) -> tuple[views.RayDepths, np.ndarray]:
         """
         Render the sensor's rays from T_ref_views (T, 4, 4) through sigma [1, T, Z, Y, X].
 
         Returns the rendered rays (core/views.RayDepths) and the (T, Q) mask of those that
         make a return: a surface inside the grid within the sensor's range (its min_range
         for named sensor models only: an observed pattern's is only the nearest return of
-        one scan, not a property of the sensor).
+        one scan, not a property of the sensor). ``past`` (M, 3): the past returns in the
+        reference frame, kept where they agree (views.with_past_returns); None: the
+        rendered depths as they are.
         """
         o_sensor, d_sensor = self._ray_pattern(sensor)  # (Q, 3) sensor frame
         origins, dirs = views.pose_rays(T_ref_views, o_sensor, d_sensor)
         res = views.render_rays(sigma, origins, dirs, self.config.grid, self.depth_estimate)
+        if past is not None:  # the past returns (M, 3), reference frame, where they agree
+            res, _ = views.with_past_returns(res, past)
         keep = res.surface.copy()
         with np.errstate(invalid="ignore"):  # NaN depths of rays that never entered
             if sensor is not self._observed_sensor:

@@ -293,7 +293,7 @@ class ForecasterNode(LifecycleNode):
             motion_model=p.motion_model, max_history_frames=p.max_history_frames,
             max_rays=p.max_rays, self_check_rays=p.self_check_rays,
             depth_estimate=p.depth_estimate, free_space=p.free_space,
-            sensor_height=p.sensor_height)
+            past_returns=p.past_returns, sensor_height=p.sensor_height)
         try:
             self.forecaster = Forecaster.from_checkpoint(path, options)
         except CheckpointError as exc:

@@ -150,6 +150,11 @@ SECTIONS: tuple[tuple[str, tuple[ParamSpec, ...]], ...] = (
                   "forecast density where the newest sweep saw empty space: carve = zeroed at "
                   "every future time, before every output reads it; keep = the network's as it "
                   "is", choices=FREE_SPACE_MODES),
+        ParamSpec("past_returns", False,
+                  "rendered future scans (~/output/future_points): the range of the past "
+                  "returns where the 4 nearest in angle to a ray lie on one surface, the "
+                  "rendered depth elsewhere (evaluate's 'model + past returns'); the grids "
+                  "are the network's either way"),
         ParamSpec("self_check_rays", 1024,
                   "online self-check: rays of each arriving sweep through the forecast made for "
                   "its time, beside the paper's ray tracing on the same rays (/diagnostics "
