@@ -33,12 +33,12 @@ from ..core.engines import Engine, TorchEngine
 from ..core.free_space import carve, check_free_space, seen_by_newest_sweep
 from ..io.frames import Sample
 from .metrics import MetricAccumulator
-from ..core.past_returns import PastReturnRule, past_return_depths
+from ..core.past_returns import PastReturnRule, consistent_past_surface, nearest_angle_returns
 from ..core.rays import points_along_rays
 from ..core.render import check_depth_estimate, occupancy_probability, render
 from .surface_fit import depths_from_points
 
-__all__ = ["Prediction", "Predictor", "ModelPredictor", "PastReturnsPredictor",
+__all__ = ["Prediction", "Predictor", "ModelPredictor", "PastNeighbours", "PastReturnsPredictor",
            "RayTracingPredictor",
            "VoxelRayTracingPredictor", "PublishedPointsPredictor", "score_depths",
            "predictors_for", "labelled", "METHOD_LABELS"]
@@ -128,40 +128,77 @@ class ModelPredictor:
         return Prediction(depth[:len(sample.output_points)], prob)
 
 
+class PastNeighbours:
+    """
+    The ``k`` past returns nearest in angle to every query ray of a sample, once per sample.
+
+    Per future frame, seen from its origin (core/past_returns.nearest_angle_returns):
+    (ranges, angles), each (K, k), in the sample's ray order. ``ray_tracing`` reads the
+    first column, ``model_past`` all of them; sharing the one k-d tree per frame saves the
+    second (the first column is the k = 1 query's answer: the same exact search).
+    """
+
+    def __init__(self, k: int):
+        self.k = k
+        self._last: tuple[Sample, tuple[np.ndarray, np.ndarray]] | None = None
+
+    def __call__(self, sample: Sample) -> tuple[np.ndarray, np.ndarray]:
+        if self._last is not None and self._last[0] is sample:
+            return self._last[1]
+        _, ends, t_index = sample.output_rays()
+        ranges = np.full((len(ends), self.k), np.nan)
+        angles = np.full((len(ends), self.k), np.nan)
+        for k in np.unique(t_index):
+            rays = np.flatnonzero(t_index == k)
+            ranges[rays], angles[rays] = nearest_angle_returns(
+                sample.input_points[:, :3], sample.output_origins[k], ends[rays], self.k)
+        self._last = (sample, (ranges, angles))
+        return ranges, angles
+
+
 class PastReturnsPredictor:
     """
     The network's forecast, kept sharp by the past returns where they agree (beyond the paper).
 
-    Per future frame, core/past_returns.past_return_depths: a query ray whose nearest past
-    returns (seen from the future origin) lie on one surface takes the nearest one's
-    range, the paper baseline's depth; every other ray the model's rendered depth. The
-    model's prediction of the same sample is computed once and shared with ``model``.
+    A query ray whose nearest past returns (seen from the future origin) lie on one
+    surface (core/past_returns.consistent_past_surface) takes the nearest one's range, the
+    paper baseline's depth; every other ray the model's rendered depth. The model's
+    prediction of the same sample is computed once and shared with ``model``, the past
+    returns with ``ray_tracing`` (``neighbours``).
     """
 
     name = "model_past"
 
-    def __init__(self, model: ModelPredictor, rule: PastReturnRule = PastReturnRule()):
+    def __init__(self, model: ModelPredictor, rule: PastReturnRule = PastReturnRule(),
+                 neighbours: PastNeighbours | None = None):
         self.model = model
         self.rule = rule
+        self.neighbours = neighbours if neighbours is not None else PastNeighbours(rule.k)
 
     def predict(self, sample: Sample) -> Prediction:
         forecast = self.model.predict(sample)
-        _, ends, t_index = sample.output_rays()
-        depth = forecast.depth.copy()
-        for k in np.unique(t_index):
-            rays = np.flatnonzero(t_index == k)
-            depth[rays], _ = past_return_depths(forecast.depth[rays], sample.input_points[:, :3],
-                                                sample.output_origins[k], ends[rays], self.rule)
-        return Prediction(depth, forecast.occupancy)
+        ranges, angles = self.neighbours(sample)
+        from_past = consistent_past_surface(ranges, angles, self.rule)
+        return Prediction(np.where(from_past, ranges[:, 0], forecast.depth), forecast.occupancy)
 
 
 class RayTracingPredictor:
-    """The paper's baseline: the past return nearest in angle (no grid)."""
+    """
+    The paper's baseline: the past return nearest in angle (no grid).
+
+    ``neighbours``: take it from the past returns another method of the same samples
+    looks up (PastNeighbours); None: look it up here (baseline.nearest_angle_depths).
+    """
 
     name = "ray_tracing"
 
+    def __init__(self, neighbours: PastNeighbours | None = None):
+        self.neighbours = neighbours
+
     def predict(self, sample: Sample) -> Prediction:
-        return Prediction(nearest_angle_depths(sample))
+        if self.neighbours is None:
+            return Prediction(nearest_angle_depths(sample))
+        return Prediction(self.neighbours(sample)[0][:, 0].copy())
 
 
 class VoxelRayTracingPredictor:
@@ -221,12 +258,15 @@ def predictors_for(config: Config, model: torch.nn.Module | None = None,
     (PastReturnsPredictor). ``engine`` runs the model's network (ModelPredictor).
     """
     methods: list[Predictor] = []
+    neighbours = None
     if model is not None:
         network = ModelPredictor(model, config, device, depth_estimate, free_space, engine)
         methods.append(network)
         if past_returns:
-            methods.append(PastReturnsPredictor(network))
-    methods += [RayTracingPredictor(), VoxelRayTracingPredictor(config)]
+            rule = PastReturnRule()
+            neighbours = PastNeighbours(rule.k)
+            methods.append(PastReturnsPredictor(network, rule, neighbours))
+    methods += [RayTracingPredictor(neighbours), VoxelRayTracingPredictor(config)]
     return methods
 
 
