@@ -26,6 +26,20 @@ COMMANDS: dict[str, str] = {
 }
 
 
+def add_rendering_arguments(parser) -> None:
+    """Declare the options of evaluate and render that say how the model's density is read."""
+    from ..choices import DEPTH_ESTIMATES, FREE_SPACE_MODES
+
+    parser.add_argument("--depth-estimate", choices=DEPTH_ESTIMATES, default="median",
+                        help="the model's depth per ray: the median of its termination "
+                             "distribution (least expected L1 error; default, as the node) or "
+                             "the expectation (the paper's)")
+    parser.add_argument("--free-space", choices=FREE_SPACE_MODES, default="carve",
+                        help="the model's density where the newest input sweep saw empty "
+                             "space: zeroed at every future time (carve; default) or left "
+                             "as the network gives it (keep)")
+
+
 def add_log_arguments(parser) -> None:
     """Declare the options of info, train and evaluate that say how a log is posed and levelled."""
     parser.add_argument("--sensor-height", type=float, default=None, metavar="M",

@@ -9,8 +9,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import add_log_arguments, log_options
-from ..choices import BACKENDS, DEPTH_ESTIMATES, FREE_SPACE_MODES, PRECISIONS
+from . import add_log_arguments, add_rendering_arguments, log_options
+from ..choices import BACKENDS, PRECISIONS
 from ..evaluation.evaluate import POSE_MODES
 from ..evaluation.forecasts import SURFACES
 from ..evaluation.metrics import PROTOCOLS
@@ -33,14 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--poses", choices=POSE_MODES, default="gt",
                         help="future ego poses, for every method: from the log (gt) or "
                              "extrapolated at constant velocity")
-    parser.add_argument("--depth-estimate", choices=DEPTH_ESTIMATES, default="median",
-                        help="the model's depth per ray: the median of its termination "
-                             "distribution (least expected L1 error; default) or the "
-                             "expectation (the paper's)")
-    parser.add_argument("--free-space", choices=FREE_SPACE_MODES, default="carve",
-                        help="the model's density where the newest input sweep saw empty "
-                             "space: zeroed at every future time (carve; default) or left "
-                             "as the network gives it (keep)")
+    add_rendering_arguments(parser)
     parser.add_argument("--no-past-returns", action="store_true",
                         help="leave out the 'model + past returns' row: the model's depth "
                              "where the past returns around a ray disagree, their range where "

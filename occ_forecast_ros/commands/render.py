@@ -15,8 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import add_log_arguments, log_options
-from ..choices import DEPTH_ESTIMATES, FREE_SPACE_MODES
+from . import add_log_arguments, add_rendering_arguments, log_options
 
 DEFAULT_FOV_DEG = 90.0
 BAG_NAME = "render.mcap"
@@ -47,12 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     where.add_argument("--trajectory", type=Path, metavar="FILE",
                        help="a viewpoint per step, or per time with interpolation (header "
                             "line: x y z yaw [pitch] [t])")
-    parser.add_argument("--depth-estimate", choices=DEPTH_ESTIMATES, default="median",
-                        help="a ray's depth: the median of its termination distribution "
-                             "(default, as evaluate and the node) or the expectation")
-    parser.add_argument("--free-space", choices=FREE_SPACE_MODES, default="carve",
-                        help="the density where the t0 sweep saw empty space: zeroed (carve; "
-                             "default) or kept")
+    add_rendering_arguments(parser)
     parser.add_argument("--bag-out", action="store_true",
                         help=f"also write every rendered cloud into {BAG_NAME} in --out "
                              "(world frame, stamped at its future time)")

@@ -62,21 +62,21 @@ def parse_pose(text: str) -> np.ndarray:
     if len(words) not in (4, 5):
         raise ViewpointError(f"--pose {text!r}: expected x,y,z,yaw[,pitch] (metres, degrees), "
                              f"got {len(words)} values")
+    return view_pose(*_finite_numbers(POSE_COLUMNS, words, f"--pose {text!r}"))
+
+
+def _finite_numbers(names, words: list[str], where: str) -> list[float]:
+    """Return the words as floats; ViewpointError names ``where`` and the first bad one."""
     values = []
-    for name, word in zip(POSE_COLUMNS, words):
-        value = _number(word)
-        if value is None:
-            raise ViewpointError(f"--pose {text!r}: {name} = {word!r} is not a finite number")
+    for name, word in zip(names, words):
+        try:
+            value = float(word)
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value):
+            raise ViewpointError(f"{where}: {name} = {word!r} is not a finite number")
         values.append(value)
-    return view_pose(*values)
-
-
-def _number(word: str) -> float | None:
-    try:
-        value = float(word)
-    except ValueError:
-        return None
-    return value if math.isfinite(value) else None
+    return values
 
 
 def read_trajectory(path: str | Path, step_times_s) -> np.ndarray:
@@ -109,13 +109,7 @@ def read_trajectory(path: str | Path, step_times_s) -> np.ndarray:
         if len(words) != len(header):
             raise ViewpointError(f"{path}:{number}: {len(words)} values, the header names "
                                  f"{len(header)} ({' '.join(header)})")
-        values = []
-        for name, word in zip(header, words):
-            value = _number(word)
-            if value is None:
-                raise ViewpointError(f"{path}:{number}: {name} = {word!r} is not a finite number")
-            values.append(value)
-        record = dict(zip(header, values))
+        record = dict(zip(header, _finite_numbers(header, words, f"{path}:{number}")))
         record.setdefault("pitch", 0.0)
         if not abs(record["pitch"]) <= MAX_PITCH_DEG:
             raise ViewpointError(f"{path}:{number}: pitch {record['pitch']:g} deg is outside "
