@@ -273,9 +273,17 @@ class ModelConfig:
     # channels, core/free_space.py): binary occupancy alone cannot tell space seen empty
     # from space never observed. False = the paper's input.
     free_space_input: bool = False
+    # Kernel sizes of the two convolutions at full resolution into the output channels:
+    # the skip from the input and the decoder's last conv. 3 = the paper's; 1 costs a
+    # ninth of the multiply-adds (the two were a third of the CPU network's time).
+    skip_kernel: int = 3
+    head_kernel: int = 3
 
     def __post_init__(self) -> None:
         _check_choice("model.variant", self.variant, MODEL_VARIANTS)
+        for name in ("skip_kernel", "head_kernel"):
+            if getattr(self, name) not in (1, 3):
+                raise ConfigError(f"model.{name} = {getattr(self, name)!r} must be 1 or 3")
         if not isinstance(self.free_space_input, bool):
             raise ConfigError(f"model.free_space_input = {self.free_space_input!r} must be "
                               f"true or false")

@@ -64,6 +64,8 @@ def test_paper_presets_have_the_paper_grid_and_horizons():
      r"model.variant = 'huge' is not one of static, dynamic, residual"),
     ({"model": {"encoder_widths": [1, 2]}}, r"model.encoder_widths = \[1, 2\] must have 5 entries"),
     ({"model": {"encoder_widths": 3}}, r"model.encoder_widths = 3 must be a list"),
+    ({"model": {"skip_kernel": 5}}, r"model.skip_kernel = 5 must be 1 or 3"),
+    ({"model": {"head_kernel": "1"}}, r"model.head_kernel = '1' must be 1 or 3"),
     ({"model": {"encoder_layers": [1, 1, 1, 1, 0]}},
      r"model.encoder_layers\[4\] = 0 is out of range: allowed \[1, 64\]"),
     ({"train": {"loss": "huber"}}, r"train.loss = 'huber' is not one of l1, l2, absrel"),

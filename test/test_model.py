@@ -63,6 +63,17 @@ def test_free_space_input_is_one_more_slice_of_z_channels():
         replace(config.model, free_space_input="yes")
 
 
+def test_a_1x1_skip_and_head_keep_the_output_size_and_learn():
+    config = tiny_config(half_width=6.2)
+    config = config.replace(model=replace(config.model, skip_kernel=1, head_kernel=1))
+    net = OccupancyNet(config)
+    z, y, x = config.grid.shape_zyx
+    sigma = net((torch.rand(1, 3, z, y, x) < 0.1).float())
+    assert sigma.shape == (1, 2, z, y, x)
+    sigma.sum().backward()
+    assert net.skip.weight.grad.abs().sum() > 0
+
+
 def test_folding_batchnorm_keeps_the_output():
     torch.manual_seed(0)
     model = OccupancyNet(tiny_config(variant="residual", half_width=6.4))

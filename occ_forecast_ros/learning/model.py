@@ -35,6 +35,11 @@ def _conv3x3(c_in: int, c_out: int, bias: bool = False) -> nn.Conv2d:
     return nn.Conv2d(c_in, c_out, kernel_size=3, stride=1, padding=1, bias=bias)
 
 
+def _conv(c_in: int, c_out: int, kernel: int) -> nn.Conv2d:
+    """Biased conv of an odd kernel size that keeps H and W (the skip and the head)."""
+    return nn.Conv2d(c_in, c_out, kernel_size=kernel, stride=1, padding=kernel // 2, bias=True)
+
+
 def _deconv3x3(c_in: int, c_out: int) -> nn.ConvTranspose2d:
     # kernel 3, stride 2, padding 1, output_padding 1: exactly doubles H and W.
     return nn.ConvTranspose2d(c_in, c_out, kernel_size=3, stride=2, padding=1,
@@ -84,14 +89,14 @@ class Encoder(nn.Module):
 class Decoder(nn.Sequential):
     """deconv x2 + conv, deconv x2 + conv, then a biased conv to the output channels."""
 
-    def __init__(self, c_in: int, widths: tuple[int, ...], c_out: int):
+    def __init__(self, c_in: int, widths: tuple[int, ...], c_out: int, head_kernel: int = 3):
         w1, w2 = widths
         super().__init__(
             _deconv3x3(c_in, w1), nn.BatchNorm2d(w1), nn.ReLU(inplace=True),
             *_conv_bn_relu(w1, w1),
             _deconv3x3(w1, w2), nn.BatchNorm2d(w2), nn.ReLU(inplace=True),
             *_conv_bn_relu(w2, w2),
-            _conv3x3(w2, c_out, bias=True),
+            _conv(w2, c_out, head_kernel),
         )
 
 
@@ -131,8 +136,9 @@ class OccupancyNet(nn.Module):
         c_in = self.n_slices * n_z
         c_out = output_channels(mc.variant, self.n_output, n_z)
         self.encoder = Encoder(c_in, mc.encoder_layers, mc.encoder_widths)
-        self.decoder = Decoder(self.encoder.out_channels, mc.decoder_widths, c_out)
-        self.skip = nn.Conv2d(c_in, c_out, kernel_size=3, stride=1, padding=1, bias=True)
+        self.decoder = Decoder(self.encoder.out_channels, mc.decoder_widths, c_out,
+                               mc.head_kernel)
+        self.skip = _conv(c_in, c_out, mc.skip_kernel)
 
     def logits(self, occupancy: torch.Tensor) -> torch.Tensor:
         """Pre-activation output [B, C_out, Y, X] (C_out as in output_channels)."""
