@@ -22,13 +22,18 @@
     # network arithmetic (density handed on in float32): fp32; bf16 (a candidate of auto only
     #   where the CPU/GPU computes it natively: AVX512-BF16/AMX, recent GPUs); int8 (openvino,
     #   NNCF-calibrated on calibration_bag, within 1 % of fp32's L1: BENCHMARKS.md "Inference
-    #   engines"; a candidate of auto only with a calibration_bag); auto = the fastest of
-    #   those measured (one of auto, fp32, bf16, int8)
+    #   engines"; a candidate of auto with a calibration_bag, or live_int8); auto = the
+    #   fastest of those measured (one of auto, fp32, bf16, int8)
     precision: auto
     # precision int8: a bag (or folder of bags) of the sensor's drives whose first samples
     #   calibrate the int8 network (NNCF; 8 samples, seconds at start-up); empty = none (int8
-    #   then fails, auto leaves it out)
+    #   then fails; auto: see live_int8)
     calibration_bag: ""
+    # precision auto without a calibration_bag, on a CPU OpenVINO runs int8 on: calibrate int8
+    #   on the first 8 sweeps' own input grids in the background (10-20 s on 2 cores,
+    #   forecasting goes on), time it against the running engine in the node and keep the
+    #   faster (/diagnostics engine, engine_reason)
+    live_int8: true
     # ---- life cycle
     # configure and activate at start-up (a lifecycle manager is not needed); false = stay
     #   unconfigured until a manager calls change_state

@@ -45,6 +45,7 @@ from ..estimation.ground import GroundTracker, MountHeight, choose_sensor_height
 from ..io.frames import Frame
 from .self_check import SelfCheck
 from ..core.batch import network_input
+from . import live_int8 as live_int8_mod
 
 
 GROUND_REFIT_S = 2.0  # input time between two ground fits online (a fit costs ~10 ms)
@@ -179,6 +180,7 @@ class ForecasterOptions:
     backend, precision: the network's engine and arithmetic (core/engines.py; "auto" =
         the fastest candidate measured at start-up).
     calibration_bags: bags whose first samples calibrate int8 (precision "int8").
+    live_int8: see the Forecaster.
     num_threads: torch and numba CPU threads (runtime.configure); 0 = leave their setting.
     warm_up: compile the renderer and run the network once before returning, so that
         the first real forecast is not the slow one.
@@ -188,6 +190,7 @@ class ForecasterOptions:
     backend: str = "auto"
     precision: str = "auto"
     calibration_bags: tuple[str, ...] = ()
+    live_int8: bool = True
     num_threads: int = 0
     sensor: str | None = None
     forecast_period_s: float = 0.0
@@ -224,6 +227,9 @@ class Forecaster:
         handed on in float32. ``selection`` says what was chosen and why.
     engine: an engines.Selection made already (it overrides backend and precision).
     calibration: input grids for int8 (engines.calibration_inputs).
+    live_int8: with precision auto, no calibration and a CPU OpenVINO runs int8 on, calibrate
+        int8 on the first forecasts' own input grids and keep it if it runs faster here
+        (online/live_int8.py); ``selection`` then says so.
     self_check_rays: > 0 remembers forecasts so that ``run_self_check`` can score each
         against the sweep that arrives at its horizon, with that many of the sweep's rays,
         beside the paper's ray tracing (self_check.SelfCheck; ``self_check.summary()`` has
@@ -251,7 +257,7 @@ class Forecaster:
                  free_space: str = "carve", sensor_height_m: float | None = None,
                  past_returns: bool = False, backend: str = "torch",
                  engine: "engines_mod.Selection | None" = None,
-                 calibration: Sequence[np.ndarray] | None = None):
+                 calibration: Sequence[np.ndarray] | None = None, live_int8: bool = True):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of "
                              f"{', '.join(MOTION_MODELS)}")
@@ -269,9 +275,14 @@ class Forecaster:
             engine = engines_mod.select_engine(
                 self.model, engines_mod.example_input(config, self.device), backend, precision,
                 threads=torch.get_num_threads(), calibration=calibration)
-        self.selection = engine
-        self.engine = engine.engine
-        self.backend, self.precision = engine.backend, engine.precision
+            # Only a selection made here: the warm-up probe shares the caller's engine.
+            wanted = live_int8 and live_int8_mod.wanted(engine, self.device)
+            self.live_int8 = (live_int8_mod.LiveInt8(self.model, engine,
+                                                     threads=torch.get_num_threads())
+                              if wanted else None)
+        else:
+            self.live_int8 = None
+        self._use_selection(engine)
         self.forecast_period_s = float(forecast_period_s)
         self.motion_model = motion_model
         self.max_rays = int(max_rays)
@@ -297,6 +308,24 @@ class Forecaster:
         # Share of the last fitted sweep's returns on the road inside the grid (level_base).
         self.road_fraction: float | None = None
         self._fitted_now = False
+
+    def _use_selection(self, selection: "engines_mod.Selection") -> None:
+        self.selection = selection
+        self.engine = selection.engine
+        self.backend, self.precision = selection.backend, selection.precision
+
+    def _run_network(self, occupancy: torch.Tensor) -> torch.Tensor:
+        """One pass of the engine (during a live int8 trial, of the one it times next)."""
+        if self.live_int8 is None:
+            return self.engine(occupancy)
+        engine = self.live_int8.engine_to_run()
+        t = time.perf_counter()
+        sigma = engine(occupancy)
+        decided = self.live_int8.after_pass(occupancy, engine, _ms_since(t))
+        if decided is not None:
+            self._use_selection(decided)
+            self.live_int8 = None
+        return sigma
 
     @classmethod
     def from_checkpoint(cls, path: str | Path,
@@ -340,7 +369,7 @@ class Forecaster:
             self_check_rays=options.self_check_rays, depth_estimate=options.depth_estimate,
             free_space=options.free_space, sensor_height_m=options.sensor_height or None,
             past_returns=options.past_returns, backend=options.backend,
-            calibration=calibration)
+            calibration=calibration, live_int8=options.live_int8)
         forecaster.checkpoint_path = path
         if options.warm_up:
             forecaster.warm_up()
@@ -540,7 +569,7 @@ class Forecaster:
             # A channels_last network (model.prepare_for_inference) hands back a strided
             # view: make it dense once, here, or every later pass (probability, renderer,
             # threshold, BEV max) walks it out of order (measured: BEV 8 ms instead of 1).
-            sigma = self.engine(occupancy).contiguous()  # [1, T_out, Z, Y, X] float32
+            sigma = self._run_network(occupancy).contiguous()  # [1, T_out, Z, Y, X] float32
             if self.free_space == "carve":
                 sigma = free_space_mod.carve(sigma, seen.carvable)
         timings["network"] = _ms_since(t)

@@ -288,6 +288,7 @@ class ForecasterNode(LifecycleNode):
         options = ForecasterOptions(
             device=p.device, backend=p.backend, precision=p.precision,
             calibration_bags=(p.calibration_bag,) if p.calibration_bag else (),
+            live_int8=p.live_int8,
             num_threads=p.num_threads,
             sensor=p.sensor or None, forecast_period_s=p.forecast_period_s,
             motion_model=p.motion_model, max_history_frames=p.max_history_frames,
@@ -309,7 +310,18 @@ class ForecasterNode(LifecycleNode):
             f"checkpoint {path} ({self.config.name}): grid {g.shape_zyx} at {g.voxel_size} m, "
             f"{h.n_input} in / {h.n_output} out every {h.output_period_s} s, device "
             f"{self.forecaster.device}, {self.forecaster.precision}; forecaster ready")
-        sel = self.forecaster.selection
+        self._reported_selection = None
+        self._report_engine(self.forecaster.selection)
+        if self.forecaster.live_int8 is not None:
+            self.get_logger().info(
+                f"int8 is calibrated on the first {self.forecaster.live_int8.count} sweeps "
+                f"and kept if faster here (parameter live_int8)")
+
+    def _report_engine(self, sel) -> None:
+        """Log the network's engine and put it in /diagnostics, once per choice."""
+        if sel is self._reported_selection:
+            return
+        self._reported_selection = sel
         self.get_logger().info(
             f"network engine {sel.backend} {sel.precision}: {sel.reason}"
             + (f" ({sel.times_text()})" if sel.times_ms else "")
@@ -490,6 +502,7 @@ class ForecasterNode(LifecycleNode):
                 continue
             self.stats.outputs_unheard(set(FORECAST_OUTPUTS) - listened)
             self._report_mount(forecaster.mount, forecaster.road_fraction)
+            self._report_engine(forecaster.selection)
             try:
                 self.publish_forecast(fc, received, listened)
             except Exception as exc:
