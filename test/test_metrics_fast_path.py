@@ -16,7 +16,7 @@ from occ_forecast_ros.evaluation.baseline import nearest_angle_ranges
 from occ_forecast_ros.evaluation.metrics import (NEAR_FIELD_MARGIN_M, PAPER_BOX_TOLERANCE_M,
                                                  MetricAccumulator, chamfer_distance,
                                                  chamfer_near_field, clamp_rays, inside_volume,
-                                                 paper_clamp)
+                                                 json_safe, paper_clamp)
 
 LO = np.array([-10.0, -8.0, -2.0])
 HI = np.array([10.0, 8.0, 3.0])
@@ -165,3 +165,78 @@ def test_real_cloud_cache_matches_by_content():
     assert cache.get(a.copy(), (LO, HI)) is first
     assert cache.get(a + 1.0, (LO, HI)) is not first
     assert cache.get(a, (LO - 1.0, HI)) is not first  # another volume, another mask
+
+
+def fresh_caches(monkeypatch):
+    """Give metrics empty shared caches: every figure computed from scratch."""
+    monkeypatch.setattr(metrics, "_REAL_CLOUDS", metrics._RealClouds())
+    monkeypatch.setattr(metrics, "_REAL_RAYS", metrics._LastRays())
+
+
+def mixed_methods(rng, n_frames=2, n_rays=2500):
+    """
+    Return (t_index, origins, real ends, {name: predicted points}) of one sample.
+
+    "mixed" takes, ray by ray, the point of "near" or of "far" (as "model + past
+    returns" takes the ray tracing's or the model's), with a few rays of neither.
+    """
+    gt = np.round(rng.uniform(-14, 14, (n_frames * n_rays, 3)), 3)
+    t_index = np.repeat(np.arange(n_frames), n_rays)
+    origins = np.zeros_like(gt)
+    near = np.round(gt + rng.normal(0, 0.05, gt.shape), 3)
+    far = np.round(gt + rng.normal(0, 1.0, gt.shape), 3)
+    far[:: 7, 0] = HI[0]  # escaped rays on a face
+    near[5:9] = np.nan
+    pick = rng.random(len(gt)) < 0.7
+    mixed = np.where(pick[:, None], near, far)
+    return t_index, origins, gt, {"near": near, "far": far, "mixed": mixed}
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_reused_queries_give_the_reference_chamfer(seed, monkeypatch):
+    fresh_caches(monkeypatch)
+    rng = np.random.default_rng(seed)
+    t_index, origins, gt, preds = mixed_methods(rng)
+    if seed == 2:  # a point of neither method: nothing to reuse on that frame
+        preds["mixed"][3] += 0.5
+    for name, pred in preds.items():  # the mixed method last, as evaluate scores it
+        acc = MetricAccumulator((0.5, 1.0))
+        acc.add_sample(t_index, origins, gt, pred, (LO, HI))
+        row = acc.summary()
+        for k, key in enumerate(acc.keys):
+            sel = t_index == k
+            assert row[key]["chamfer"] == reference_chamfer(pred[sel], gt[sel]), name
+            assert row[key]["chamfer_near_field"] == reference_near_field(pred[sel], gt[sel])
+
+
+@pytest.mark.parametrize("protocol", ["paper", "pooled"])
+@pytest.mark.parametrize("interleaved", [False, True])
+def test_shared_real_rays_give_the_figures_of_a_fresh_start(protocol, interleaved, monkeypatch):
+    rng = np.random.default_rng(11)
+    t_index, origins, gt, preds = mixed_methods(rng, n_frames=3, n_rays=800)
+    origins = rng.uniform(-12, 12, gt.shape)  # some outside the volume
+    if interleaved:  # rays not in frame order: the frames are masks, not slices
+        t_index = np.tile(np.arange(3), 800)
+    times = (0.2, 0.4, 0.6)
+    shared = {}
+    fresh_caches(monkeypatch)
+    for name, pred in preds.items():  # one method after the other, caches shared
+        acc = MetricAccumulator(times, protocol)
+        acc.add_sample(t_index, origins, gt, pred, (LO, HI))
+        shared[name] = acc.summary()
+    for name, pred in preds.items():
+        fresh_caches(monkeypatch)  # every method on its own: the figures as computed alone
+        acc = MetricAccumulator(times, protocol)
+        acc.add_sample(t_index, origins, gt, pred, (LO, HI))
+        assert json_safe(acc.summary()) == json_safe(shared[name])  # NaN as None
+
+
+def test_frame_rows_are_slices_in_frame_order_and_masks_otherwise():
+    from occ_forecast_ros.core.rays import frame_rows
+    t = np.array([0, 0, 1, 1, 1, 3])
+    assert frame_rows(t) == [(0, slice(0, 2)), (1, slice(2, 5)), (3, slice(5, 6))]
+    shuffled = np.array([1, 0, 1, 0])
+    rows = frame_rows(shuffled)
+    assert [k for k, _ in rows] == [0, 1]
+    np.testing.assert_array_equal(rows[0][1], shuffled == 0)
+    assert frame_rows(np.zeros(0, np.int64)) == []

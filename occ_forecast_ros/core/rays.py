@@ -11,6 +11,23 @@ def unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return v / n[:, None], n
 
 
+def frame_rows(t_index: np.ndarray) -> list[tuple[int, slice | np.ndarray]]:
+    """
+    Return (step, rows) for each future step in ``t_index`` (K,), in increasing order.
+
+    ``rows`` is a slice where the step's rays are contiguous (a sample's rays come frame
+    after frame), else a boolean mask: the same rows either way, without a mask and a
+    copy per array and frame.
+    """
+    t_index = np.asarray(t_index).reshape(-1)
+    steps = np.unique(t_index)
+    if np.all(t_index[1:] >= t_index[:-1]):
+        starts = np.searchsorted(t_index, steps, side="left")
+        ends = np.searchsorted(t_index, steps, side="right")
+        return [(int(k), slice(int(a), int(b))) for k, a, b in zip(steps, starts, ends)]
+    return [(int(k), t_index == k) for k in steps]
+
+
 def point_at_depth(origins: np.ndarray, directions: np.ndarray, depth: np.ndarray) -> np.ndarray:
     """Return origin + depth * direction for unit directions (..., 3) and depths (...) in metres."""
     return origins + directions * depth[..., None]

@@ -98,6 +98,17 @@ def bag_samples(frames: LogFrames, config: Config, poses: str, stride: int) -> I
             yield sample
 
 
+def scoring_order(names: Sequence[str]) -> list[str]:
+    """
+    Return the methods in the order their metrics are added: "model + past returns" last.
+
+    Its points are the model's and the ray tracing's, ray for ray; scored after both, its
+    Chamfer distances reuse their nearest-neighbour queries (metrics._RealClouds). Each
+    method has its own accumulator, so the order changes no figure.
+    """
+    return sorted(names, key=lambda name: name == PastReturnsPredictor.name)
+
+
 def ground_truth_of(bag: Path):
     """Return the GroundTruth of a simulated bag, or None when the bag has none (real logs)."""
     try:
@@ -188,8 +199,9 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
             if max_samples and n_done >= max_samples:
                 break
             predictions = {m.name: m.predict(sample) for m in methods}
-            points = {name: score_depths(scores[name], sample, p.depth, config.grid)
-                      for name, p in predictions.items()}
+            scored = {name: score_depths(scores[name], sample, predictions[name].depth,
+                                         config.grid) for name in scoring_order(predictions)}
+            points = {name: scored[name] for name in predictions}
             if truth is not None:
                 occupancy.add(truth, sample, predictions)
             if classes is not None:

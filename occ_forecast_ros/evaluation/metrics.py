@@ -59,7 +59,7 @@ import numpy as np
 from numba import njit
 from pykdtree.kdtree import KDTree
 
-from ..core.rays import as_points
+from ..core.rays import as_points, frame_rows
 
 __all__ = [
     "volume_bounds", "inside_volume", "clamp_rays", "near_field_errors",
@@ -271,24 +271,12 @@ def near_field_errors(origins: np.ndarray, gt_ends: np.ndarray, pred_ends: np.nd
     (l1 (N,), absrel (N,), valid (N,) bool); l1 and absrel are NaN where invalid.
 
     """
-    lower, upper = volume_bounds(grid)
     o = as_points("origins", origins)
     q = as_points("gt_ends", gt_ends)
     p = as_points("pred_ends", pred_ends)
     if not (o.shape == q.shape == p.shape):
         raise ValueError(f"origins {o.shape}, gt_ends {q.shape} and pred_ends {p.shape} must match")
-    oq_origin, q_c, oq_valid = clamp_rays(o, q, lower, upper)
-    p_finite = np.isfinite(p).all(axis=1)
-    _, p_c, op_valid = clamp_rays(o, np.where(p_finite[:, None], p, o), lower, upper)
-    p_c = np.where(op_valid[:, None], p_c, oq_origin)
-    rng = np.linalg.norm(q - o, axis=1)
-    valid = oq_valid & p_finite & (rng > 0.0)
-    l1 = np.linalg.norm(p_c - q_c, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        absrel = l1 / rng
-    l1[~valid] = np.nan
-    absrel[~valid] = np.nan
-    return l1, absrel, valid
+    return _RealRays(o, q, grid, "pooled").near_field_errors(p)
 
 
 def paper_clamp(origins: np.ndarray, ends: np.ndarray, grid: Any
@@ -326,18 +314,92 @@ def paper_ray_errors(origins: np.ndarray, gt_ends: np.ndarray, pred_ends: np.nda
     p = as_points("pred_ends", pred_ends)
     if not (o.shape == q.shape == p.shape):
         raise ValueError(f"origins {o.shape}, gt_ends {q.shape} and pred_ends {p.shape} must match")
-    has_pred = np.isfinite(p).all(axis=1)
-    counted = (np.linalg.norm(q - o, axis=1) > MIN_RAY_LENGTH_M) & has_pred
-    o_c, q_c, q_valid = paper_clamp(o, q, grid)
-    _, p_c, p_valid = paper_clamp(o, np.where(has_pred[:, None], p, o), grid)
-    p_c = np.where(p_valid[:, None], p_c, o_c)
-    clamped_length = np.linalg.norm(q_c - o_c, axis=1)
-    scored = counted & q_valid & (np.nan_to_num(clamped_length) > MIN_RAY_LENGTH_M)
-    l1 = np.full(len(o), np.nan)
-    absrel = np.full(len(o), np.nan)
-    l1[scored] = np.linalg.norm(p_c[scored] - q_c[scored], axis=1)
-    absrel[scored] = l1[scored] / clamped_length[scored]
-    return l1, absrel, counted, scored
+    return _RealRays(o, q, grid, "paper").paper_ray_errors(p)
+
+
+class _RealRays:
+    """
+    What the scores of one set of query rays O -> Q take from the rays alone.
+
+    The clamped real segments O'Q', their lengths and validity are the same for every
+    method scored on the rays; ``MetricAccumulator`` keeps the last set
+    (``_REAL_RAYS``) so that a sample's methods share them. ``protocol`` picks the clamp:
+    the authors' (paper_clamp) or clamp_rays (pooled); ``oq_valid`` (OQ has non-zero
+    length and touches the volume, clamp_rays) and the frames are kept for both.
+    """
+
+    def __init__(self, o: np.ndarray, q: np.ndarray, grid: Any, protocol: str,
+                 t_index: np.ndarray | None = None):
+        self.o, self.q, self.grid, self.protocol = o, q, grid, protocol
+        self.bounds = volume_bounds(grid)
+        self.t_index = t_index
+        length = np.linalg.norm(q - o, axis=1)
+        if protocol == "pooled" or t_index is not None:  # not needed by paper_ray_errors
+            self.oq_origin, self.oq_end, oq_valid = clamp_rays(o, q, *self.bounds)
+            self.oq_valid = oq_valid & (length > 0)
+        if protocol == "paper":
+            self.long_enough = length > MIN_RAY_LENGTH_M
+            self.o_c, self.q_c, q_valid = paper_clamp(o, q, grid)
+            self.clamped_length = np.linalg.norm(self.q_c - self.o_c, axis=1)
+            self.scorable = q_valid & (np.nan_to_num(self.clamped_length) > MIN_RAY_LENGTH_M)
+        else:
+            self.length = length
+        self.frames = None if t_index is None else frame_rows(t_index)
+
+    def matches(self, t_index: np.ndarray, o: np.ndarray, q: np.ndarray, grid: Any,
+                protocol: str) -> bool:
+        """Return whether these are the same rays, volume and protocol (exact values)."""
+        lower, upper = volume_bounds(grid)
+        return (protocol == self.protocol and self.t_index is not None
+                and np.array_equal(lower, self.bounds[0])
+                and np.array_equal(upper, self.bounds[1])
+                and q.shape == self.q.shape and np.array_equal(q, self.q)
+                and np.array_equal(o, self.o) and np.array_equal(t_index, self.t_index))
+
+    def paper_ray_errors(self, p: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Return paper_ray_errors of the predictions ``p`` (N, 3) along these rays."""
+        has_pred = np.isfinite(p).all(axis=1)
+        counted = self.long_enough & has_pred
+        _, p_c, p_valid = paper_clamp(self.o, np.where(has_pred[:, None], p, self.o),
+                                      self.grid)
+        p_c = np.where(p_valid[:, None], p_c, self.o_c)
+        scored = counted & self.scorable
+        l1 = np.full(len(p), np.nan)
+        absrel = np.full(len(p), np.nan)
+        l1[scored] = np.linalg.norm(p_c[scored] - self.q_c[scored], axis=1)
+        absrel[scored] = l1[scored] / self.clamped_length[scored]
+        return l1, absrel, counted, scored
+
+    def near_field_errors(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return near_field_errors of the predictions ``p`` (N, 3) along these rays."""
+        p_finite = np.isfinite(p).all(axis=1)
+        _, p_c, op_valid = clamp_rays(self.o, np.where(p_finite[:, None], p, self.o),
+                                      *self.bounds)
+        p_c = np.where(op_valid[:, None], p_c, self.oq_origin)
+        valid = self.oq_valid & p_finite
+        l1 = np.linalg.norm(p_c - self.oq_end, axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            absrel = l1 / self.length
+        l1[~valid] = np.nan
+        absrel[~valid] = np.nan
+        return l1, absrel, valid
+
+
+class _LastRays:
+    """The _RealRays of the last rays scored, shared by the next method scored on them."""
+
+    def __init__(self):
+        self._last: _RealRays | None = None
+
+    def get(self, t_index: np.ndarray, o: np.ndarray, q: np.ndarray, grid: Any,
+            protocol: str) -> _RealRays:
+        if self._last is None or not self._last.matches(t_index, o, q, grid, protocol):
+            self._last = _RealRays(o.copy(), q.copy(), grid, protocol, t_index.copy())
+        return self._last
+
+
+_REAL_RAYS = _LastRays()
 
 
 def chamfer_distance(pred: np.ndarray, gt: np.ndarray, workers: int = -1) -> float:
@@ -388,18 +450,21 @@ def _chamfer_value(d_gt: np.ndarray, d_pred: np.ndarray) -> float:
     return float(0.5 * np.mean(d_gt ** 2) + 0.5 * np.mean(d_pred ** 2))
 
 
-def _chamfer_pair(pred: _Cloud, gt: _Cloud, grid: Any) -> tuple[float, float]:
+def _chamfer_pair(pred: _Cloud, gt: _Cloud, grid: Any,
+                  queries: tuple[np.ndarray, ...] | None = None) -> tuple[float, float]:
     """
     (vanilla, near-field) Chamfer distances of two clouds; near-field NaN when grid is None.
 
     Both come from one query each way on the whole clouds' trees. The near-field
     distances reuse them (:func:`_near_field_distances`), so the clouds' near-field
-    parts need no trees of their own.
+    parts need no trees of their own. ``queries``: (d_gt, i_gt, d_pred, i_pred), those
+    two queries' answers when they are known already (_FrameQueries).
     """
     if gt.tree is None or pred.tree is None:
         return math.nan, math.nan
-    d_gt, i_gt = pred.tree.query(gt.points, k=1)    # each real point -> nearest predicted
-    d_pred, i_pred = gt.tree.query(pred.points, k=1)  # each predicted point -> nearest real
+    if queries is None:
+        queries = _nearest_both_ways(pred, gt)
+    d_gt, i_gt, d_pred, i_pred = queries
     cd = _chamfer_value(d_gt, d_pred)
     if grid is None or not gt.inside.any() or not pred.inside.any():
         return cd, math.nan
@@ -407,6 +472,13 @@ def _chamfer_pair(pred: _Cloud, gt: _Cloud, grid: Any) -> tuple[float, float]:
     d_pred_nf = _near_field_distances(pred.points[pred.inside], d_pred[pred.inside],
                                       i_pred[pred.inside], gt)
     return cd, _chamfer_value(d_gt_nf, d_pred_nf)
+
+
+def _nearest_both_ways(pred: _Cloud, gt: _Cloud) -> tuple[np.ndarray, ...]:
+    """(d_gt, i_gt, d_pred, i_pred): each real point's nearest predicted one, and back."""
+    d_gt, i_gt = pred.tree.query(gt.points, k=1)    # each real point -> nearest predicted
+    d_pred, i_pred = gt.tree.query(pred.points, k=1)  # each predicted point -> nearest real
+    return d_gt, i_gt, d_pred, i_pred
 
 
 def _near_field_distances(queries: np.ndarray, dist: np.ndarray, nearest: np.ndarray,
@@ -427,6 +499,73 @@ def _near_field_distances(queries: np.ndarray, dist: np.ndarray, nearest: np.nda
     return dist
 
 
+class _FrameQueries:
+    """
+    One method's cloud of a frame, ray by ray, with its nearest-neighbour answers.
+
+    ``points`` (K, 3): the method's point on each of the frame's K rays (NaN: none);
+    ``position`` (K,): each ray's index among the finite points (-1: none); ``d_pred`` /
+    ``i_pred``: each finite point's nearest real point; ``d_gt`` / ``ray_gt``: each real
+    point's nearest point of this cloud and the ray it lies on.
+    """
+
+    def __init__(self, points: np.ndarray, rows: np.ndarray, queries: tuple[np.ndarray, ...]):
+        self.points = points
+        self.position = np.full(len(points), -1, dtype=np.int64)
+        self.position[rows] = np.arange(len(rows))
+        d_gt, i_gt, self.d_pred, self.i_pred = queries
+        self.d_gt = d_gt
+        self.ray_gt = rows[i_gt]
+
+
+def _reused_queries(points: np.ndarray, rows: np.ndarray, pred: _Cloud, gt: _Cloud,
+                    earlier: Sequence[_FrameQueries]) -> tuple[np.ndarray, ...]:
+    """
+    Return (d_gt, i_gt, d_pred, i_pred) of ``pred`` against ``gt``, reusing ``earlier``.
+
+    ``points`` (K, 3) are pred's points per ray (``rows``: the finite ones, pred.points in
+    order), ``earlier`` other clouds of the same rays queried against the same real
+    cloud (e.g. "model + past returns", whose every point is the model's or the ray
+    tracing's point on the same ray). Exact, not approximate:
+
+    * a point equal to an earlier cloud's point on the same ray was queried against
+      the same tree: its answer is that one, bit for bit;
+    * when every point is such a point, the cloud is a subset of the earlier clouds'
+      union; a real point's nearest over that union (the smallest of the earlier
+      answers), where it lies on a ray on which this cloud has the same point, is also
+      its nearest here. The other real points are searched again in pred's tree.
+    """
+    d_pred = np.empty(len(rows))
+    i_pred = np.zeros(len(rows), dtype=np.int64)
+    todo = np.ones(len(rows), dtype=bool)
+    for e in earlier:
+        same = todo & (e.points[rows] == points[rows]).all(axis=1)
+        at = e.position[rows[same]]
+        d_pred[same], i_pred[same] = e.d_pred[at], e.i_pred[at]
+        todo &= ~same
+    if todo.any():
+        d_pred[todo], i_pred[todo] = gt.tree.query(pred.points[todo], k=1)
+        d_gt, i_gt = pred.tree.query(gt.points, k=1)
+        return d_gt, i_gt, d_pred, i_pred
+    d_gt = np.full(len(gt.points), np.inf)
+    ray = np.zeros(len(gt.points), dtype=np.int64)
+    found = np.zeros(len(gt.points), dtype=bool)
+    for e in earlier:
+        member = (points[e.ray_gt] == e.points[e.ray_gt]).all(axis=1)
+        closer = e.d_gt < d_gt
+        take = closer | ((e.d_gt == d_gt) & member & ~found)
+        d_gt = np.where(closer, e.d_gt, d_gt)
+        ray = np.where(take, e.ray_gt, ray)
+        found = np.where(closer, member, found | (take & member))
+    position = np.full(len(points), -1, dtype=np.int64)
+    position[rows] = np.arange(len(rows))
+    i_gt = position[ray]
+    again = ~found
+    if again.any():
+        d_gt[again], i_gt[again] = pred.tree.query(gt.points[again], k=1)
+    return d_gt, i_gt, d_pred, i_pred
+
+
 class _RealClouds:
     """
     The real cloud of each recent frame with its tree, shared by the methods scored on it.
@@ -435,22 +574,44 @@ class _RealClouds:
     MetricAccumulator per method; keeping the last few real clouds (matched by their
     exact coordinates and the volume) builds each real tree once per frame instead of
     once per method. ``size`` frames cover the presets' horizons (at most 6 future steps);
-    a longer one only builds the trees again, with the same figures.
+    a longer one only builds the trees again, with the same figures. The methods' clouds
+    scored on each of the ``size`` newest (at most ``methods`` per frame, _FrameQueries)
+    let a later method reuse their answers (_reused_queries).
     """
 
-    def __init__(self, size: int = 8):
+    def __init__(self, size: int = 8, methods: int = 4):
         self.size = size
-        self._entries: list[tuple[np.ndarray, tuple, _Cloud]] = []
+        self.methods = methods
+        self._entries: list[tuple[np.ndarray, tuple, _Cloud, list[_FrameQueries]]] = []
 
     def get(self, gt: np.ndarray, grid: Any) -> _Cloud:
+        return self._entry(gt, grid)[2]
+
+    def _entry(self, gt: np.ndarray, grid: Any) -> tuple[np.ndarray, tuple, _Cloud, list]:
         bounds = tuple(np.concatenate(volume_bounds(grid)).tolist())
-        for points, key, cloud in self._entries:
+        for entry in self._entries:
+            points, key, _, _ = entry
             if key == bounds and points.shape == gt.shape and np.array_equal(points, gt):
-                return cloud
-        cloud = _Cloud(_finite_points("gt", gt), grid)
-        self._entries.append((gt.copy(), bounds, cloud))
+                return entry
+        entry = (gt.copy(), bounds, _Cloud(_finite_points("gt", gt), grid), [])
+        self._entries.append(entry)
         del self._entries[:-self.size]
-        return cloud
+        return entry
+
+    def chamfer(self, pred_k: np.ndarray, gt_k: np.ndarray, grid: Any) -> tuple[float, float]:
+        """Return _chamfer_pair of one frame's predicted and real points (K, 3) each."""
+        _, _, gt, earlier = self._entry(gt_k, grid)
+        points = np.array(pred_k, dtype=np.float64).reshape(-1, 3)
+        rows = np.flatnonzero(np.isfinite(points).all(axis=1))
+        pred = _Cloud(points[rows], grid)
+        if gt.tree is None or pred.tree is None:
+            return math.nan, math.nan
+        same_rays = [e for e in earlier if e.points.shape == points.shape]
+        queries = (_reused_queries(points, rows, pred, gt, same_rays) if same_rays
+                   else _nearest_both_ways(pred, gt))
+        earlier.append(_FrameQueries(points, rows, queries))
+        del earlier[:-self.methods]
+        return _chamfer_pair(pred, gt, grid, queries)
 
 
 _REAL_CLOUDS = _RealClouds()
@@ -547,16 +708,16 @@ class MetricAccumulator:
         if len(t_index) and (t_index.min() < 0 or t_index.max() >= len(self.times_s)):
             raise ValueError(f"t_index values must be in [0, {len(self.times_s) - 1}], "
                              f"got [{t_index.min()}, {t_index.max()}]")
-        oq_valid = clamp_rays(origins, gt_ends, *volume_bounds(grid))[2] & (
-            np.linalg.norm(gt_ends - origins, axis=1) > 0)
+        # The real rays' side of every score is the same for each method of a sample.
+        rays = _REAL_RAYS.get(t_index, origins, gt_ends, grid, self.protocol)
+        oq_valid = rays.oq_valid
         has_pred = np.isfinite(pred_ends).all(axis=1)
         escaped = escaped_rays(pred_ends, grid) & oq_valid
         if self.protocol == "paper":
-            l1, absrel, counted, valid = paper_ray_errors(origins, gt_ends, pred_ends, grid)
+            l1, absrel, counted, valid = rays.paper_ray_errors(pred_ends)
         else:
-            l1, absrel, valid = near_field_errors(origins, gt_ends, pred_ends, grid)
-        for k in np.unique(t_index):
-            sel = t_index == k
+            l1, absrel, valid = rays.near_field_errors(pred_ends)
+        for k, sel in rays.frames:
             acc = self._acc[k]
             v = valid[sel]
             if self.protocol == "paper":
@@ -570,7 +731,7 @@ class MetricAccumulator:
                 acc["absrel_sum"] += float(absrel[sel][v].sum())
                 acc["frames"] += 1
             acc["rays"] += int(v.sum())
-            acc["rays_total"] += int(sel.sum())
+            acc["rays_total"] += int(len(v))
             acc["rays_outside"] += int((~oq_valid[sel]).sum())
             acc["rays_no_prediction"] += int((oq_valid[sel] & ~has_pred[sel]).sum())
             acc["rays_predicted"] += int((oq_valid[sel] & has_pred[sel]).sum())
@@ -582,8 +743,7 @@ class MetricAccumulator:
     def _add_chamfer(acc: dict, pred_k: np.ndarray, gt_k: np.ndarray, grid: Any) -> None:
         # The same figures as chamfer_distance and chamfer_near_field, with the real
         # cloud's tree shared between methods and the near field from the same queries.
-        cd, cd_nf = _chamfer_pair(_Cloud(_finite_points("pred", pred_k), grid),
-                                  _REAL_CLOUDS.get(gt_k, grid), grid)
+        cd, cd_nf = _REAL_CLOUDS.chamfer(pred_k, gt_k, grid)
         if math.isnan(cd):
             acc["samples_no_chamfer"] += 1
         else:
