@@ -83,11 +83,17 @@ def nearest_angle_returns(past: np.ndarray, origin: np.ndarray, ends: np.ndarray
     # Euclidean nearest neighbours are the nearest in angle. pykdtree (exact, float64)
     # builds and queries several times faster than scipy's cKDTree.
     n = min(k, n_keep)
-    chord, nearest = KDTree(past_dir[keep]).query(query_dir[ok], k=n)
+    chord, nearest = KDTree(_rows(past_dir, keep)).query(_rows(query_dir, ok), k=n)
     chord, nearest = chord.reshape(-1, n), nearest.reshape(-1, n)
-    ranges[np.flatnonzero(ok)[:, None], np.arange(n)] = past_range[keep][nearest]
-    angles[np.flatnonzero(ok)[:, None], np.arange(n)] = 2 * np.arcsin(np.clip(chord / 2, 0, 1))
+    rows = slice(None) if ok.all() else np.flatnonzero(ok)
+    ranges[rows, :n] = _rows(past_range, keep)[nearest]
+    angles[rows, :n] = 2 * np.arcsin(np.clip(chord / 2, 0, 1))
     return ranges, angles
+
+
+def _rows(a: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """a[keep], without the copy when every row is kept (nearly always: 600k past rows)."""
+    return a if keep.all() else a[keep]
 
 
 def consistent_past_surface(ranges: np.ndarray, angles: np.ndarray, rule: PastReturnRule

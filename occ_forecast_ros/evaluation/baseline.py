@@ -31,6 +31,7 @@ import torch
 from ..config import GridConfig
 from ..io.frames import Sample
 from ..core.past_returns import nearest_angle_returns
+from ..core.rays import frame_rows
 from ..core.render import OCCUPIED_SIGMA, render
 from ..core.voxelize import voxelize
 
@@ -67,10 +68,9 @@ def nearest_angle_depths(sample: Sample, workers: int = -1) -> np.ndarray:
     """
     _, ends, t_index = sample.output_rays()
     depth = np.full(len(ends), np.nan)
-    for k in np.unique(t_index):
-        rays = np.flatnonzero(t_index == k)
-        depth[rays] = nearest_angle_ranges(sample.input_points[:, :3], sample.output_origins[k],
-                                           ends[rays], workers)
+    past = np.asarray(sample.input_points[:, :3], dtype=np.float64)  # once, not per frame
+    for k, rays in frame_rows(t_index):
+        depth[rays] = nearest_angle_ranges(past, sample.output_origins[k], ends[rays], workers)
     return depth
 
 

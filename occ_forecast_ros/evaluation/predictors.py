@@ -34,7 +34,7 @@ from ..core.free_space import carve, check_free_space, seen_by_newest_sweep
 from ..io.frames import Sample
 from .metrics import MetricAccumulator
 from ..core.past_returns import PastReturnRule, consistent_past_surface, nearest_angle_returns
-from ..core.rays import points_along_rays
+from ..core.rays import frame_rows, points_along_rays
 from ..core.render import check_depth_estimate, occupancy_probability, render
 from .surface_fit import depths_from_points
 
@@ -148,10 +148,10 @@ class PastNeighbours:
         _, ends, t_index = sample.output_rays()
         ranges = np.full((len(ends), self.k), np.nan)
         angles = np.full((len(ends), self.k), np.nan)
-        for k in np.unique(t_index):
-            rays = np.flatnonzero(t_index == k)
+        past = np.asarray(sample.input_points[:, :3], dtype=np.float64)  # once, not per frame
+        for k, rays in frame_rows(t_index):
             ranges[rays], angles[rays] = nearest_angle_returns(
-                sample.input_points[:, :3], sample.output_origins[k], ends[rays], self.k)
+                past, sample.output_origins[k], ends[rays], self.k)
         self._last = (sample, (ranges, angles))
         return ranges, angles
 
