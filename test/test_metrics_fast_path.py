@@ -240,3 +240,29 @@ def test_frame_rows_are_slices_in_frame_order_and_masks_otherwise():
     assert [k for k, _ in rows] == [0, 1]
     np.testing.assert_array_equal(rows[0][1], shuffled == 0)
     assert frame_rows(np.zeros(0, np.int64)) == []
+
+
+def reference_paper_ray_errors(o, q, p):
+    """Return the former paper_ray_errors: the scored rows gathered, then measured."""
+    has_pred = np.isfinite(p).all(axis=1)
+    counted = (np.linalg.norm(q - o, axis=1) > metrics.MIN_RAY_LENGTH_M) & has_pred
+    o_c, q_c, q_valid = reference_paper_clamp(o, q)
+    _, p_c, p_valid = reference_paper_clamp(o, np.where(has_pred[:, None], p, o))
+    p_c = np.where(p_valid[:, None], p_c, o_c)
+    clamped_length = np.linalg.norm(q_c - o_c, axis=1)
+    scored = counted & q_valid & (np.nan_to_num(clamped_length) > metrics.MIN_RAY_LENGTH_M)
+    l1 = np.full(len(o), np.nan)
+    absrel = np.full(len(o), np.nan)
+    l1[scored] = np.linalg.norm(p_c[scored] - q_c[scored], axis=1)
+    absrel[scored] = l1[scored] / clamped_length[scored]
+    return l1, absrel, counted, scored
+
+
+def test_paper_ray_errors_match_the_former_version_bit_for_bit():
+    rng = np.random.default_rng(4)
+    o, q = hard_segments(rng, 4000)
+    p = o + rng.uniform(0, 1.5, (len(o), 1)) * (q - o)  # short, exact and long depths
+    p[::11] = np.nan
+    for got, want in zip(metrics.paper_ray_errors(o, q, p, (LO, HI)),
+                         reference_paper_ray_errors(o, q, p)):
+        np.testing.assert_array_equal(got, want)

@@ -365,10 +365,13 @@ class _RealRays:
                                       self.grid)
         p_c = np.where(p_valid[:, None], p_c, self.o_c)
         scored = counted & self.scorable
-        l1 = np.full(len(p), np.nan)
-        absrel = np.full(len(p), np.nan)
-        l1[scored] = np.linalg.norm(p_c[scored] - self.q_c[scored], axis=1)
-        absrel[scored] = l1[scored] / self.clamped_length[scored]
+        # Every row at once, the rows not scored set to NaN after: the same per-row
+        # arithmetic as on the scored rows alone, without gathering them.
+        l1 = np.linalg.norm(p_c - self.q_c, axis=1)
+        l1[~scored] = np.nan
+        with np.errstate(divide="ignore", invalid="ignore"):
+            absrel = l1 / self.clamped_length
+        absrel[~scored] = np.nan
         return l1, absrel, counted, scored
 
     def near_field_errors(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
