@@ -31,6 +31,8 @@ __all__ = ["MIN_PAST_RANGE_M", "PastReturnRule", "nearest_angle_returns",
 #: Past returns this close to the origin carry no direction; left out, as in the
 #: authors' ray-tracing baseline.
 MIN_PAST_RANGE_M = 0.01
+#: Points per leaf of the k-d tree of past directions (BENCHMARKS.md "Evaluation speed").
+PAST_LEAF_SIZE = 64
 
 
 @dataclass(frozen=True)
@@ -81,9 +83,12 @@ def nearest_angle_returns(past: np.ndarray, origin: np.ndarray, ends: np.ndarray
         return ranges, angles
     # For unit vectors the chord |u - v| = 2 sin(angle / 2) grows with the angle, so the
     # Euclidean nearest neighbours are the nearest in angle. pykdtree (exact, float64)
-    # builds and queries several times faster than scipy's cKDTree.
+    # builds and queries several times faster than scipy's cKDTree; leaves of 64 points
+    # instead of 16 build the tree of 600k past directions in half the time and query it
+    # as fast (the same picks: the search is exact).
     n = min(k, n_keep)
-    chord, nearest = KDTree(_rows(past_dir, keep)).query(_rows(query_dir, ok), k=n)
+    tree = KDTree(_rows(past_dir, keep), leafsize=PAST_LEAF_SIZE)
+    chord, nearest = tree.query(_rows(query_dir, ok), k=n)
     chord, nearest = chord.reshape(-1, n), nearest.reshape(-1, n)
     rows = slice(None) if ok.all() else np.flatnonzero(ok)
     ranges[rows, :n] = _rows(past_range, keep)[nearest]
