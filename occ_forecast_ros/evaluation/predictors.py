@@ -34,7 +34,7 @@ from ..core.free_space import carve, check_free_space, seen_by_newest_sweep
 from ..io.frames import Sample
 from .metrics import MetricAccumulator
 from ..core.past_returns import PastReturnRule, consistent_past_surface, nearest_angle_returns
-from ..core.rays import frame_rows, points_along_rays
+from ..core.rays import as_points, frame_rows, point_at_depth, unit_rows
 from ..core.render import check_depth_estimate, occupancy_probability, render
 from .surface_fit import depths_from_points
 
@@ -74,10 +74,35 @@ class Predictor(Protocol):
 
 def score_depths(acc: MetricAccumulator, sample: Sample, depth: np.ndarray, grid) -> np.ndarray:
     """Add one sample's predicted depths to ``acc``; returns the predicted points (K, 3)."""
-    origins, ends, t_index = sample.output_rays()
-    pred = points_along_rays(origins, ends, depth)
+    origins, ends, t_index, directions = _SAMPLE_RAYS(sample)
+    lam = np.asarray(depth, dtype=np.float64).reshape(-1)
+    if len(lam) != len(ends):
+        raise ValueError(f"{len(ends)} query rays, {len(lam)} depths")
+    pred = point_at_depth(origins, directions, lam)  # = points_along_rays(origins, ends, depth)
     acc.add_sample(t_index, origins, ends, pred, grid)
     return pred
+
+
+class _LastSampleRays:
+    """
+    The query rays of the last sample scored, in float64, with their unit directions.
+
+    Every method of a sample is scored on the same rays: converted and normalised once
+    (as points_along_rays forms them) instead of once per method.
+    """
+
+    def __init__(self):
+        self._last: tuple[Sample, tuple[np.ndarray, ...]] | None = None
+
+    def __call__(self, sample: Sample) -> tuple[np.ndarray, ...]:
+        if self._last is None or self._last[0] is not sample:
+            origins, ends, t_index = sample.output_rays()
+            o, q = as_points("origins", origins), as_points("ends", ends)
+            self._last = (sample, (o, q, t_index, unit_rows(q - o)[0]))
+        return self._last[1]
+
+
+_SAMPLE_RAYS = _LastSampleRays()
 
 
 class ModelPredictor:
