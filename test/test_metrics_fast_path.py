@@ -266,3 +266,24 @@ def test_paper_ray_errors_match_the_former_version_bit_for_bit():
     for got, want in zip(metrics.paper_ray_errors(o, q, p, (LO, HI)),
                          reference_paper_ray_errors(o, q, p)):
         np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_row_norms_and_rows_all_are_numpys_bit_for_bit(dtype):
+    from occ_forecast_ros.core.rays import finite_rows, row_norms, rows_all
+    rng = np.random.default_rng(6)
+    scale = rng.choice([1e-3, 1.0, 30.0, 1e3], size=(200_000, 4))
+    v = (rng.normal(size=(200_000, 4)) * scale).astype(dtype)
+    v[:5, 1] = [np.nan, np.inf, -np.inf, 0.0, -0.0]
+    for rows in (v[:, :3], np.ascontiguousarray(v[:, 1:])):  # strided and contiguous
+        np.testing.assert_array_equal(row_norms(rows), np.linalg.norm(rows, axis=1))
+        assert row_norms(rows).dtype == np.linalg.norm(rows, axis=1).dtype
+        np.testing.assert_array_equal(finite_rows(rows), np.isfinite(rows).all(axis=1))
+        np.testing.assert_array_equal(rows_all(rows > 0), (rows > 0).all(axis=1))
+
+
+def test_inside_volume_is_the_box_test_of_every_axis():
+    o, e = hard_segments(np.random.default_rng(8), 4000)
+    for margin in (0.0, NEAR_FIELD_MARGIN_M, -PAPER_BOX_TOLERANCE_M):
+        want = np.all((e >= LO + margin) & (e <= HI - margin), axis=1)
+        np.testing.assert_array_equal(inside_volume(e, (LO, HI), margin), want)

@@ -4,11 +4,44 @@ from __future__ import annotations
 import numpy as np
 
 
+def row_norms(v: np.ndarray) -> np.ndarray:
+    """
+    Return the Euclidean length of each row of a float (N, 3) array, as (N,).
+
+    ``np.linalg.norm(v, axis=1)`` bit for bit: numpy sums a short row's squares left to
+    right, as here (test/test_metrics_fast_path.py holds it to that), but reduces rows
+    of 3 one at a time; by columns it takes less than half the time.
+    """
+    v = np.asarray(v)
+    out = v[:, 0] * v[:, 0]
+    for j in range(1, v.shape[1]):
+        out += v[:, j] * v[:, j]
+    return np.sqrt(out, out=out)
+
+
 def unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return (unit vectors (N, 3), lengths (N,)) of the rows of v; a zero row gives NaN."""
-    n = np.linalg.norm(v, axis=1)
+    n = row_norms(v)
     with np.errstate(divide="ignore", invalid="ignore"):
         return v / n[:, None], n
+
+
+def rows_all(mask: np.ndarray) -> np.ndarray:
+    """
+    Return the rows of a boolean (N, C) array that are True in every column, as (N,) bool.
+
+    Column by column: the same answer as ``mask.all(axis=1)`` several times faster on
+    rows of 3 (numpy reduces short rows one at a time).
+    """
+    out = np.ones(len(mask), dtype=bool)
+    for j in range(mask.shape[1]):
+        out &= mask[:, j]
+    return out
+
+
+def finite_rows(points: np.ndarray) -> np.ndarray:
+    """(N,) bool: the rows of (N, C) ``points`` whose every coordinate is finite."""
+    return rows_all(np.isfinite(points))
 
 
 def frame_rows(t_index: np.ndarray) -> list[tuple[int, slice | np.ndarray]]:

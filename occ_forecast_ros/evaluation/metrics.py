@@ -59,7 +59,7 @@ import numpy as np
 from numba import njit
 from pykdtree.kdtree import KDTree
 
-from ..core.rays import as_points, frame_rows
+from ..core.rays import as_points, finite_rows, frame_rows, row_norms, rows_all
 
 __all__ = [
     "volume_bounds", "inside_volume", "clamp_rays", "near_field_errors",
@@ -124,13 +124,17 @@ def inside_volume(points: np.ndarray, grid: Any, margin: float = 0.0) -> np.ndar
     """
     lower, upper = volume_bounds(grid)
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    return np.all((p >= lower + margin) & (p <= upper - margin), axis=1)
+    lo, hi = lower + margin, upper - margin
+    inside = np.ones(len(p), dtype=bool)
+    for axis in range(3):  # column by column: rows_all's reason
+        inside &= (p[:, axis] >= lo[axis]) & (p[:, axis] <= hi[axis])
+    return inside
 
 
 def escaped_rays(pred_ends: np.ndarray, grid: Any) -> np.ndarray:
     """Bool (N,): finite predictions on the volume's boundary or beyond it (escaped)."""
     p = np.asarray(pred_ends, dtype=np.float64).reshape(-1, 3)
-    return np.isfinite(p).all(axis=1) & ~inside_volume(p, grid, NEAR_FIELD_MARGIN_M)
+    return finite_rows(p) & ~inside_volume(p, grid, NEAR_FIELD_MARGIN_M)
 
 
 def clamp_rays(origins: np.ndarray, ends: np.ndarray, lower: np.ndarray, upper: np.ndarray
@@ -333,14 +337,14 @@ class _RealRays:
         self.o, self.q, self.grid, self.protocol = o, q, grid, protocol
         self.bounds = volume_bounds(grid)
         self.t_index = t_index
-        length = np.linalg.norm(q - o, axis=1)
+        length = row_norms(q - o)
         if protocol == "pooled" or t_index is not None:  # not needed by paper_ray_errors
             self.oq_origin, self.oq_end, oq_valid = clamp_rays(o, q, *self.bounds)
             self.oq_valid = oq_valid & (length > 0)
         if protocol == "paper":
             self.long_enough = length > MIN_RAY_LENGTH_M
             self.o_c, self.q_c, q_valid = paper_clamp(o, q, grid)
-            self.clamped_length = np.linalg.norm(self.q_c - self.o_c, axis=1)
+            self.clamped_length = row_norms(self.q_c - self.o_c)
             self.scorable = q_valid & (np.nan_to_num(self.clamped_length) > MIN_RAY_LENGTH_M)
         else:
             self.length = length
@@ -359,7 +363,7 @@ class _RealRays:
     def paper_ray_errors(self, p: np.ndarray
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Return paper_ray_errors of the predictions ``p`` (N, 3) along these rays."""
-        has_pred = np.isfinite(p).all(axis=1)
+        has_pred = finite_rows(p)
         counted = self.long_enough & has_pred
         _, p_c, p_valid = paper_clamp(self.o, np.where(has_pred[:, None], p, self.o),
                                       self.grid)
@@ -367,7 +371,7 @@ class _RealRays:
         scored = counted & self.scorable
         # Every row at once, the rows not scored set to NaN after: the same per-row
         # arithmetic as on the scored rows alone, without gathering them.
-        l1 = np.linalg.norm(p_c - self.q_c, axis=1)
+        l1 = row_norms(p_c - self.q_c)
         l1[~scored] = np.nan
         with np.errstate(divide="ignore", invalid="ignore"):
             absrel = l1 / self.clamped_length
@@ -376,12 +380,12 @@ class _RealRays:
 
     def near_field_errors(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return near_field_errors of the predictions ``p`` (N, 3) along these rays."""
-        p_finite = np.isfinite(p).all(axis=1)
+        p_finite = finite_rows(p)
         _, p_c, op_valid = clamp_rays(self.o, np.where(p_finite[:, None], p, self.o),
                                       *self.bounds)
         p_c = np.where(op_valid[:, None], p_c, self.oq_origin)
         valid = self.oq_valid & p_finite
-        l1 = np.linalg.norm(p_c - self.oq_end, axis=1)
+        l1 = row_norms(p_c - self.oq_end)
         with np.errstate(divide="ignore", invalid="ignore"):
             absrel = l1 / self.length
         l1[~valid] = np.nan
@@ -541,8 +545,9 @@ def _reused_queries(points: np.ndarray, rows: np.ndarray, pred: _Cloud, gt: _Clo
     d_pred = np.empty(len(rows))
     i_pred = np.zeros(len(rows), dtype=np.int64)
     todo = np.ones(len(rows), dtype=bool)
-    for e in earlier:
-        same = todo & (e.points[rows] == points[rows]).all(axis=1)
+    equal = [rows_all(e.points == points) for e in earlier]  # (K,): same point on the ray
+    for e, on_ray in zip(earlier, equal):
+        same = todo & on_ray[rows]
         at = e.position[rows[same]]
         d_pred[same], i_pred[same] = e.d_pred[at], e.i_pred[at]
         todo &= ~same
@@ -553,8 +558,8 @@ def _reused_queries(points: np.ndarray, rows: np.ndarray, pred: _Cloud, gt: _Clo
     d_gt = np.full(len(gt.points), np.inf)
     ray = np.zeros(len(gt.points), dtype=np.int64)
     found = np.zeros(len(gt.points), dtype=bool)
-    for e in earlier:
-        member = (points[e.ray_gt] == e.points[e.ray_gt]).all(axis=1)
+    for e, on_ray in zip(earlier, equal):
+        member = on_ray[e.ray_gt]
         closer = e.d_gt < d_gt
         take = closer | ((e.d_gt == d_gt) & member & ~found)
         d_gt = np.where(closer, e.d_gt, d_gt)
@@ -605,7 +610,7 @@ class _RealClouds:
         """Return _chamfer_pair of one frame's predicted and real points (K, 3) each."""
         _, _, gt, earlier = self._entry(gt_k, grid)
         points = np.array(pred_k, dtype=np.float64).reshape(-1, 3)
-        rows = np.flatnonzero(np.isfinite(points).all(axis=1))
+        rows = np.flatnonzero(finite_rows(points))
         pred = _Cloud(points[rows], grid)
         if gt.tree is None or pred.tree is None:
             return math.nan, math.nan
@@ -625,7 +630,7 @@ def _finite_points(name: str, pts: np.ndarray) -> np.ndarray:
     if arr.size == 0:
         return arr.reshape(0, 3)
     arr = as_points(name, arr)
-    return arr[np.isfinite(arr).all(axis=1)]
+    return arr[finite_rows(arr)]
 
 
 def time_key(t_s: float) -> str:
@@ -714,7 +719,7 @@ class MetricAccumulator:
         # The real rays' side of every score is the same for each method of a sample.
         rays = _REAL_RAYS.get(t_index, origins, gt_ends, grid, self.protocol)
         oq_valid = rays.oq_valid
-        has_pred = np.isfinite(pred_ends).all(axis=1)
+        has_pred = finite_rows(pred_ends)
         escaped = escaped_rays(pred_ends, grid) & oq_valid
         if self.protocol == "paper":
             l1, absrel, counted, valid = rays.paper_ray_errors(pred_ends)
