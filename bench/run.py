@@ -180,7 +180,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"bench/run.py: {name} ...", file=sys.stderr, flush=True)
         result, error = run_module(name, args.timeout, args.bench_dir)
         if error is None:
-            deep_merge(results, result)
+            if args.only:  # its sections as measured now: no key of an earlier run stays
+                results.update(result)
+            else:
+                deep_merge(results, result)
         else:
             failed.append(name)
             results.setdefault("errors", {})[name] = error
