@@ -12,10 +12,9 @@ run() -> {"layers": {...}} for the shipped models/cpu-1s.pt in the form the node
   the layer alone over --passes passes (forward hooks, perf_counter; the ReLUs and pools
   between the layers are not in any row) and both as shares of the whole;
 * total_gmac, forward_ms (the whole network, median), layers_ms (the sum of the rows);
-* candidates: the whole pass of cheaper variants of the same network, untrained (speed
-  only: what a redesign would save before it is trained and scored), timed interleaved
-  with the shipped form: the skip as a 1x1 conv, the final conv as a 1x1 conv, both, and
-  both with the encoder and decoder widths halved.
+* candidates: the whole pass of other forms of the network, untrained (speed only),
+  timed interleaved with the shipped one: the cpu-1s network before the CPU redesign
+  (3x3 skip and head, deeper blocks 4 and 5) and the shipped one with every width halved.
 
 The shares say which layers a CPU network redesign must cut first; the MACs are exact,
 the times noisy on a shared machine (the 1-minute load average is reported).
@@ -123,29 +122,31 @@ def profile(model: nn.Module, x: torch.Tensor, passes: int) -> tuple[list[dict],
     return rows, whole
 
 
+#: Untrained variants timed beside the shipped network: ModelConfig fields they change.
+VARIANTS = {
+    "3x3 skip and head, blocks 4-5 of 6 and 5 layers (cpu-1s before 2026-12-20)":
+        {"skip_kernel": 3, "head_kernel": 3, "encoder_layers": (2, 2, 3, 6, 5)},
+    "widths halved (trained and scored: BENCHMARKS.md \"Network layers\")":
+        {"halve": True},
+}
+
+
 def candidates(model: nn.Module, config) -> dict[str, nn.Module]:
-    """Return the shipped network and cheaper untrained variants of it, in inference form."""
-    def one_by_one(conv: nn.Conv2d) -> nn.Conv2d:
-        return nn.Conv2d(conv.in_channels, conv.out_channels, 1, bias=conv.bias is not None)
-
-    def variant(skip_1x1: bool, final_1x1: bool, half: bool = False) -> nn.Module:
-        cfg = config
-        if half:
-            mc = config.model
-            cfg = replace(config, model=replace(
-                mc, encoder_widths=tuple(w // 2 for w in mc.encoder_widths),
-                decoder_widths=tuple(w // 2 for w in mc.decoder_widths)))
-        net = OccupancyNet(cfg).eval()
-        if skip_1x1:
-            net.skip = one_by_one(net.skip)
-        if final_1x1:
-            net.decoder[-1] = one_by_one(net.decoder[-1])
+    """Return the shipped network and untrained VARIANTS of it (those that differ), for speed."""
+    out = {"shipped": model}
+    mc = config.model
+    for name, change in VARIANTS.items():
+        change = dict(change)
+        if change.pop("halve", False):
+            change.update(encoder_widths=tuple(w // 2 for w in mc.encoder_widths),
+                          decoder_widths=tuple(w // 2 for w in mc.decoder_widths))
+        variant = replace(mc, **change)
+        if variant == mc:
+            continue
+        net = OccupancyNet(replace(config, model=variant)).eval()
         with torch.inference_mode():
-            return prepare_for_inference(net)
-
-    return {"shipped": model, "1x1 skip": variant(True, False),
-            "1x1 final conv": variant(False, True), "1x1 skip and final": variant(True, True),
-            "1x1 skip and final, widths halved": variant(True, True, half=True)}
+            out[name] = prepare_for_inference(net)
+    return out
 
 
 def time_interleaved(models: dict[str, nn.Module], x: torch.Tensor, passes: int
