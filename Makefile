@@ -83,8 +83,8 @@ heldout-drives: venv
 		--out $(DRIVES)/heldout/mixed_901_hdl32e.mcap
 
 # Trains the shipped CPU checkpoints (cpu-1s, then cpu-2hz-1s) on the mixed-world drives
-# and the bundled street-world bag, every 2nd sample window (about 21 and 19 minutes on
-# 2 cores; the last 10% of each drive is validation), and exports their weights
+# and the bundled street-world bag, every 2nd sample window (33 and 32 minutes on 2
+# cores shared with other work; the last 10% of each drive is validation), and exports their weights
 # (float16) with their training curves to models/. Rerunning resumes runs/train-*/.
 TRAIN_ARGS := --val-fraction 0.1 --stride 2 --threads 2 --checkpoint-every 50 --resume
 train-demo: train-drives

@@ -463,7 +463,8 @@ _SECTIONS = {"grid": GridConfig, "horizon": HorizonConfig, "model": ModelConfig,
 PAPER_GRID = GridConfig()
 CPU_GRID = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-0.6, 4.2), 0.4, frame="level_base")
 CPU_MODEL = ModelConfig(variant="dynamic", encoder_widths=(16, 32, 64, 128, 128),
-                        decoder_widths=(64, 32))
+                        encoder_layers=(2, 2, 3, 3, 2), decoder_widths=(64, 32),
+                        skip_kernel=1, head_kernel=1)
 CPU_TRAIN = TrainConfig(batch_size=2, epochs=4, lr_decay_epochs=3, rays_per_sample=16384)
 
 
@@ -485,6 +486,9 @@ PRESETS: dict[str, Config] = {
     # Measured choice: +/-40 m at 0.4 m, z from 0.55 m below the road to 4.25 m above it
     # for a LiDAR 1.85 m up (12 levels: the skip conv costs (T*Z)^2), every width of the
     # paper network halved, in the level frame (one checkpoint for any LiDAR mounting).
+    # CPU network (bench/bench_layers.py): 1x1 skip and head, blocks 4 and 5 of 3 and 2
+    # layers, 3.5 GMAC instead of 6.9, and more accurate on both held-out sets
+    # (docs/learning.md "The CPU network").
     # Training: 16k rays per sample, the paper's schedule (15 epochs, lr x0.1 every 5)
     # compressed to 4 epochs with the x0.1 decay after 3, to fit `make train-demo` into
     # ~30 minutes per checkpoint on the shared 2 cores.

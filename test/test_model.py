@@ -63,7 +63,12 @@ def test_free_space_input_is_one_more_slice_of_z_channels():
         replace(config.model, free_space_input="yes")
 
 
-def test_a_1x1_skip_and_head_keep_the_output_size_and_learn():
+def test_cpu_presets_use_1x1_skip_and_head_the_paper_presets_3x3():
+    for name, config in PRESETS.items():
+        net = OccupancyNet(config)
+        kernel = 1 if name.startswith("cpu-") else 3
+        assert net.skip.kernel_size == net.decoder[-1].kernel_size == (kernel, kernel), name
+    # A 1x1 skip and head keep the output size and still learn from every input voxel.
     config = tiny_config(half_width=6.2)
     config = config.replace(model=replace(config.model, skip_kernel=1, head_kernel=1))
     net = OccupancyNet(config)
