@@ -11,6 +11,7 @@ from occ_forecast_ros.io.bags import BagWriter
 from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.config import Config, GridConfig
 from occ_forecast_ros.convert.argoverse2 import convert_argoverse2
+from occ_forecast_ros.evaluation.workers import MAX_AUTO_WORKERS, usable_cores
 from occ_forecast_ros.convert.kitti import (convert_kitti, lidar_poses, read_calib_tr, read_poses,
                                             read_scan)
 
@@ -45,6 +46,8 @@ def test_evaluate_on_converted_kitti(kitti_dir, tmp_path, capsys):
                        "--out", str(tmp_path / "eval"), str(bag)], capsys)
     # 6 scans, 2 in / 2 out: t0 = scans 1, 2, 3.
     assert report["samples"] == 3
+    # 2 future scans of about 120k returns: scored in one worker per core (--workers 0)
+    assert report["workers"]["processes"] == min(usable_cores(), MAX_AUTO_WORKERS), report
     for method in ("model", "ray_tracing", "voxel_ray_tracing"):
         for horizon in ("0.1", "0.2"):
             row = report[method][horizon]

@@ -9,7 +9,8 @@ import torch
 
 from occ_forecast_ros.config import GridConfig
 from occ_forecast_ros.core.render import (
-    OCCUPIED_SIGMA, RenderResult, depth_loss, occupancy_probability, ray_visibility, render)
+    MEDIAN_EARLY_STOP_EPS, OCCUPIED_SIGMA, RenderResult, depth_loss, occupancy_probability,
+    ray_visibility, render)
 from occ_forecast_ros.core.render.reference import render_reference
 from occ_forecast_ros.core.voxelize import voxelize
 
@@ -342,6 +343,26 @@ def test_early_termination_within_a_millimetre_on_the_real_scan(kitti_dir):
     err = (full.depth - early.depth).abs().max().item()
     assert err < 1e-3, f"early termination moved a depth by {err * 1000:.3f} mm"
     assert early.steps.sum() < 0.7 * full.steps.sum()  # and it really stops early
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+def test_stopping_after_the_median_keeps_every_median_bit_for_bit(dtype):
+    # Soft random densities (most rays pass several voxels before their median) and
+    # rays from inside and outside the grid: evaluate's model renders stop there.
+    gen = torch.Generator().manual_seed(3)
+    sigma = (torch.rand((2, 3) + SMALL.shape_zyx, generator=gen, dtype=torch.float64) ** 4
+             * 3.0).to(dtype)
+    origins = (torch.rand(2, 4000, 3, generator=gen, dtype=torch.float64) - 0.5) * 10.0
+    ends = (torch.rand(2, 4000, 3, generator=gen, dtype=torch.float64) - 0.5) * 10.0
+    t = torch.randint(0, 3, (2, 4000), generator=gen)
+    valid = torch.ones(2, 4000, dtype=torch.bool)
+    args = (sigma, origins.to(dtype), ends.to(dtype), t, valid, SMALL)
+    full = render(*args)
+    stopped = render(*args, early_stop_eps=MEDIAN_EARLY_STOP_EPS)
+    assert torch.equal(full.valid, stopped.valid)
+    assert torch.equal(full.median, stopped.median)
+    assert stopped.steps.sum() < 0.8 * full.steps.sum()  # it does stop early
+    assert not torch.equal(full.depth, stopped.depth)  # the expectation is what moves
 
 
 def test_early_termination_gradient_is_exact_for_the_stopped_sum():

@@ -12,6 +12,7 @@ from pathlib import Path
 from . import add_log_arguments, add_rendering_arguments, log_options
 from ..choices import BACKENDS, PRECISIONS
 from ..evaluation.evaluate import POSE_MODES
+from ..evaluation.workers import MAX_AUTO_WORKERS
 from ..evaluation.forecasts import SURFACES
 from ..evaluation.metrics import PROTOCOLS
 
@@ -74,6 +75,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "vehicles, all foreground, background) from the bags' labels "
                              "(simulator ground truth or a class_group cloud field): tables "
                              "in metrics.md, \"by_class\" in metrics.json")
+    parser.add_argument("--workers", type=int, default=0, metavar="N",
+                        help="score the samples in N processes of one thread each; 0 "
+                             "(default): one per core, at most "
+                             f"{MAX_AUTO_WORKERS}; 1: in this process on every core (the "
+                             "network's figures then differ in the tenth digit)")
     parser.add_argument("--no-progress", action="store_true")
     add_log_arguments(parser)
 
@@ -137,7 +143,8 @@ def run(args: argparse.Namespace) -> int:
                       progress=not args.no_progress, depth_estimate=args.depth_estimate,
                       free_space=args.free_space, log=log_options(args),
                       breakdown=args.breakdown, methods=methods,
-                      past_returns=not args.no_past_returns, by_class=args.by_class)
+                      past_returns=not args.no_past_returns, by_class=args.by_class,
+                      workers=args.workers)
     print(report["table"])
     print(f"wrote {args.out / 'metrics.json'} and {args.out / 'metrics.md'}")
     if args.breakdown:

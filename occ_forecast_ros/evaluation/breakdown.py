@@ -336,6 +336,18 @@ class Breakdown:
         self.rays_seen += len(origins)
         return table
 
+    def merge(self, other: Breakdown) -> None:
+        """Add the bins of ``other`` (the same methods and groupings) to these."""
+        if other.methods != self.methods or other.groupings.keys() != self.groupings.keys():
+            raise ValueError(f"cannot merge the breakdown of methods {other.methods} into "
+                             f"that of {self.methods}")
+        for g in self.groupings:
+            self._count[g] += other._count[g]
+            self._w[g] += other._w[g]
+            self._e[g] += other._e[g]
+        self.samples += other.samples
+        self.rays_seen += other.rays_seen
+
     def summary(self) -> dict[str, Any]:
         """
         Return the tables as a dict (the breakdown.json content).

@@ -37,6 +37,7 @@ then starts at the extrapolated sensor origin and points at the real return.
 """
 from __future__ import annotations
 
+import itertools
 import json
 import sys
 from dataclasses import asdict, replace
@@ -53,15 +54,14 @@ from ..core.samples import (DatasetError, LogFrames, LogOptions, frames_from_bag
                             samples_from_frames)
 from ..io.frames import Frame, Sample
 from .groundtruth import GroundTruth, GroundTruthMissing
-from .metrics import METRIC_NAMES, PROTOCOLS, MetricAccumulator, format_table, json_safe
-from .occupancy_metrics import OccupancyAccumulator, format_occupancy_table
-from .breakdown import Breakdown, plot_breakdown
-from .classes import ClassScores, format_class_tables
-from .plots import plot_bev_forecast, plot_rendered_vs_real
-from .predictors import (METHOD_LABELS, PastReturnsPredictor, Prediction, Predictor, labelled,
-                         predictors_for, score_depths)
+from .metrics import METRIC_NAMES, PROTOCOLS, format_table, json_safe
+from .occupancy_metrics import format_occupancy_table
+from .classes import format_class_tables
+from .scoring import Scores, score_sample
+from .workers import WorkerSetup, auto_workers, plan_workers, score_in_workers
+from .predictors import (METHOD_LABELS, PastReturnsPredictor, Predictor, labelled,
+                         predictors_for)
 from ..core.engines import Selection
-from ..core.render import ray_visibility
 from ..io.transforms import extrapolate_constant_velocity, invert
 
 POSE_MODES = ("gt", "constant-velocity")
@@ -98,50 +98,12 @@ def bag_samples(frames: LogFrames, config: Config, poses: str, stride: int) -> I
             yield sample
 
 
-def scoring_order(names: Sequence[str]) -> list[str]:
-    """
-    Return the methods in the order their metrics are added: "model + past returns" last.
-
-    Its points are the model's and the ray tracing's, ray for ray; scored after both, its
-    Chamfer distances reuse their nearest-neighbour queries (metrics._RealClouds). Each
-    method has its own accumulator, so the order changes no figure.
-    """
-    return sorted(names, key=lambda name: name == PastReturnsPredictor.name)
-
-
 def ground_truth_of(bag: Path):
     """Return the GroundTruth of a simulated bag, or None when the bag has none (real logs)."""
     try:
         return GroundTruth.from_bag(bag)
     except GroundTruthMissing:
         return None
-
-
-class OccupancyScores:
-    """Occupancy IoU / AP against ground truth, per grid method (simulated bags only)."""
-
-    def __init__(self, config: Config):
-        self.grid = config.grid
-        self.times = config.horizon.output_times_s
-        self.by_method: dict[str, Any] = {}
-        self.samples = 0
-
-    def add(self, truth, sample: Sample, predictions: dict[str, Prediction]) -> None:
-        gt = np.stack([truth.occupancy(int(s), sample.T_world_ref, self.grid)
-                       for s in sample.output_stamps_ns])
-        t_in = sample.input_points[:, 3].astype(np.int64)
-        free, hit = ray_visibility(sample.input_origins[t_in], sample.input_points[:, :3],
-                                   self.grid)
-        for name, prediction in predictions.items():
-            if prediction.occupancy is None:
-                continue
-            acc = self.by_method.setdefault(name, OccupancyAccumulator(self.times))
-            acc.add(prediction.occupancy.astype(np.float32, copy=False), gt, free | hit)
-        self.samples += 1
-
-    def report(self) -> dict[str, Any]:
-        return {**{name: acc.summary() for name, acc in self.by_method.items()},
-                "samples": self.samples}
 
 
 def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
@@ -152,7 +114,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
              depth_estimate: str = "median", free_space: str = "carve",
              log: LogOptions | None = None, breakdown: bool = False,
              past_returns: bool = True, engine: Selection | None = None,
-             by_class: bool = False) -> dict[str, Any]:
+             by_class: bool = False, workers: int = 1) -> dict[str, Any]:
     """
     Score `model` (None: baselines only) and both baselines, or the given ``methods``.
 
@@ -169,79 +131,90 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     core/engines.select_engine chose it (None: the torch model in fp32); the choice, its
     reasons and the CPU's features go into the report's "engine" key and metrics.md.
     ``by_class``: also score every method per class of what the rays hit (classes.py;
-    each bag needs labels).
+    each bag needs labels). ``workers``: score the samples in this many processes of one
+    thread each (workers.py), 1: in this process, 0: in one per core when the samples are
+    large enough (workers.plan_workers); the report's "workers" key says how they ran.
     """
     if poses not in POSE_MODES:
         raise ConfigError(f"--poses {poses!r} is not one of {', '.join(POSE_MODES)}")
     if protocol not in PROTOCOLS:
         raise ConfigError(f"--protocol {protocol!r} is not one of {', '.join(PROTOCOLS)}")
+    auto_workers(workers)  # a bad count is refused before any bag is read
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    times = config.horizon.output_times_s
+    given_methods = methods
     if methods is None:
         methods = predictors_for(config, model, device, depth_estimate, free_space, past_returns,
                                  engine.engine if engine is not None else None)
-    scores = {m.name: MetricAccumulator(times, protocol) for m in methods}
-    occupancy = OccupancyScores(config)
-    rays = Breakdown(config.grid, [m.name for m in methods]) if breakdown else None
-    classes = ClassScores(times, protocol, [m.name for m in methods]) if by_class else None
+    names = [m.name for m in methods]
+    scores = Scores.new(config, names, protocol, breakdown, by_class)
     bag_paths = resolve_bags(bags)
     bar = _progress_bar(progress, max_samples)
+    logs: list[dict[str, Any]] = []
+
+    def log_samples() -> Iterator[tuple[Path, Any, Sample]]:
+        """Every bag's samples in order, with the bag and its ground truth (None: real)."""
+        n = 0
+        for bag in bag_paths:
+            truth = ground_truth_of(bag)
+            frames = (frames_from_bag(bag, log, config.grid) if scores.classes is None
+                      else scores.classes.frames_of(bag, truth, log, config.grid))
+            if progress:
+                print(frames.describe(), file=sys.stderr, flush=True)
+            for sample in bag_samples(frames, config, poses, stride):
+                if max_samples and n >= max_samples:
+                    break
+                yield bag, truth, sample
+                n += 1
+            logs.append(frames.record())
+
+    samples = log_samples()
+    first = next(samples, None)
+    plan = plan_workers(workers, first[2] if first else None, given_methods, device, engine,
+                        by_class, max_samples)
+    if progress and plan.processes > 1:
+        print(f"scoring in {plan.processes} worker processes", file=sys.stderr, flush=True)
+    samples = itertools.chain([first] if first else [], samples)
     n_done = 0
-    logs = []
-    for bag in bag_paths:
-        truth = ground_truth_of(bag)
-        frames = (frames_from_bag(bag, log, config.grid) if classes is None
-                  else classes.frames_of(bag, truth, log, config.grid))
-        if progress:
-            print(frames.describe(), file=sys.stderr, flush=True)
-        for sample in bag_samples(frames, config, poses, stride):
-            if max_samples and n_done >= max_samples:
-                break
-            predictions = {m.name: m.predict(sample) for m in methods}
-            scored = {name: score_depths(scores[name], sample, predictions[name].depth,
-                                         config.grid) for name in scoring_order(predictions)}
-            points = {name: scored[name] for name in predictions}
-            if truth is not None:
-                occupancy.add(truth, sample, predictions)
-            if classes is not None:
-                classes.add(sample, {name: p.depth for name, p in predictions.items()},
-                            config.grid)
-            if n_done < n_plots:
-                _plot_sample(sample, predictions, points, config, out_dir, n_done)
-            if rays is not None:
-                depths = {name: p.depth for name, p in predictions.items()}
-                table = rays.add_sample(sample, depths)
-                if n_done < n_plots:
-                    plot_breakdown(table, sample, depths, config.grid, out_dir, n_done,
-                                   METHOD_LABELS)
+    if plan.processes == 1:
+        for bag, truth, sample in samples:
+            score_sample(sample, n_done, methods, scores, truth, config, out_dir, n_plots)
             n_done += 1
             bar.update(1)
-        logs.append(frames.record())
+    else:
+        setup = WorkerSetup(config, WorkerSetup.pack_model(model),
+                            engine.precision if engine is not None else "fp32", depth_estimate,
+                            free_space, past_returns, protocol, breakdown, out_dir, n_plots)
+        for sample_scores in score_in_workers(((bag, sample) for bag, _, sample in samples),
+                                              setup, plan.processes):
+            scores.merge(sample_scores)
+            n_done += 1
+            bar.update(1)
     bar.close()
     if n_done == 0:
         raise DatasetError(f"{', '.join(map(str, bag_paths))}: no sample with future returns "
                            "to evaluate")
-    report: dict[str, Any] = {name: acc.summary() for name, acc in scores.items()}
+    report: dict[str, Any] = {name: acc.summary() for name, acc in scores.by_method.items()}
     # What predictors that read other methods' forecasts read and dropped (forecasts.py).
     inputs = {m.name: m.record() for m in methods if callable(getattr(m, "record", None))}
     if inputs:
         report["forecasts"] = inputs
-    if occupancy.samples:
-        report["occupancy"] = occupancy.report()
+    if scores.occupancy.samples:
+        report["occupancy"] = scores.occupancy.report()
     report.update(samples=n_done, protocol=protocol, poses=poses,
                   depth_estimate=depth_estimate if model is not None else None,
                   free_space=free_space if model is not None else None,
                   past_returns=next((asdict(m.rule) for m in methods
                                      if isinstance(m, PastReturnsPredictor)), None),
-                  bags=[str(b) for b in bag_paths], logs=logs, config=config.to_dict())
+                  bags=[str(b) for b in bag_paths], logs=logs, config=config.to_dict(),
+                  workers=plan.to_dict())
     if engine is not None and model is not None:
         report["engine"] = engine.to_dict()
-    if classes is not None:
-        report["by_class"] = classes.report()
-    report["table"] = _write_report(out_dir, report, [m.name for m in methods])
-    if rays is not None:
-        report["breakdown"] = rays.write(out_dir, METHOD_LABELS)
+    if scores.classes is not None:
+        report["by_class"] = scores.classes.report()
+    report["table"] = _write_report(out_dir, report, names)
+    if scores.rays is not None:
+        report["breakdown"] = scores.rays.write(out_dir, METHOD_LABELS)
     return report
 
 
@@ -288,37 +261,3 @@ def engine_line(report: dict[str, Any]) -> str:
     return (f"- network: {e['backend']} {e['precision']} ({e['reason']}"
             f"{'; ' + times if times else ''}); CPU: {cpu['model']}: "
             f"{' '.join(cpu['flags']) or 'no listed flags'}\n")
-
-
-def _plot_sample(sample: Sample, predictions: dict[str, Prediction],
-                 points: dict[str, np.ndarray], config: Config, out_dir: Path, i: int) -> None:
-    """
-    Write the plots of one sample.
-
-    bev_<i>.png: the first grid method's occupancy beside the real future scan;
-    cloud_<i>.png: the first method's rendered future cloud beside the real one.
-    """
-    grid, times = config.grid, config.horizon.output_times_s
-    t_index = sample.output_points[:, 3].astype(np.int64)
-    real = [sample.output_points[t_index == k, :3] for k in range(len(times))]
-    grid_method = next((name for name, p in predictions.items() if p.occupancy is not None), None)
-    if grid_method is None:
-        return
-    label = METHOD_LABELS.get(grid_method, grid_method)
-    t0 = f"t0 = {sample.stamp_ns * 1e-9:.2f} s"
-    # The road: the height below which 10% of the past returns lie; the BEV shows what
-    # stands above it (one voxel of margin).
-    z_min = None
-    title = f"{label} forecast vs real scan, {t0}"
-    if len(sample.input_points):
-        z_min = float(np.percentile(sample.input_points[:, 2], 10)) + grid.voxel_size
-        title = f"{label} forecast (max over z above {z_min:.1f} m) vs real scan, {t0}"
-    plot_bev_forecast(predictions[grid_method].occupancy, real, sample.output_origins, grid,
-                      times, out_dir / f"bev_{i}.png", title=title, z_min_m=z_min)
-    first = next(iter(points))
-    pred = points[first]
-    finite = np.isfinite(pred).all(axis=1)
-    rendered = [pred[(t_index == k) & finite] for k in range(len(times))]
-    plot_rendered_vs_real(rendered, real, grid, times, out_dir / f"cloud_{i}.png",
-                          title=f"rendered ({METHOD_LABELS.get(first, first)}) "
-                                f"vs real future cloud, {t0}")

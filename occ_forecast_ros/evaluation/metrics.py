@@ -747,6 +747,23 @@ class MetricAccumulator:
             if self.chamfer:
                 self._add_chamfer(acc, pred_ends[sel], gt_ends[sel], grid)
 
+    def merge(self, other: MetricAccumulator) -> None:
+        """
+        Add the sums of ``other`` (the same times, protocol and Chamfer setting) to these.
+
+        When ``other`` holds one sample (one frame per step: a worker's, workers.py),
+        merging samples one by one in their order adds the same terms in the same order
+        as add_sample does: the figures are the same bit for bit.
+        """
+        if (other.times_s, other.protocol, other.chamfer) != (
+                self.times_s, self.protocol, self.chamfer):
+            raise ValueError(f"cannot merge scores of times {other.times_s}, protocol "
+                             f"{other.protocol!r}, chamfer {other.chamfer} into times "
+                             f"{self.times_s}, protocol {self.protocol!r}, chamfer {self.chamfer}")
+        for mine, theirs in zip(self._acc, other._acc):
+            for name in _SUM_FIELDS:
+                mine[name] += theirs[name]
+
     @staticmethod
     def _add_chamfer(acc: dict, pred_k: np.ndarray, gt_k: np.ndarray, grid: Any) -> None:
         # The same figures as chamfer_distance and chamfer_near_field, with the real

@@ -151,6 +151,18 @@ class OccupancyAccumulator:
                     acc["ap_samples"] += 1
         self.samples += 1
 
+    def merge(self, other: OccupancyAccumulator) -> None:
+        """Add the counts and sums of ``other`` (the same times and threshold) to these."""
+        if (other.times_s, other.threshold) != (self.times_s, self.threshold):
+            raise ValueError(f"cannot merge occupancy scores of times {other.times_s}, "
+                             f"threshold {other.threshold} into times {self.times_s}, "
+                             f"threshold {self.threshold}")
+        for mine, theirs in zip(self._acc, other._acc):
+            for region in REGIONS:
+                for name, value in theirs[region].items():
+                    mine[region][name] += value
+        self.samples += other.samples
+
     def summary(self) -> dict[str, dict[str, dict[str, float]]]:
         """
         Return IoU and AP per time and region, and their mean; NaN where no data.

@@ -35,7 +35,8 @@ from ..io.frames import Sample
 from .metrics import MetricAccumulator
 from ..core.past_returns import PastReturnRule, consistent_past_surface, nearest_angle_returns
 from ..core.rays import as_points, frame_rows, point_at_depth, unit_rows
-from ..core.render import check_depth_estimate, occupancy_probability, render
+from ..core.render import (MEDIAN_EARLY_STOP_EPS, check_depth_estimate, occupancy_probability,
+                           render)
 from .surface_fit import depths_from_points
 
 __all__ = ["Prediction", "Predictor", "ModelPredictor", "PastNeighbours", "PastReturnsPredictor",
@@ -145,8 +146,10 @@ class ModelPredictor:
             sigma = self.engine(batch.occupancy).float()
             if self.free_space == "carve":
                 sigma = carve(sigma, seen.carvable)
+            # The median alone is kept: it is the same with the walk stopped after it.
+            eps = MEDIAN_EARLY_STOP_EPS if self.depth_estimate == "median" else 0.0
             result = render(sigma, batch.origins, batch.ends, batch.t_index, batch.valid,
-                            self.config.grid)
+                            self.config.grid, early_stop_eps=eps)
             depth = result.estimate(self.depth_estimate)[0].cpu().numpy().astype(np.float64)
             depth[~result.valid[0].cpu().numpy()] = np.nan
             prob = occupancy_probability(sigma)[0].cpu().numpy()

@@ -29,14 +29,20 @@ from ...choices import DEPTH_ESTIMATES
 from . import cpu as _cpu
 from . import cuda as _cuda
 
-__all__ = ["OCCUPIED_SIGMA", "DEPTH_ESTIMATES", "RenderResult", "check_depth_estimate", "render",
-           "depth_loss",
+__all__ = ["OCCUPIED_SIGMA", "MEDIAN_EARLY_STOP_EPS", "DEPTH_ESTIMATES", "RenderResult",
+           "check_depth_estimate", "render", "depth_loss",
            "occupancy_probability", "ray_visibility"]
 
 # Density (per voxel length) that renders a binary grid as opaque: a ray crossing even
 # 1e-3 of a voxel of it stops with probability 1 - exp(-10); large enough to be opaque,
 # small enough that sigma * delta never overflows float32.
 OCCUPIED_SIGMA = 1.0e4
+
+# Stopping a ray once its transmittance is below this leaves its median depth as it is:
+# the median is fixed where the transmittance reaches 1/2, on the same step or before.
+# Only the expectation (``depth``) changes, so renders that keep the median alone stop
+# there instead of walking to the grid's boundary.
+MEDIAN_EARLY_STOP_EPS = 0.25
 
 LOSS_KINDS = ("l1", "l2", "absrel")
 
