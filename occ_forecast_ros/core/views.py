@@ -96,7 +96,8 @@ def render_rays(sigma: torch.Tensor, origins: np.ndarray, directions: np.ndarray
     Render rays (T, Q, 3) through sigma [1, T, Z, Y, X]; ray set k reads time slice k.
 
     depth_estimate: "median" or "expected" (render.DEPTH_ESTIMATES). Rays stop once their
-    transmittance is below EARLY_STOP_EPS.
+    transmittance is below EARLY_STOP_EPS, or for the median once it is fixed
+    (render.MEDIAN_EARLY_STOP_EPS: the same median, fewer voxel steps).
     """
     origins = np.asarray(origins, dtype=np.float64)
     directions = np.asarray(directions, dtype=np.float64)
@@ -114,8 +115,9 @@ def render_rays(sigma: torch.Tensor, origins: np.ndarray, directions: np.ndarray
     t_idx = torch.arange(n_t, dtype=torch.int64).repeat_interleave(q).reshape(1, -1).to(dev)
     valid = torch.ones_like(t_idx, dtype=torch.bool)
     with torch.inference_mode():
-        res = render_mod.render(sigma, o_t, e_t, t_idx, valid, grid,
-                                early_stop_eps=EARLY_STOP_EPS)
+        eps = (render_mod.MEDIAN_EARLY_STOP_EPS if depth_estimate == "median"
+               else EARLY_STOP_EPS)
+        res = render_mod.render(sigma, o_t, e_t, t_idx, valid, grid, early_stop_eps=eps)
     depth = res.estimate(depth_estimate)[0].float().cpu().numpy().reshape(n_t, q)
     d_exit = res.d_exit[0].float().cpu().numpy().reshape(n_t, q)
     entered = res.valid[0].cpu().numpy().reshape(n_t, q)
