@@ -7,8 +7,10 @@ then `evaluate` of models/cpu-1s.pt and both baselines (paper protocol, no pictu
 as a user runs it, in a fresh process, on 2 and on --samples N samples. The time per
 sample is (T(N) - T(2)) / (N - 2): start-up (imports, the first bag read, starting the
 workers) left out. Timed in this process (``--workers 1``, every core) and in one
-worker per core (``--workers 0``), the two alternated --repeats times, since the cores'
-speed drifts on a shared machine; each run and the medians are kept.
+worker per core (``--workers <cores>``, what the default ``--workers 0`` picks for a
+whole drive; named here, since auto keeps a 2-sample run in one process), the two
+alternated --repeats times, since the cores' speed drifts on a shared machine; each
+run and the medians are kept.
 
     .venv/bin/python bench/bench_evaluate.py [--repeats N] [--samples N]
 """
@@ -62,7 +64,7 @@ def run(repeats: int = 2, samples: int = 10) -> dict:
         convert_s = _cli("convert", "pcd", str(tmp / "scans"), "--out", str(bag), "--rate", "10",
                          "--overwrite", "--quiet", log=tmp / "convert.log")
         load_before = round(os.getloadavg()[0], 2)
-        modes = {"workers_1": 1, "workers_auto": 0}
+        modes = {"workers_1": 1, "workers_per_core": len(os.sched_getaffinity(0))}
         runs: dict[str, list[dict]] = {name: [] for name in modes}
         for r in range(repeats):
             for name, workers in modes.items():
@@ -79,9 +81,9 @@ def run(repeats: int = 2, samples: int = 10) -> dict:
         "checkpoint": CHECKPOINT.name, "samples": samples, "repeats": repeats,
         "convert_s": round(convert_s, 1),
         **{name: {"s_per_sample_median": medians[name], "runs": runs[name]} for name in runs},
-        "speedup_workers": round(medians["workers_1"] / medians["workers_auto"], 2),
+        "speedup_workers": round(medians["workers_1"] / medians["workers_per_core"], 2),
         "target_s_per_sample": TARGET_S_PER_SAMPLE,
-        "meets_target": medians["workers_auto"] <= TARGET_S_PER_SAMPLE,
+        "meets_target": medians["workers_per_core"] <= TARGET_S_PER_SAMPLE,
         "cores": len(os.sched_getaffinity(0)),
         "load_1min_before": load_before, "load_1min_after": round(os.getloadavg()[0], 2),
     }}

@@ -11,7 +11,6 @@ from occ_forecast_ros.io.bags import BagWriter
 from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.config import Config, GridConfig
 from occ_forecast_ros.convert.argoverse2 import convert_argoverse2
-from occ_forecast_ros.evaluation.workers import MAX_AUTO_WORKERS, usable_cores
 from occ_forecast_ros.convert.kitti import (convert_kitti, lidar_poses, read_calib_tr, read_poses,
                                             read_scan)
 
@@ -46,8 +45,10 @@ def test_evaluate_on_converted_kitti(kitti_dir, tmp_path, capsys):
                        "--out", str(tmp_path / "eval"), str(bag)], capsys)
     # 6 scans, 2 in / 2 out: t0 = scans 1, 2, 3.
     assert report["samples"] == 3
-    # 2 future scans of about 120k returns: scored in one worker per core (--workers 0)
-    assert report["workers"]["processes"] == min(usable_cores(), MAX_AUTO_WORKERS), report
+    # Samples of 2 real scans (about 240k returns) but only 3 of them: scored here, since
+    # workers would start slower than these score (--workers 0, workers.plan_workers)
+    assert report["workers"]["processes"] == 1
+    assert "about 2 samples, under 8" in report["workers"]["note"], report["workers"]
     for method in ("model", "ray_tracing", "voxel_ray_tracing"):
         for horizon in ("0.1", "0.2"):
             row = report[method][horizon]

@@ -10,7 +10,9 @@ the Chamfer distances, the occupancy scores against ground truth and the breakdo
 from __future__ import annotations
 
 import json
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 import torch
 
@@ -19,7 +21,8 @@ from helpers.configs import tiny_config
 from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.config import ConfigError
 from occ_forecast_ros.evaluation.evaluate import evaluate
-from occ_forecast_ros.evaluation.workers import AUTO_MIN_RAYS, auto_workers, usable_cores
+from occ_forecast_ros.evaluation.workers import (AUTO_MIN_RAYS, AUTO_MIN_SAMPLES, auto_workers,
+                                                 expected_samples, plan_workers, usable_cores)
 from occ_forecast_ros.learning.checkpoint import load_checkpoint
 from occ_forecast_ros.sim.simulate import simulate
 
@@ -102,3 +105,29 @@ def test_bad_worker_counts_are_refused(bag, tmp_path, capsys):
     with pytest.raises(ConfigError, match="--workers -2"):
         auto_workers(-2)
     assert auto_workers(0) == min(usable_cores(), 8) and auto_workers(3) == 3
+
+
+def test_auto_starts_workers_for_many_large_samples_only(bag, tmp_path):
+    def sample(rays):
+        return SimpleNamespace(output_points=np.zeros((rays, 4), np.float32))
+
+    large, small = sample(AUTO_MIN_RAYS), sample(AUTO_MIN_RAYS - 1)
+    plan = plan_workers(0, large, None, "cpu", None, False, 0, expected=AUTO_MIN_SAMPLES)
+    assert plan.processes == auto_workers(0) or "one core" in plan.note
+    assert plan_workers(0, small, None, "cpu", None, False, 0, expected=100).processes == 1
+    few = plan_workers(0, large, None, "cpu", None, False, 0, expected=AUTO_MIN_SAMPLES - 1)
+    assert few.processes == 1 and f"under {AUTO_MIN_SAMPLES}" in few.note
+    # an explicit count is kept whatever the samples (one sample aside)
+    assert plan_workers(3, small, None, "cpu", None, False, 0, expected=1).processes == 3
+    assert plan_workers(3, large, None, "cpu", None, False, 1).processes == 1
+
+
+def test_expected_samples_is_near_the_count(bag, tmp_path):
+    report = evaluate([bag], SMALL, tmp_path, None, n_plots=0, progress=False, workers=1)
+    from occ_forecast_ros.core.samples import frames_from_bag
+    from occ_forecast_ros.evaluation.evaluate import bag_samples
+
+    first = next(iter(bag_samples(frames_from_bag(bag, None, SMALL.grid), SMALL, "gt", 1)))
+    estimate = expected_samples(first, [bag], 1, 0)
+    assert abs(estimate - report["samples"]) <= 2, (estimate, report["samples"])
+    assert expected_samples(first, [bag], 1, 3) == 3  # --max-samples caps it

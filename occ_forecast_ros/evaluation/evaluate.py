@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 import sys
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -58,7 +59,8 @@ from .metrics import METRIC_NAMES, PROTOCOLS, format_table, json_safe
 from .occupancy_metrics import format_occupancy_table
 from .classes import format_class_tables
 from .scoring import Scores, score_sample
-from .workers import WorkerSetup, auto_workers, plan_workers, score_in_workers
+from .workers import (WorkerSetup, auto_workers, expected_samples, plan_workers,
+                      score_in_workers)
 from .predictors import (METHOD_LABELS, PastReturnsPredictor, Predictor, labelled,
                          predictors_for)
 from ..core.engines import Selection
@@ -171,7 +173,9 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     samples = log_samples()
     first = next(samples, None)
     plan = plan_workers(workers, first[2] if first else None, given_methods, device, engine,
-                        by_class, max_samples)
+                        by_class, max_samples,
+                        expected_samples(first[2], bag_paths, stride, max_samples)
+                        if first and workers == 0 else math.inf)
     if progress and plan.processes > 1:
         print(f"scoring in {plan.processes} worker processes", file=sys.stderr, flush=True)
     samples = itertools.chain([first] if first else [], samples)

@@ -20,6 +20,7 @@ this module imports neither at the top.
 from __future__ import annotations
 
 import io
+import math
 import os
 from collections import deque
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -30,8 +31,9 @@ from typing import Any, Iterable, Iterator
 
 from ..config import Config, ConfigError
 
-__all__ = ["AUTO_MIN_RAYS", "MAX_AUTO_WORKERS", "WorkerPlan", "WorkerSetup", "auto_workers",
-           "plan_workers", "usable_cores", "score_in_workers"]
+__all__ = ["AUTO_MIN_RAYS", "AUTO_MIN_SAMPLES", "MAX_AUTO_WORKERS", "WorkerPlan", "WorkerSetup",
+           "auto_workers", "expected_samples", "plan_workers", "usable_cores",
+           "score_in_workers"]
 
 #: ``--workers 0`` starts one worker per core, at most this many (each holds a model and
 #: a few samples of 600k past returns: about 1 GB).
@@ -40,6 +42,9 @@ MAX_AUTO_WORKERS = 8
 #: to score (a real 64-beam drive: about 600k). Starting a worker takes a few seconds
 #: (its imports), scoring a sample of 100k returns about one.
 AUTO_MIN_RAYS = 100_000
+#: ... and when the logs hold at least this many samples (estimated from the first):
+#: fewer are scored before the workers' start-up has paid for itself.
+AUTO_MIN_SAMPLES = 8
 
 
 def usable_cores() -> int:
@@ -72,18 +77,38 @@ class WorkerPlan:
         return {"processes": self.processes, "threads_each": threads, "note": self.note}
 
 
+def expected_samples(first: Any, bags: Iterable[Path], stride: int, max_samples: int) -> float:
+    """
+    Estimate how many samples the logs give, from the first sample's time span.
+
+    A log of N clouds over D seconds gives about N (1 - span / D) / stride sample windows
+    of span seconds (the first sample's oldest input to its last future scan).
+    """
+    from ..io.bags import BagReader
+
+    span_s = (int(first.output_stamps_ns[-1]) - int(first.input_stamps_ns[0])) * 1e-9
+    total = 0.0
+    for bag in bags:
+        reader = BagReader(bag, require_odometry=False)
+        if reader.duration_s > 0:
+            total += reader.frame_count * max(0.0, 1.0 - span_s / reader.duration_s) / stride
+    return min(total, max_samples) if max_samples else total
+
+
 def plan_workers(requested: int, first: Any, methods: Any, device: Any, engine: Any,
-                 by_class: bool, max_samples: int) -> WorkerPlan:
+                 by_class: bool, max_samples: int, expected: float = math.inf) -> WorkerPlan:
     """
     Decide where an evaluation's samples are scored.
 
     ``requested``: evaluate's ``workers`` (0: auto, 1: this process, N: N workers);
-    ``first``: the first sample (None: there is none). Workers build the default methods
+    ``first``: the first sample (None: there is none); ``expected``: how many samples
+    there are (expected_samples). Workers build the default methods
     themselves (the model, the model with the past returns, both baselines) on the CPU
     with the torch engine, so given ``methods`` (they may keep state across samples), a
     GPU (shared badly between processes), another engine (compiled in this process) and
     ``by_class`` (labels read along the bag) keep the samples here. Auto starts workers
-    only for samples of at least AUTO_MIN_RAYS future returns.
+    only for samples of at least AUTO_MIN_RAYS future returns, and at least
+    AUTO_MIN_SAMPLES of them.
     """
     import torch
 
@@ -103,6 +128,9 @@ def plan_workers(requested: int, first: Any, methods: Any, device: Any, engine: 
         if rays < AUTO_MIN_RAYS:
             why = (f"small samples ({rays} future returns, under {AUTO_MIN_RAYS}): scored "
                    "faster than workers start")
+        elif expected < AUTO_MIN_SAMPLES:
+            why = (f"about {expected:.0f} samples, under {AUTO_MIN_SAMPLES}: scored faster than "
+                   "workers start")
         elif auto_workers(0) == 1:
             why = "one core"
     if why:

@@ -194,6 +194,7 @@ class BagReader:
         try:
             self._topics = {name: (info.msgtype or "", int(info.msgcount))
                             for name, info in reader.topics.items()}
+            self.duration_s = float(reader.duration) * 1e-9  # first to last message
         except _read_errors() as exc:
             raise BagError(f"{self.name}: cannot read the bag's topics: {exc}") from None
         finally:
