@@ -20,7 +20,8 @@ from helpers.checkpoints import make_checkpoint
 from helpers.configs import tiny_config
 from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.config import ConfigError
-from occ_forecast_ros.evaluation.evaluate import evaluate
+from occ_forecast_ros.core.samples import frames_from_bag
+from occ_forecast_ros.evaluation.evaluate import bag_samples, evaluate
 from occ_forecast_ros.evaluation.workers import (AUTO_MIN_RAYS, AUTO_MIN_SAMPLES, auto_workers,
                                                  expected_samples, plan_workers, usable_cores)
 from occ_forecast_ros.learning.checkpoint import load_checkpoint
@@ -122,12 +123,8 @@ def test_auto_starts_workers_for_many_large_samples_only(bag, tmp_path):
     assert plan_workers(3, large, None, "cpu", None, False, 1).processes == 1
 
 
-def test_expected_samples_is_near_the_count(bag, tmp_path):
-    report = evaluate([bag], SMALL, tmp_path, None, n_plots=0, progress=False, workers=1)
-    from occ_forecast_ros.core.samples import frames_from_bag
-    from occ_forecast_ros.evaluation.evaluate import bag_samples
-
-    first = next(iter(bag_samples(frames_from_bag(bag, None, SMALL.grid), SMALL, "gt", 1)))
-    estimate = expected_samples(first, [bag], 1, 0)
-    assert abs(estimate - report["samples"]) <= 2, (estimate, report["samples"])
-    assert expected_samples(first, [bag], 1, 3) == 3  # --max-samples caps it
+def test_expected_samples_is_near_the_count(bag):
+    samples = list(bag_samples(frames_from_bag(bag, None, SMALL.grid), SMALL, "gt", 1))
+    estimate = expected_samples(samples[0], [bag], 1, 0)
+    assert abs(estimate - len(samples)) <= 2, (estimate, len(samples))
+    assert expected_samples(samples[0], [bag], 1, 3) == 3  # --max-samples caps it
