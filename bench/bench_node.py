@@ -25,6 +25,9 @@ Each has:
 * dropped_frames: clouds whose inference was skipped because a newer one arrived first
   (the node's /diagnostics).
 * rss_mb: the node's peak resident memory during the run (/proc/<pid>/status).
+* engine: the network's engine as the node chose it, and why.
+Each runs from an empty int8 cache, as a node's first start on a machine; where the node
+calibrates int8 live, both run once more loading the network it saved (measure_both).
 The machine is shared: the 1-minute load average before and after is reported.
 """
 from __future__ import annotations
@@ -116,11 +119,27 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
 
 
 def measure_both(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
-                 extra_params: dict[str, str] | None = None) -> dict:
-    """{"node": {"bev_only": ..., "all_outputs": ..., and the all-outputs figures}}."""
-    bev_only = measure(checkpoint, bag, rate, extra_params, outputs=BEV_OUTPUTS)
-    all_outputs = measure(checkpoint, bag, rate, extra_params)
-    return {"node": {**all_outputs, "bev_only": bev_only, "all_outputs": all_outputs}}
+                 extra_params: dict[str, str] | None = None, saved_int8: bool = True) -> dict:
+    """
+    {"node": {"bev_only": ..., "all_outputs": ..., and the all-outputs figures}}.
+
+    Both are a first start: the node's int8 cache (parameter int8_cache_dir) is an empty
+    folder. Where the node calibrated int8 live and saved it, and ``saved_int8``, both
+    run again as a later start would, loading that network: "bev_only_int8_saved" and
+    "all_outputs_int8_saved".
+    """
+    params = dict(extra_params or {})
+    with tempfile.TemporaryDirectory() as cache:
+        first = {"int8_cache_dir": str(Path(cache) / "first"), **params}
+        bev_only = measure(checkpoint, bag, rate, first, outputs=BEV_OUTPUTS)
+        later = {"int8_cache_dir": str(Path(cache) / "later"), **params}
+        all_outputs = measure(checkpoint, bag, rate, later)
+        node = {**all_outputs, "bev_only": bev_only, "all_outputs": all_outputs}
+        if saved_int8 and ", saved to " in all_outputs["engine"]["engine_reason"]:
+            node["bev_only_int8_saved"] = measure(checkpoint, bag, rate, later,
+                                                  outputs=BEV_OUTPUTS)
+            node["all_outputs_int8_saved"] = measure(checkpoint, bag, rate, later)
+    return {"node": node}
 
 
 def run() -> dict:

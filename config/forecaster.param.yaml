@@ -30,10 +30,14 @@
     #   then fails; auto: see live_int8)
     calibration_bag: ""
     # precision auto without a calibration_bag, on a CPU OpenVINO runs int8 on: calibrate int8
-    #   on the first 8 sweeps' own input grids in the background (10-20 s on 2 cores,
+    #   on the first 8 sweeps' own input grids in the background (about 5 s on 2 cores,
     #   forecasting goes on), time it against the running engine in the node and keep the
     #   faster (/diagnostics engine, engine_reason)
     live_int8: true
+    # live_int8 saves the int8 network it calibrated here, one entry per network and
+    #   OpenVINO/NNCF version, and the next start loads it instead of calibrating again; empty
+    #   = $ROS_HOME/occ_forecast_ros/int8 (~/.ros/...), none = keep nothing
+    int8_cache_dir: ""
     # ---- life cycle
     # configure and activate at start-up (a lifecycle manager is not needed); false = stay
     #   unconfigured until a manager calls change_state

@@ -7,6 +7,7 @@ the faster; every forecast meanwhile comes out, and a failed quantization is nam
 """
 from __future__ import annotations
 
+import re
 from functools import partial
 
 import numpy as np
@@ -59,11 +60,14 @@ def forecast_until_decided(fc: Forecaster, first: int, limit: int = 40) -> list:
 
 
 @needs_int8
-def test_int8_is_calibrated_on_the_first_sweeps_and_kept_when_faster():
+def test_int8_is_calibrated_on_the_first_sweeps_and_kept_when_faster(monkeypatch):
     fc = auto_forecaster()
     started = fc.selection
     assert fc.live_int8 is not None and fc.live_int8.state == "collecting"
     assert live_int8.INT8 not in started.times_ms  # no bag: auto could not time int8
+    # The start-up selection's ONNX export is quantized; the model is not exported again.
+    assert started.onnx_model
+    monkeypatch.setattr(engines, "export_onnx", lambda *a: pytest.fail("exported again"))
     fc.live_int8 = live_int8.LiveInt8(fc.model, started, count=3, trial_passes=2)
     for k in range(3):
         fc.add_frame(frame(k))
@@ -75,7 +79,8 @@ def test_int8_is_calibrated_on_the_first_sweeps_and_kept_when_faster():
     assert {f"{n} (in the node)" for n in timed} <= set(sel.times_ms)
     faster = min(timed, key=lambda n: sel.times_ms[f"{n} (in the node)"])
     assert sel.engine.name == faster
-    assert sel.reason.startswith(f"{faster}: faster than ") and "first 3 sweeps" in sel.reason
+    assert sel.reason.startswith(f"{faster}: faster than ")
+    assert re.search(r"first 3 sweeps in \d+\.\d s \(", sel.reason), sel.reason
     assert sel.reason.endswith(started.reason)
     for out in forecasts:  # every forecast came out, whichever engine made it
         assert out.sigma.shape[0] == 2 and np.all(out.sigma >= 0)
@@ -96,6 +101,66 @@ def test_a_failed_quantization_keeps_the_engine_and_says_why(monkeypatch):
     forecast_until_decided(fc, 3)
     assert fc.engine is started.engine
     assert fc.selection.failed[live_int8.INT8] == "RuntimeError: NNCF statistics failed"
+
+
+@needs_int8
+def test_the_calibrated_network_is_saved_and_the_next_start_times_it_at_once(tmp_path):
+    first = auto_forecaster()
+    calibrated = first.live_int8 = live_int8.LiveInt8(first.model, first.selection, count=3,
+                                                      trial_passes=2, cache_dir=tmp_path)
+    for k in range(3):
+        first.add_frame(frame(k))
+    forecast_until_decided(first, 3)
+    entry, = tmp_path.iterdir()
+    assert sorted(p.name for p in entry.iterdir()) == ["network.bin", "network.xml"]
+    assert "first 3 sweeps in " in first.selection.reason
+    assert f", saved to {entry} (" in first.selection.reason
+
+    # The next start on the same network: no sweep collected, no quantization, the saved
+    # int8 timed against the running engine from the first forecast on.
+    second = auto_forecaster(int8_cache_dir=tmp_path)
+    saved = second.live_int8
+    assert saved.state == "trial" and saved.from_cache and saved.cache.entry == entry
+    x = engines.example_input(tiny_config(), seed=3)
+    assert torch.equal(saved.int8(x), calibrated.int8(x))  # the same int8 network
+    for k in range(3):
+        second.add_frame(frame(k))
+    forecasts = forecast_until_decided(second, 3)
+    assert len(forecasts) == 2 * live_int8.TRIAL_PASSES  # no forecast spent collecting
+    assert f"int8 calibrated at an earlier start ({entry})" in second.selection.reason
+    assert list(tmp_path.iterdir()) == [entry]  # nothing saved twice, no staging left
+
+
+@needs_int8
+def test_a_saved_network_that_does_not_load_is_calibrated_and_saved_again(tmp_path):
+    fc = auto_forecaster()
+    cache = live_int8.Int8Cache(tmp_path, fc.selection.onnx_model)
+    cache.entry.mkdir()
+    cache.xml.write_text("<net>torn")
+    fc.live_int8 = live_int8.LiveInt8(fc.model, fc.selection, count=3, trial_passes=2,
+                                      cache_dir=tmp_path)
+    assert fc.live_int8.state == "collecting"
+    for k in range(3):
+        fc.add_frame(frame(k))
+    forecast_until_decided(fc, 3)
+    assert "(the one saved did not load: " in fc.selection.reason
+    assert f", saved to {cache.entry}" in fc.selection.reason
+    assert live_int8.Int8Cache(tmp_path, fc.selection.onnx_model).load() is not None
+
+
+@needs_int8
+def test_a_cache_folder_that_cannot_be_written_leaves_int8_running_and_says_so(tmp_path):
+    blocked = tmp_path / "a_file"
+    blocked.write_text("not a folder")
+    fc = auto_forecaster()
+    fc.live_int8 = live_int8.LiveInt8(fc.model, fc.selection, count=3, trial_passes=2,
+                                      cache_dir=blocked)
+    for k in range(3):
+        fc.add_frame(frame(k))
+    forecast_until_decided(fc, 3)
+    assert live_int8.INT8 + " (in the node)" in fc.selection.times_ms  # int8 was timed
+    assert re.search(rf", not saved to {re.escape(str(blocked))}/\w+ \((FileExistsError|"
+                     rf"NotADirectoryError): ", fc.selection.reason), fc.selection.reason
 
 
 def test_not_wanted_when_int8_was_timed_named_or_turned_off():

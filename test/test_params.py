@@ -87,3 +87,14 @@ def test_bad_values_name_the_parameter(name, value, message):
     with pytest.raises(ValueError) as err:
         params_mod.check_values(values)
     assert str(err.value).startswith(f"parameter {name} = ") and message in str(err.value)
+
+
+def test_int8_cache_dir_defaults_under_ros_home_and_none_keeps_nothing(monkeypatch, tmp_path):
+    monkeypatch.setenv("ROS_HOME", str(tmp_path))
+    assert params_mod.int8_cache_dir("") == str(tmp_path / "occ_forecast_ros" / "int8")
+    monkeypatch.delenv("ROS_HOME")
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert params_mod.int8_cache_dir("") == str(tmp_path / "home" / ".ros" / "occ_forecast_ros"
+                                            / "int8")
+    assert params_mod.int8_cache_dir("none") is None and params_mod.int8_cache_dir("None") is None
+    assert params_mod.int8_cache_dir("/data/int8") == "/data/int8"

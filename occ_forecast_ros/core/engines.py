@@ -18,8 +18,9 @@ also run in
 `select_engine` with backend and precision "auto" times a few passes of every candidate
 the machine runs (interleaved, after a warm-up, within a time budget) and keeps the
 fastest; a candidate that fails to build is skipped and named, and torch fp32 is always
-there. Nothing is cached on disk: the choice is made again at every start-up, since the
-machine (and its load) is part of the answer. `cpu_features` reads the CPU's instruction
+there. The choice is made again at every start-up, since the machine (and its load) is
+part of the answer; only an int8 network calibrated in the node is kept on disk for the
+next start (core/int8_cache.py). `cpu_features` reads the CPU's instruction
 sets from /proc/cpuinfo (AVX2, AVX-512, AVX512-BF16, AMX, VNNI), which decide which
 precisions are candidates; the report of a selection carries them.
 
@@ -169,11 +170,16 @@ def export_onnx(model: torch.nn.Module, example: torch.Tensor) -> bytes:
 
 
 class OpenVinoEngine(Engine):
-    """The ONNX graph compiled by OpenVINO for the CPU (fp32, bf16, or NNCF int8)."""
+    """
+    The ONNX graph compiled by OpenVINO for the CPU (fp32, bf16, or NNCF int8).
+
+    ``source``: the ONNX export (bytes; int8 is quantized here on ``calibration``), or the
+    path of an OpenVINO IR ``.xml`` that :meth:`save` wrote (int8 already quantized).
+    """
 
     backend = "openvino"
 
-    def __init__(self, onnx_model: bytes, precision: str = "fp32", threads: int = 0,
+    def __init__(self, source: bytes | Path, precision: str = "fp32", threads: int = 0,
                  calibration: Sequence[np.ndarray] | None = None):
         import openvino as ov  # optional: only where this engine is built
 
@@ -185,9 +191,13 @@ class OpenVinoEngine(Engine):
         if precision == "bf16" and "BF16" not in caps:
             raise EngineError(f"backend openvino precision bf16: this CPU computes no bf16 "
                               f"natively (OpenVINO's capabilities: {', '.join(caps)})")
-        model = core.read_model(onnx_model)
-        if precision == "int8":
-            model = quantize_int8(model, calibration)
+        if isinstance(source, bytes):
+            model = core.read_model(source)
+            if precision == "int8":
+                model = quantize_int8(model, calibration)
+        else:
+            model = core.read_model(str(source))
+        self.model = model  # what is compiled, and what save() writes
         config: dict[str, Any] = {"PERFORMANCE_HINT": "LATENCY", "NUM_STREAMS": 1,
                                   "INFERENCE_PRECISION_HINT": "bf16" if precision == "bf16"
                                   else "f32"}
@@ -196,6 +206,12 @@ class OpenVinoEngine(Engine):
         self.compiled = core.compile_model(model, "CPU", config)
         self.request = self.compiled.create_infer_request()
         self.precision = precision
+
+    def save(self, xml: Path) -> None:
+        """Write the compiled graph as an OpenVINO IR (``xml`` and the ``.bin`` beside it)."""
+        import openvino as ov
+
+        ov.save_model(self.model, str(xml), compress_to_fp16=False)
 
     def __call__(self, occupancy: torch.Tensor) -> torch.Tensor:
         x = occupancy.detach().to("cpu", torch.float32).contiguous().numpy()
@@ -236,6 +252,12 @@ class OnnxRuntimeEngine(Engine):
         self.session = ort.InferenceSession(onnx_model, options,
                                             providers=["CPUExecutionProvider"])
         self.precision = precision
+
+    def save(self, xml: Path) -> None:
+        """Write the compiled graph as an OpenVINO IR (``xml`` and the ``.bin`` beside it)."""
+        import openvino as ov
+
+        ov.save_model(self.model, str(xml), compress_to_fp16=False)
 
     def __call__(self, occupancy: torch.Tensor) -> torch.Tensor:
         x = occupancy.detach().to("cpu", torch.float32).contiguous().numpy()
@@ -279,6 +301,8 @@ class Selection:
 
     reason: one line (what was asked, what won). times_ms: median ms per pass of each
     candidate timed ("backend precision" -> ms). failed: candidate -> why it did not build.
+    onnx_model: the network's ONNX export when one was made, so that an engine built
+    later (int8 calibrated live) need not export it again.
     """
 
     engine: Engine
@@ -287,6 +311,7 @@ class Selection:
     cpu: CpuFeatures
     times_ms: dict[str, float] = field(default_factory=dict)
     failed: dict[str, str] = field(default_factory=dict)
+    onnx_model: bytes | None = field(default=None, repr=False)
 
     @property
     def backend(self) -> str:
@@ -431,11 +456,12 @@ def select_engine(model: torch.nn.Module, example: torch.Tensor, backend: str = 
     if len(engines) == 1:
         (name, engine), = engines.items()
         why = "asked for" if "auto" not in asked else "the only candidate here"
-        return Selection(engine, asked, f"{name}: {why}", cpu, failed=failed)
+        return Selection(engine, asked, f"{name}: {why}", cpu, failed=failed,
+                         onnx_model=onnx_model)
     times = time_engines(engines, example, budget_s=budget_s)
     best = min(times, key=times.get)
     reason = f"{best}: fastest of {len(times)} measured here"
-    return Selection(engines[best], asked, reason, cpu, times, failed)
+    return Selection(engines[best], asked, reason, cpu, times, failed, onnx_model)
 
 
 # ---------------------------------------------------------------------- inputs

@@ -180,7 +180,7 @@ class ForecasterOptions:
     backend, precision: the network's engine and arithmetic (core/engines.py; "auto" =
         the fastest candidate measured at start-up).
     calibration_bags: bags whose first samples calibrate int8 (precision "int8").
-    live_int8: see the Forecaster.
+    live_int8, int8_cache_dir: see the Forecaster.
     num_threads: torch and numba CPU threads (runtime.configure); 0 = leave their setting.
     warm_up: compile the renderer and run the network once before returning, so that
         the first real forecast is not the slow one.
@@ -191,6 +191,7 @@ class ForecasterOptions:
     precision: str = "auto"
     calibration_bags: tuple[str, ...] = ()
     live_int8: bool = True
+    int8_cache_dir: str | None = None
     num_threads: int = 0
     sensor: str | None = None
     forecast_period_s: float = 0.0
@@ -230,6 +231,8 @@ class Forecaster:
     live_int8: with precision auto, no calibration and a CPU OpenVINO runs int8 on, calibrate
         int8 on the first forecasts' own input grids and keep it if it runs faster here
         (online/live_int8.py); ``selection`` then says so.
+    int8_cache_dir: where live int8 keeps the network it calibrated, and looks for one
+        calibrated at an earlier start (core/int8_cache.py); None = nowhere.
     self_check_rays: > 0 remembers forecasts so that ``run_self_check`` can score each
         against the sweep that arrives at its horizon, with that many of the sweep's rays,
         beside the paper's ray tracing (self_check.SelfCheck; ``self_check.summary()`` has
@@ -257,7 +260,8 @@ class Forecaster:
                  free_space: str = "carve", sensor_height_m: float | None = None,
                  past_returns: bool = False, backend: str = "torch",
                  engine: "engines_mod.Selection | None" = None,
-                 calibration: Sequence[np.ndarray] | None = None, live_int8: bool = True):
+                 calibration: Sequence[np.ndarray] | None = None, live_int8: bool = True,
+                 int8_cache_dir: str | Path | None = None):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of "
                              f"{', '.join(MOTION_MODELS)}")
@@ -278,7 +282,8 @@ class Forecaster:
             # Only a selection made here: the warm-up probe shares the caller's engine.
             wanted = live_int8 and live_int8_mod.wanted(engine, self.device)
             self.live_int8 = (live_int8_mod.LiveInt8(self.model, engine,
-                                                     threads=torch.get_num_threads())
+                                                     threads=torch.get_num_threads(),
+                                                     cache_dir=int8_cache_dir)
                               if wanted else None)
         else:
             self.live_int8 = None
@@ -369,7 +374,8 @@ class Forecaster:
             self_check_rays=options.self_check_rays, depth_estimate=options.depth_estimate,
             free_space=options.free_space, sensor_height_m=options.sensor_height or None,
             past_returns=options.past_returns, backend=options.backend,
-            calibration=calibration, live_int8=options.live_int8)
+            calibration=calibration, live_int8=options.live_int8,
+            int8_cache_dir=options.int8_cache_dir)
         forecaster.checkpoint_path = path
         if options.warm_up:
             forecaster.warm_up()

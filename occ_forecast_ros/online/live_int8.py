@@ -7,11 +7,15 @@ only considers it when the node is given a bag of the sensor's drives
 build, and this keeps the network inputs of its first ``count`` forecasts, which are the
 sensor's own grids. Once it has them:
 
-1. a background thread quantizes the network on them (NNCF: 10-20 s on 2 cores, while
-   the node goes on forecasting with the engine it has);
+1. a background thread quantizes the network on them (NNCF, on the ONNX export the
+   start-up selection made: seconds on 2 cores, while the node goes on forecasting with
+   the engine it has);
 2. the next forecasts alternate the running engine and the int8 one, ``trial_passes``
    each, so that both are timed under the node's real load;
 3. the faster one stays (``Selection.reason`` says which, with both medians).
+
+With an ``Int8Cache`` the quantized network is saved once calibrated, and a later start
+on the same network loads it and begins at step 2 (core/int8_cache.py).
 
 Every forecast is made either way: int8 is within 1 % of fp32 (engines.INT8_WITHIN_BOUND),
 and a failed quantization leaves the running engine, its reason recorded in
@@ -22,12 +26,15 @@ from __future__ import annotations
 import dataclasses
 import statistics
 import threading
+import time
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 import torch
 
 from ..core import engines as engines_mod
+from ..core.int8_cache import Int8Cache
 
 #: Input grids to calibrate on (engines.calibration_inputs uses as many from a bag).
 CALIBRATION_COUNT = 8
@@ -50,7 +57,7 @@ class LiveInt8:
 
     def __init__(self, model: torch.nn.Module, selection: engines_mod.Selection, *,
                  threads: int = 0, count: int = CALIBRATION_COUNT,
-                 trial_passes: int = TRIAL_PASSES):
+                 trial_passes: int = TRIAL_PASSES, cache_dir: str | Path | None = None):
         self.model = model
         self.selection = selection
         self.threads = threads
@@ -61,10 +68,26 @@ class LiveInt8:
         self.error: str | None = None
         self._thread: threading.Thread | None = None
         self._trial: dict[str, list[float]] = {}
+        self.calibration_s: float | None = None  # the quantization thread's wall time
+        # Where the int8 network came from or went, for the reason ("" = not cached).
+        self.cache_note = ""
+        self.cache = (Int8Cache(cache_dir, selection.onnx_model)
+                      if cache_dir is not None and selection.onnx_model else None)
+        self.from_cache = False
+        if self.cache is not None:
+            try:
+                self.int8 = self.cache.load(threads)
+            except Exception as exc:  # a torn or foreign entry: calibrate and save again
+                self.cache.discard()
+                self.cache_note = (f" (the one saved did not load: "
+                                   f"{type(exc).__name__}: {exc})")
+            self.from_cache = self.int8 is not None
 
     @property
     def state(self) -> str:
         """Return the stage: collecting, calibrating, trial or done."""
+        if self.from_cache:
+            return "trial"
         if self._thread is None:
             return "collecting"
         if self._thread.is_alive():
@@ -110,13 +133,22 @@ class LiveInt8:
         self.grids = []
 
         def quantize() -> None:
+            start = time.perf_counter()
             try:
                 self.int8 = engines_mod.build_engine(
                     self.model, example, "openvino", "int8", threads=self.threads,
-                    calibration=grids)
+                    calibration=grids, onnx_model=self.selection.onnx_model)
             except Exception as exc:  # EngineError, or NNCF / OpenVINO failures
                 self.error = str(exc) if isinstance(exc, engines_mod.EngineError) else (
                     f"{type(exc).__name__}: {exc}")
+            self.calibration_s = time.perf_counter() - start
+            if self.int8 is not None and self.cache is not None:
+                try:
+                    self.cache.save(self.int8)
+                    self.cache_note = f", saved to {self.cache.entry}{self.cache_note}"
+                except Exception as exc:  # a read-only or full disk: the node goes on
+                    self.cache_note = (f", not saved to {self.cache.entry} "
+                                       f"({type(exc).__name__}: {exc}){self.cache_note}")
 
         self._thread = threading.Thread(target=quantize, name="live-int8", daemon=True)
         self._thread.start()
@@ -127,9 +159,12 @@ class LiveInt8:
         best = min(medians, key=medians.get)
         engine = self.int8 if best == INT8 else self.selection.engine
         times = ", ".join(f"{n} {medians[n]:.1f} ms" for n in sorted(medians, key=medians.get))
+        origin = (f"int8 calibrated at an earlier start ({self.cache.entry})"
+                  if self.from_cache else
+                  f"int8 calibrated on its first {self.count} sweeps in "
+                  f"{self.calibration_s:.1f} s{self.cache_note}")
         reason = (f"{best}: faster than {running if best == INT8 else INT8} in the node, "
-                  f"int8 calibrated on its first {self.count} sweeps ({times}); at start-up: "
-                  f"{self.selection.reason}")
+                  f"{origin} ({times}); at start-up: {self.selection.reason}")
         return dataclasses.replace(self.selection, engine=engine, reason=reason,
                                    times_ms={**self.selection.times_ms,
                                              **{f"{n} (in the node)": v

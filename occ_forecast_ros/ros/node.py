@@ -288,7 +288,7 @@ class ForecasterNode(LifecycleNode):
         options = ForecasterOptions(
             device=p.device, backend=p.backend, precision=p.precision,
             calibration_bags=(p.calibration_bag,) if p.calibration_bag else (),
-            live_int8=p.live_int8,
+            live_int8=p.live_int8, int8_cache_dir=params_mod.int8_cache_dir(p.int8_cache_dir),
             num_threads=p.num_threads,
             sensor=p.sensor or None, forecast_period_s=p.forecast_period_s,
             motion_model=p.motion_model, max_history_frames=p.max_history_frames,

@@ -79,8 +79,13 @@ SECTIONS: tuple[tuple[str, tuple[ParamSpec, ...]], ...] = (
         ParamSpec("live_int8", True,
                   "precision auto without a calibration_bag, on a CPU OpenVINO runs int8 on: "
                   "calibrate int8 on the first 8 sweeps' own input grids in the background "
-                  "(10-20 s on 2 cores, forecasting goes on), time it against the running "
+                  "(about 5 s on 2 cores, forecasting goes on), time it against the running "
                   "engine in the node and keep the faster (/diagnostics engine, engine_reason)"),
+        ParamSpec("int8_cache_dir", "",
+                  "live_int8 saves the int8 network it calibrated here, one entry per network "
+                  "and OpenVINO/NNCF version, and the next start loads it instead of "
+                  "calibrating again; empty = $ROS_HOME/occ_forecast_ros/int8 (~/.ros/...), "
+                  "none = keep nothing"),
     )),
     ("life cycle", (
         ParamSpec("autostart", True,
@@ -313,6 +318,17 @@ def default_checkpoint() -> Path:
     """models/cpu-1s.pt from the share directory, else the source tree (may not exist)."""
     found = _first_existing(f"models/{DEFAULT_CHECKPOINT_NAME}")
     return found if found is not None else source_root() / "models" / DEFAULT_CHECKPOINT_NAME
+
+
+def int8_cache_dir(value: str) -> str | None:
+    """Parameter int8_cache_dir as a folder: "" = the default under ROS_HOME, none = None."""
+    if value.strip().lower() == "none":
+        return None
+    if not value:
+        from ..core.int8_cache import default_directory  # imports openvino's wrapper lazily
+
+        return str(default_directory())
+    return value
 
 
 # ---------------------------------------------------------------------- generated files

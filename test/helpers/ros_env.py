@@ -6,8 +6,11 @@ this process on that graph.
 """
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import subprocess
+import tempfile
 import time
 from contextlib import contextmanager
 
@@ -24,11 +27,16 @@ _GRAPH_KEYS = ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTA
 
 def isolated_ros_env() -> dict[str, str]:
     """
-    Return the package's isolated ROS environment.
+    Return the package's isolated ROS environment, with a ROS_HOME of its own.
 
-    For the processes under test and the kit's own scripts (with_test_path).
+    For the processes under test and the kit's own scripts (with_test_path). The empty
+    ROS_HOME keeps a node's logs and saved int8 network (int8_cache_dir) out of the
+    user's ~/.ros, and every node under test starts as on a fresh machine.
     """
-    return with_test_path(session.isolated_ros_env())
+    env = with_test_path(session.isolated_ros_env())
+    env["ROS_HOME"] = tempfile.mkdtemp(prefix="occ_test_ros_home_")
+    atexit.register(shutil.rmtree, env["ROS_HOME"], ignore_errors=True)
+    return env
 
 
 @contextmanager
