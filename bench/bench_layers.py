@@ -14,7 +14,13 @@ run() -> {"layers": {...}} for the shipped models/cpu-1s.pt in the form the node
 * total_gmac, forward_ms (the whole network, median), layers_ms (the sum of the rows);
 * candidates: the whole pass of other forms of the network, untrained (speed only),
   timed interleaved with the shipped one: the cpu-1s network before the CPU redesign
-  (3x3 skip and head, deeper blocks 4 and 5) and the shipped one with every width halved.
+  (3x3 skip and head, deeper blocks 4 and 5) and the shipped one with every width
+  scaled by 3/4 or halved;
+* int8: the same candidates in OpenVINO int8 (NNCF, calibrated on 8 samples of
+  bags/sim_train.mcap; the weights are untrained but the arithmetic is the same), timed
+  interleaved, and the shipped network's time per OpenVINO operation (PERF_COUNT) with
+  the kernel that ran it: whether an operation ran in int8 (``_I8``) or fell back to
+  fp32 on this CPU is what bounds the int8 pass.
 
 The shares say which layers a CPU network redesign must cut first; the MACs are exact,
 the times noisy on a shared machine (the 1-minute load average is reported).
@@ -29,6 +35,7 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Callable
 
 REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
@@ -126,9 +133,12 @@ def profile(model: nn.Module, x: torch.Tensor, passes: int) -> tuple[list[dict],
 VARIANTS = {
     "3x3 skip and head, blocks 4-5 of 6 and 5 layers (cpu-1s before 2026-12-20)":
         {"skip_kernel": 3, "head_kernel": 3, "encoder_layers": (2, 2, 3, 6, 5)},
+    "widths x 3/4": {"width_scale": 0.75},
     "widths halved (trained and scored: BENCHMARKS.md \"Network layers\")":
-        {"halve": True},
+        {"width_scale": 0.5},
 }
+CALIBRATION_BAG = REPO / "bags" / "sim_train.mcap"
+INT8_OPS_SHOWN = 20  # the operations that take the most time
 
 
 def candidates(model: nn.Module, config) -> dict[str, nn.Module]:
@@ -137,9 +147,10 @@ def candidates(model: nn.Module, config) -> dict[str, nn.Module]:
     mc = config.model
     for name, change in VARIANTS.items():
         change = dict(change)
-        if change.pop("halve", False):
-            change.update(encoder_widths=tuple(w // 2 for w in mc.encoder_widths),
-                          decoder_widths=tuple(w // 2 for w in mc.decoder_widths))
+        scale = change.pop("width_scale", 1.0)
+        if scale != 1.0:
+            change.update(encoder_widths=tuple(round(w * scale) for w in mc.encoder_widths),
+                          decoder_widths=tuple(round(w * scale) for w in mc.decoder_widths))
         variant = replace(mc, **change)
         if variant == mc:
             continue
@@ -149,7 +160,7 @@ def candidates(model: nn.Module, config) -> dict[str, nn.Module]:
     return out
 
 
-def time_interleaved(models: dict[str, nn.Module], x: torch.Tensor, passes: int
+def time_interleaved(models: dict[str, Callable], x: torch.Tensor, passes: int
                      ) -> dict[str, float]:
     """Median ms of a whole pass of each model, the models taking turns pass by pass."""
     times: dict[str, list[float]] = {name: [] for name in models}
@@ -162,6 +173,37 @@ def time_interleaved(models: dict[str, nn.Module], x: torch.Tensor, passes: int
                 m(x)
                 times[name].append((time.perf_counter() - t) * 1e3)
     return {name: statistics.median(v) for name, v in times.items()}
+
+
+def int8_section(models: dict[str, nn.Module], config, x: torch.Tensor, passes: int) -> dict:
+    """OpenVINO int8 of each model: the whole pass, and the shipped one per operation."""
+    if "INT8" not in engines.openvino_capabilities():
+        return {"skipped": "OpenVINO runs no int8 on this CPU"}
+    import openvino as ov
+
+    calibration = engines.calibration_inputs([CALIBRATION_BAG], config)
+    built = {name: engines.build_engine(m, x, "openvino", "int8", threads=THREADS,
+                                        calibration=calibration) for name, m in models.items()}
+    whole_ms = time_interleaved(built, x, passes)
+    # The shipped int8 graph compiled again with per-operation counters.
+    compiled = ov.Core().compile_model(built["shipped"].model, "CPU", {
+        "PERFORMANCE_HINT": "LATENCY", "NUM_STREAMS": 1, "INFERENCE_NUM_THREADS": THREADS,
+        "PERF_COUNT": True})
+    request = compiled.create_infer_request()
+    grid = x.numpy()
+    request.infer([grid])
+    per_op: dict[tuple[str, str, str], list[float]] = {}
+    for _ in range(passes):
+        request.infer([grid])
+        for info in request.profiling_info:
+            key = (info.node_name, info.node_type, info.exec_type)
+            per_op.setdefault(key, []).append(info.real_time.total_seconds() * 1e3)
+    medians = {key: statistics.median(v) for key, v in per_op.items()}
+    ranked = sorted(medians.items(), key=lambda kv: -kv[1])
+    return {"calibration": f"{CALIBRATION_BAG.relative_to(REPO)}, {len(calibration)} samples",
+            "forward_ms": whole_ms, "ops_ms_sum": sum(medians.values()),
+            "ops": [{"op": name, "type": kind, "kernel": kernel, "ms": ms}
+                    for (name, kind, kernel), ms in ranked[:INT8_OPS_SHOWN]]}
 
 
 def run(passes: int = 10) -> dict:
@@ -187,6 +229,7 @@ def run(passes: int = 10) -> dict:
         "layers_ms": layers_ms, "rows": rows,
         "candidates": {name: {"forward_ms": variant_ms[name], "gmac": variant_gmac[name]}
                        for name in variants},
+        "int8": int8_section(variants, loaded.config, x, passes),
         "load_1min": [load_before, os.getloadavg()[0]]}}
 
 
@@ -200,9 +243,16 @@ def format_rows(section: dict) -> str:
                      f"{100 * r['time_share']:.1f} % |")
     lines.append(f"| all ({len(section['rows'])} layers) | | {section['total_gmac']:.3f} | | "
                  f"{section['layers_ms']:.1f} (whole pass {section['forward_ms']:.1f}) | |")
-    lines += ["", "| variant (untrained) | GMAC | whole pass (ms) |", "|---|---:|---:|"]
-    lines += [f"| {name} | {c['gmac']:.2f} | {c['forward_ms']:.1f} |"
+    int8 = section["int8"].get("forward_ms", {})
+    lines += ["", "| variant (untrained) | GMAC | whole pass (ms) | int8 (ms) |",
+              "|---|---:|---:|---:|"]
+    lines += [f"| {name} | {c['gmac']:.2f} | {c['forward_ms']:.1f} | "
+              f"{int8.get(name, float('nan')):.1f} |"
               for name, c in section["candidates"].items()]
+    if "ops" in section["int8"]:
+        lines += ["", "| int8 operation (shipped) | type | kernel | ms |", "|---|---|---|---:|"]
+        lines += [f"| `{o['op']}` | {o['type']} | {o['kernel']} | {o['ms']:.2f} |"
+                  for o in section["int8"]["ops"]]
     return "\n".join(lines)
 
 
