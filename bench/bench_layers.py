@@ -13,9 +13,9 @@ run() -> {"layers": {...}} for the shipped models/cpu-1s.pt in the form the node
   between the layers are not in any row) and both as shares of the whole;
 * total_gmac, forward_ms (the whole network, median), layers_ms (the sum of the rows);
 * candidates: the whole pass of other forms of the network, untrained (speed only),
-  timed interleaved with the shipped one: the cpu-1s network before the CPU redesign
-  (3x3 skip and head, deeper blocks 4 and 5) and the shipped one with every width
-  scaled by 3/4 or halved;
+  timed interleaved with the shipped one: the cpu-1s networks before the CPU redesign
+  (3x3 skip and head, deeper blocks 4 and 5) and before its widths went to 3/4, and
+  one with half those widths;
 * int8: the same candidates in OpenVINO int8 (NNCF, calibrated on 8 samples of
   bags/sim_train.mcap; the weights are untrained but the arithmetic is the same), timed
   interleaved, and the shipped network's time per OpenVINO operation (PERF_COUNT) with
@@ -129,13 +129,15 @@ def profile(model: nn.Module, x: torch.Tensor, passes: int) -> tuple[list[dict],
     return rows, whole
 
 
-#: Untrained variants timed beside the shipped network: ModelConfig fields they change.
+#: Untrained forms of the cpu-1s network timed beside the shipped one (ModelConfig fields).
 VARIANTS = {
-    "3x3 skip and head, blocks 4-5 of 6 and 5 layers (cpu-1s before 2026-12-20)":
-        {"skip_kernel": 3, "head_kernel": 3, "encoder_layers": (2, 2, 3, 6, 5)},
-    "widths x 3/4": {"width_scale": 0.75},
-    "widths halved (trained and scored: BENCHMARKS.md \"Network layers\")":
-        {"width_scale": 0.5},
+    "3x3 skip and head, blocks 2-2-3-6-5, widths 16-32-64-128-128 (cpu-1s until "
+    "2026-12-20 04:00)": {"skip_kernel": 3, "head_kernel": 3, "encoder_layers": (2, 2, 3, 6, 5),
+                          "encoder_widths": (16, 32, 64, 128, 128), "decoder_widths": (64, 32)},
+    "widths 16-32-64-128-128, decoder 64-32 (cpu-1s until 2026-12-20 09:30)":
+        {"encoder_widths": (16, 32, 64, 128, 128), "decoder_widths": (64, 32)},
+    "widths 8-16-32-64-64, decoder 32-16 (trained and scored: BENCHMARKS.md "
+    "\"Network layers\")": {"encoder_widths": (8, 16, 32, 64, 64), "decoder_widths": (32, 16)},
 }
 CALIBRATION_BAG = REPO / "bags" / "sim_train.mcap"
 INT8_OPS_SHOWN = 20  # the operations that take the most time
@@ -146,11 +148,6 @@ def candidates(model: nn.Module, config) -> dict[str, nn.Module]:
     out = {"shipped": model}
     mc = config.model
     for name, change in VARIANTS.items():
-        change = dict(change)
-        scale = change.pop("width_scale", 1.0)
-        if scale != 1.0:
-            change.update(encoder_widths=tuple(round(w * scale) for w in mc.encoder_widths),
-                          decoder_widths=tuple(round(w * scale) for w in mc.decoder_widths))
         variant = replace(mc, **change)
         if variant == mc:
             continue

@@ -493,9 +493,13 @@ PRESETS: dict[str, Config] = {
     # compressed to 4 epochs with the x0.1 decay after 3, to fit `make train-demo` into
     # ~30 minutes per checkpoint on the shared 2 cores.
     # cpu-1s also takes the newest sweep's free space as input (model.free_space_input,
-    # docs/learning.md "The network").
+    # docs/learning.md "The network"). It runs on every 10 Hz sweep in the node, so every
+    # width is 3/4 of CPU_MODEL's: 2.15 GMAC, int8 27 % faster, as accurate on both
+    # held-out sets and the real drive (BENCHMARKS.md "Network layers").
     "cpu-1s": Config(name="cpu-1s", grid=CPU_GRID, horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
-                     model=dataclasses.replace(CPU_MODEL, free_space_input=True),
+                     model=dataclasses.replace(CPU_MODEL, free_space_input=True,
+                                               encoder_widths=(12, 24, 48, 96, 96),
+                                               decoder_widths=(48, 24)),
                      train=CPU_TRAIN),
     # 2 Hz logs (nuScenes keyframes, slow-rate LiDARs): 2 in / 2 out at 0.5 s, with the
     # nuScenes presets' 0.1 s tolerance for irregular keyframe spacing.
