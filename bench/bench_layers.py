@@ -173,7 +173,7 @@ def time_interleaved(models: dict[str, Callable], x: torch.Tensor, passes: int
 
 
 def int8_section(models: dict[str, nn.Module], config, x: torch.Tensor, passes: int) -> dict:
-    """OpenVINO int8 of each model: the whole pass, and the shipped one per operation."""
+    """Time each model in OpenVINO int8, the whole pass, and the shipped one per operation."""
     if "INT8" not in engines.openvino_capabilities():
         return {"skipped": "OpenVINO runs no int8 on this CPU"}
     import openvino as ov

@@ -94,7 +94,7 @@ def test_int8_cache_dir_defaults_under_ros_home_and_none_keeps_nothing(monkeypat
     assert params_mod.int8_cache_dir("") == str(tmp_path / "occ_forecast_ros" / "int8")
     monkeypatch.delenv("ROS_HOME")
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
-    assert params_mod.int8_cache_dir("") == str(tmp_path / "home" / ".ros" / "occ_forecast_ros"
-                                            / "int8")
+    home = tmp_path / "home"
+    assert params_mod.int8_cache_dir("") == str(home / ".ros" / "occ_forecast_ros" / "int8")
     assert params_mod.int8_cache_dir("none") is None and params_mod.int8_cache_dir("None") is None
     assert params_mod.int8_cache_dir("/data/int8") == "/data/int8"
