@@ -312,9 +312,14 @@ class ForecasterNode(LifecycleNode):
             f"{self.forecaster.device}, {self.forecaster.precision}; forecaster ready")
         self._reported_selection = None
         self._report_engine(self.forecaster.selection)
-        if self.forecaster.live_int8 is not None:
+        live = self.forecaster.live_int8
+        if live is not None and live.from_cache:
             self.get_logger().info(
-                f"int8 is calibrated on the first {self.forecaster.live_int8.count} sweeps "
+                f"the int8 network saved at an earlier start ({live.cache.entry}) is timed "
+                f"in the next forecasts and kept if faster here (parameter int8_cache_dir)")
+        elif live is not None:
+            self.get_logger().info(
+                f"int8 is calibrated on the first {live.count} sweeps "
                 f"and kept if faster here (parameter live_int8)")
 
     def _report_engine(self, sel) -> None:
