@@ -135,7 +135,7 @@ def measure_both(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
         later = {"int8_cache_dir": str(Path(cache) / "later"), **params}
         all_outputs = measure(checkpoint, bag, rate, later)
         node = {**all_outputs, "bev_only": bev_only, "all_outputs": all_outputs}
-        if saved_int8 and ", saved to " in all_outputs["engine"]["engine_reason"]:
+        if saved_int8 and any((Path(cache) / "later").glob("*/network.xml")):
             node["bev_only_int8_saved"] = measure(checkpoint, bag, rate, later,
                                                   outputs=BEV_OUTPUTS)
             node["all_outputs_int8_saved"] = measure(checkpoint, bag, rate, later)
