@@ -21,7 +21,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-pytorch-pip</exec_depend>
+  <exec_depend version_eq="2.13.0">python3-pytorch-pip</exec_depend>
   <exec_depend>python3-numba-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-pyarrow-pip</exec_depend>
