@@ -253,12 +253,6 @@ class OnnxRuntimeEngine(Engine):
                                             providers=["CPUExecutionProvider"])
         self.precision = precision
 
-    def save(self, xml: Path) -> None:
-        """Write the compiled graph as an OpenVINO IR (``xml`` and the ``.bin`` beside it)."""
-        import openvino as ov
-
-        ov.save_model(self.model, str(xml), compress_to_fp16=False)
-
     def __call__(self, occupancy: torch.Tensor) -> torch.Tensor:
         x = occupancy.detach().to("cpu", torch.float32).contiguous().numpy()
         out = self.session.run(None, {"occupancy": x})[0]

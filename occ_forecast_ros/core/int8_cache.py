@@ -18,6 +18,7 @@ import hashlib
 import os
 import shutil
 import tempfile
+from importlib.metadata import version
 from pathlib import Path
 
 from .engines import OpenVinoEngine
@@ -34,10 +35,9 @@ def default_directory() -> Path:
 
 
 def _versions() -> bytes:
-    import nncf
-    import openvino
-
-    return f"openvino {openvino.__version__}, nncf {nncf.__version__}".encode()
+    # From the installed metadata: importing NNCF takes about 3 s, which a start-up that
+    # only loads the saved network need not pay.
+    return f"openvino {version('openvino')}, nncf {version('nncf')}".encode()
 
 
 class Int8Cache:
