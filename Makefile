@@ -65,12 +65,12 @@ DRIVE_ARGS := --world mixed --duration 12 --sensor random --mount-height random 
 	--mount-yaw-deg random --mount-tilt-deg random --azimuth-count 600 --overwrite --quiet
 DRIVES := runs/drives
 
+# Two at a time: a simulation keeps one core busy, and each drive's bytes depend only on
+# its seed.
 train-drives: venv
 	@mkdir -p $(DRIVES)/train
-	for s in $(TRAIN_SEEDS); do \
-		$(PY) -m occ_forecast_ros.cli simulate --seed $$s --out $(DRIVES)/train/mixed_$$s.mcap \
-			$(DRIVE_ARGS) || exit 1; \
-	done
+	printf '%s\n' $(TRAIN_SEEDS) | xargs -P 2 -I SEED $(PY) -m occ_forecast_ros.cli simulate \
+		--seed SEED --out $(DRIVES)/train/mixed_SEED.mcap $(DRIVE_ARGS)
 
 # Held-out drives of other seeds and sensors (evaluation only, never trained on).
 heldout-drives: venv
@@ -83,9 +83,11 @@ heldout-drives: venv
 		--out $(DRIVES)/heldout/mixed_901_hdl32e.mcap
 
 # Trains the shipped CPU checkpoints (cpu-1s, then cpu-2hz-1s) on the mixed-world drives
-# and the bundled street-world bag, every 2nd sample window (33 and 32 minutes on 2
-# cores shared with other work; the last 10% of each drive is validation), and exports their weights
-# (float16) with their training curves to models/. Rerunning resumes runs/train-*/.
+# and the bundled street-world bag, every 2nd sample window (the last 10% of each drive is
+# validation), and exports their weights (float16) with their training curves to models/:
+# 23-31 minutes on 2 cores (BENCHMARKS.md "Learning"). One after the other on 2 threads,
+# as the shipped ones were trained: both at once on 2 threads each ended no sooner, and on
+# 1 thread each gave other, weaker weights. Rerunning resumes runs/train-*/.
 TRAIN_ARGS := --val-fraction 0.1 --stride 2 --threads 2 --checkpoint-every 50 --resume
 train-demo: train-drives
 	for preset in cpu-1s cpu-2hz-1s; do \
