@@ -132,6 +132,31 @@ def test_the_calibrated_network_is_saved_and_the_next_start_times_it_at_once(tmp
 
 
 @needs_int8
+def test_warm_up_runs_the_saved_int8_network_once_outside_the_trial(tmp_path):
+    first = auto_forecaster()
+    first.live_int8 = live_int8.LiveInt8(first.model, first.selection, count=3,
+                                         trial_passes=2, cache_dir=tmp_path)
+    for k in range(3):
+        first.add_frame(frame(k))
+    forecast_until_decided(first, 3)
+
+    second = auto_forecaster(int8_cache_dir=tmp_path)
+    saved = second.live_int8
+    passes = []
+    network = saved.int8
+
+    def counted(x):
+        passes.append(tuple(x.shape))
+        return network(x)
+
+    saved.int8 = counted
+    second.warm_up()
+    assert passes == [tuple(engines.example_input(tiny_config()).shape)]
+    assert saved._trial == {}  # the warm-up pass is not one of the timed ones
+    assert second.history_length == 0
+
+
+@needs_int8
 def test_a_saved_network_that_does_not_load_is_calibrated_and_saved_again(tmp_path):
     fc = auto_forecaster()
     cache = live_int8.Int8Cache(tmp_path, fc.selection.onnx_model)

@@ -383,7 +383,8 @@ class Forecaster:
 
     def warm_up(self) -> None:
         """
-        Compile the renderer's kernels and run the network once on a made-up history.
+        Compile the renderer's kernels and run the network once on a made-up history,
+        and the int8 network saved at an earlier start once.
 
         The run uses a separate Forecaster sharing the network, so this one's history
         stays empty.
@@ -397,6 +398,8 @@ class Forecaster:
             probe.add_frame(Frame(int(k * h.input_period_s * 1e9) + 1, pts, np.eye(4), {},
                                   "warm-up"))
         probe.forecast()
+        if self.live_int8 is not None:  # the int8 network saved at an earlier start
+            self.live_int8.warm_up(engines_mod.example_input(self.config, self.device))
 
     # ---------------------------------------------------------------- history
     @property

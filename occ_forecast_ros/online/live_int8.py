@@ -83,6 +83,16 @@ class LiveInt8:
                                    f"{type(exc).__name__}: {exc})")
             self.from_cache = self.int8 is not None
 
+    def warm_up(self, example: torch.Tensor) -> None:
+        """
+        Run the int8 network once, when there is one, off the latency path.
+
+        A compiled OpenVINO network's first pass takes about twice its next ones (46-57
+        against 23 ms for int8 `cpu-1s` on 2 cores): without this, the trial's first pass.
+        """
+        if self.int8 is not None:
+            self.int8(example)
+
     @property
     def state(self) -> str:
         """Return the stage: collecting, calibrating, trial or done."""
@@ -138,6 +148,7 @@ class LiveInt8:
                 self.int8 = engines_mod.build_engine(
                     self.model, example, "openvino", "int8", threads=self.threads,
                     calibration=grids, onnx_model=self.selection.onnx_model)
+                self.warm_up(example)  # here, not in the first timed pass of the trial
             except Exception as exc:  # EngineError, or NNCF / OpenVINO failures
                 self.error = str(exc) if isinstance(exc, engines_mod.EngineError) else (
                     f"{type(exc).__name__}: {exc}")
