@@ -383,11 +383,10 @@ class Forecaster:
 
     def warm_up(self) -> None:
         """
-        Compile the renderer's kernels and run the network once on a made-up history,
-        and the int8 network saved at an earlier start once.
+        Compile the renderer's kernels and run the network once on a made-up history.
 
-        The run uses a separate Forecaster sharing the network, so this one's history
-        stays empty.
+        The int8 network saved at an earlier start runs once too. The run uses a separate
+        Forecaster sharing the network, so this one's history stays empty.
         """
         h = self.config.horizon
         probe = Forecaster(self.model, self.config, self.device, self.fixed_sensor or "vlp16",
