@@ -8,7 +8,7 @@ TF2_STAMP := $(VENV)/.tf2_msgs
 TF2_SRC := interfaces/tf2_msgs
 TF2_BUILD := $(VENV)/build/tf2_msgs
 
-.PHONY: venv test demo bench gpu-check train-demo train-drives heldout-drives sample-bags real-drive clean
+.PHONY: venv test demo bench gpu-check train-demo int8 train-drives heldout-drives sample-bags real-drive clean
 
 venv: $(TF2_STAMP)
 
@@ -96,6 +96,16 @@ train-demo: train-drives
 		$(PY) -m occ_forecast_ros.cli export runs/train-$$preset/model.pt models/$$preset.pt \
 			|| exit 1; \
 		cp runs/train-$$preset/training_curves.png models/$$preset.training_curves.png; \
+	done
+	$(MAKE) int8
+
+# Each shipped checkpoint's int8 network (models/<preset>.int8/, occ-forecast quantize),
+# calibrated on the bundled training bag: what the node times at start-up beside fp32,
+# instead of calibrating int8 on its first sweeps. Seconds each.
+int8: venv
+	for preset in cpu-1s cpu-2hz-1s; do \
+		$(PY) -m occ_forecast_ros.cli quantize --checkpoint models/$$preset.pt bags/sim_train.mcap \
+			|| exit 1; \
 	done
 
 clean:

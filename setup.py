@@ -16,6 +16,8 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
         (f"share/{PACKAGE}/models", glob("models/*.pt")),
+        # each checkpoint's int8 network (occ-forecast quantize), in its folder beside it
+        *[(f"share/{PACKAGE}/{folder}", glob(f"{folder}/*")) for folder in glob("models/*.int8")],
     ],
     install_requires=["setuptools"],
     zip_safe=False,

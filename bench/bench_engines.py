@@ -46,7 +46,7 @@ from occ_forecast_ros.learning.model import prepare_for_inference  # noqa: E402
 CHECKPOINT = REPO / "models" / "cpu-1s.pt"
 HELDOUT = REPO / "bags" / "sim_heldout.mcap"
 CALIBRATION = REPO / "bags" / "sim_train.mcap"
-CALIBRATION_SAMPLES = 8
+CALIBRATION_SAMPLES = engines.CALIBRATION_SAMPLES
 BOUND = 0.01  # relative near-field L1 difference from torch fp32
 
 

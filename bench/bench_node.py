@@ -26,8 +26,9 @@ Each has:
   (the node's /diagnostics).
 * rss_mb: the node's peak resident memory during the run (/proc/<pid>/status).
 * engine: the network's engine as the node chose it, and why.
-Each runs from an empty int8 cache, as a node's first start on a machine; where the node
-calibrates int8 live, both run once more loading the network it saved (measure_both).
+Each runs from an empty int8 cache, as a node's first start on a machine, with the int8
+network beside the checkpoint; both run once more on a copy without it, where the node
+calibrates int8 on its first sweeps (measure_both).
 The machine is shared: the 1-minute load average before and after is reported.
 """
 from __future__ import annotations
@@ -35,6 +36,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -119,27 +121,32 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
 
 
 def measure_both(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
-                 extra_params: dict[str, str] | None = None, saved_int8: bool = True) -> dict:
+                 extra_params: dict[str, str] | None = None, live_int8: bool = True) -> dict:
     """
     {"node": {"bev_only": ..., "all_outputs": ..., and the all-outputs figures}}.
 
-    Both are a first start: the node's int8 cache (parameter int8_cache_dir) is an empty
-    folder. Where the node calibrated int8 live and saved it, and ``saved_int8``, both
-    run again as a later start would, loading that network: "bev_only_int8_saved" and
-    "all_outputs_int8_saved".
+    Both are a node's first start on a machine: its int8 cache (parameter int8_cache_dir)
+    is an empty folder, so the int8 candidate is the network beside the checkpoint
+    (occ-forecast quantize; the shipped ones have one). With ``live_int8`` and such a
+    network, both run once more on a copy of the checkpoint without it, as a user's own
+    checkpoint starts: int8 calibrated on the node's first sweeps ("bev_only_live_int8",
+    "all_outputs_live_int8").
     """
+    from occ_forecast_ros.core.int8_cache import beside
+
     params = dict(extra_params or {})
-    with tempfile.TemporaryDirectory() as cache:
-        first = {"int8_cache_dir": str(Path(cache) / "first"), **params}
-        bev_only = measure(checkpoint, bag, rate, first, outputs=BEV_OUTPUTS)
-        later = {"int8_cache_dir": str(Path(cache) / "later"), **params}
-        all_outputs = measure(checkpoint, bag, rate, later)
-        node = {**all_outputs, "bev_only": bev_only, "all_outputs": all_outputs}
-        if saved_int8 and any((Path(cache) / "later").glob("*/network.xml")):
-            node["bev_only_int8_saved"] = measure(checkpoint, bag, rate, later,
-                                                  outputs=BEV_OUTPUTS)
-            node["all_outputs_int8_saved"] = measure(checkpoint, bag, rate, later)
-    return {"node": node}
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = {"": checkpoint}
+        if live_int8 and beside(checkpoint).is_dir():
+            runs["_live_int8"] = Path(tmp) / checkpoint.name
+            shutil.copy2(checkpoint, runs["_live_int8"])
+        node = {}
+        for suffix, ckpt in runs.items():
+            first = {"int8_cache_dir": str(Path(tmp) / f"cache{suffix}_bev"), **params}
+            node[f"bev_only{suffix}"] = measure(ckpt, bag, rate, first, outputs=BEV_OUTPUTS)
+            first = {"int8_cache_dir": str(Path(tmp) / f"cache{suffix}_all"), **params}
+            node[f"all_outputs{suffix}"] = measure(ckpt, bag, rate, first)
+    return {"node": {**node["all_outputs"], **node}}
 
 
 def run() -> dict:

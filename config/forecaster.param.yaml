@@ -22,21 +22,23 @@
     # network arithmetic (density handed on in float32): fp32; bf16 (a candidate of auto only
     #   where the CPU/GPU computes it natively: AVX512-BF16/AMX, recent GPUs); int8 (openvino,
     #   NNCF-calibrated on calibration_bag, within 1 % of fp32's L1: BENCHMARKS.md "Inference
-    #   engines"; a candidate of auto with a calibration_bag, or live_int8); auto = the
-    #   fastest of those measured (one of auto, fp32, bf16, int8)
+    #   engines"; a candidate of auto with a calibration_bag, the int8 network beside the
+    #   checkpoint (occ-forecast quantize; the shipped checkpoints have one) or one saved by
+    #   live_int8); auto = the fastest of those measured (one of auto, fp32, bf16, int8)
     precision: auto
     # precision int8: a bag (or folder of bags) of the sensor's drives whose first samples
     #   calibrate the int8 network (NNCF; 8 samples, seconds at start-up); empty = none (int8
-    #   then fails; auto: see live_int8)
+    #   then needs a saved network; auto: see live_int8)
     calibration_bag: ""
-    # precision auto without a calibration_bag, on a CPU OpenVINO runs int8 on: calibrate int8
-    #   on the first 8 sweeps' own input grids in the background (about 5 s on 2 cores,
-    #   forecasting goes on), time it against the running engine in the node and keep the
-    #   faster (/diagnostics engine, engine_reason)
+    # precision auto without a calibration_bag or a saved int8 network, on a CPU OpenVINO runs
+    #   int8 on: calibrate int8 on the first 8 sweeps' own input grids in the background
+    #   (about 5 s on 2 cores, forecasting goes on), time it against the running engine in the
+    #   node and keep the faster (/diagnostics engine, engine_reason)
     live_int8: true
     # live_int8 saves the int8 network it calibrated here, one entry per network and
-    #   OpenVINO/NNCF version, and the next start loads it instead of calibrating again; empty
-    #   = $ROS_HOME/occ_forecast_ros/int8 (~/.ros/...), none = keep nothing
+    #   OpenVINO/NNCF version, and the next start times it with the other engines instead of
+    #   calibrating again; empty = $ROS_HOME/occ_forecast_ros/int8 (~/.ros/...), none = keep
+    #   nothing
     int8_cache_dir: ""
     # ---- life cycle
     # configure and activate at start-up (a lifecycle manager is not needed); false = stay

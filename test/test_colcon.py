@@ -71,6 +71,11 @@ def test_executables_land_where_ros2_run_looks(workspace):
     assert (share / "ament_index" / "resource_index" / "packages" / "occ_forecast_ros").is_file()
     assert (share / "occ_forecast_ros" / "package.xml").is_file()
     assert list((share / "occ_forecast_ros" / "config").glob("*.yaml"))
+    # each shipped checkpoint with its int8 network beside it, as the node looks for it
+    for ckpt in (REPO / "models").glob("*.pt"):
+        int8 = share / "occ_forecast_ros" / "models" / f"{ckpt.stem}.int8"
+        assert (share / "occ_forecast_ros" / "models" / ckpt.name).is_file()
+        assert {p.name for p in int8.iterdir()} == {"network.xml", "network.bin", "int8.json"}
     # ros2 run finds the package prefix through the ament index, exactly like this:
     env = _clean_env()
     found = _sourced(workspace, "python -c \"from ament_index_python.packages "

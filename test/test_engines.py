@@ -17,7 +17,7 @@ import torch
 from helpers.checkpoints import make_checkpoint
 from helpers.configs import tiny_config
 from occ_forecast_ros.cli import main as cli_main
-from occ_forecast_ros.core import engines
+from occ_forecast_ros.core import engines, int8_cache
 from occ_forecast_ros.core.samples import frames_from_bag, samples_from_frames
 from occ_forecast_ros.evaluation.metrics import MetricAccumulator
 from occ_forecast_ros.evaluation.predictors import ModelPredictor, score_depths
@@ -181,3 +181,8 @@ def test_every_engine_keeps_to_torch_fp32_accuracy(heldout):
         rel_int8 = abs(_l1(int8, model, config, samples) - ref) / ref
         assert np.isfinite(rel_int8)
         assert rel_int8 <= BOUND or not engines.INT8_WITHIN_BOUND, rel_int8
+        # The int8 network shipped beside the checkpoint (make int8), which the node runs.
+        shipped, origin = int8_cache.load_beside(REPO / "models" / "cpu-1s.pt", threads=2)
+        assert shipped is not None, origin
+        rel_shipped = abs(_l1(shipped, model, config, samples) - ref) / ref
+        assert rel_shipped <= BOUND or not engines.INT8_WITHIN_BOUND, rel_shipped

@@ -104,7 +104,7 @@ def test_a_failed_quantization_keeps_the_engine_and_says_why(monkeypatch):
 
 
 @needs_int8
-def test_the_calibrated_network_is_saved_and_the_next_start_times_it_at_once(tmp_path):
+def test_the_calibrated_network_is_saved_and_the_next_start_times_it_at_start_up(tmp_path):
     first = auto_forecaster()
     calibrated = first.live_int8 = live_int8.LiveInt8(first.model, first.selection, count=3,
                                                       trial_passes=2, cache_dir=tmp_path)
@@ -114,46 +114,21 @@ def test_the_calibrated_network_is_saved_and_the_next_start_times_it_at_once(tmp
     entry, = tmp_path.iterdir()
     assert sorted(p.name for p in entry.iterdir()) == ["network.bin", "network.xml"]
     assert "first 3 sweeps in " in first.selection.reason
-    assert f", saved to {entry} (" in first.selection.reason
-
-    # The next start on the same network: no sweep collected, no quantization, the saved
-    # int8 timed against the running engine from the first forecast on.
-    second = auto_forecaster(int8_cache_dir=tmp_path)
-    saved = second.live_int8
-    assert saved.state == "trial" and saved.from_cache and saved.cache.entry == entry
+    assert f", saved to {entry}" in first.selection.reason
+    cache = live_int8.Int8Cache(tmp_path, first.selection.onnx_model)
     x = engines.example_input(tiny_config(), seed=3)
-    assert torch.equal(saved.int8(x), calibrated.int8(x))  # the same int8 network
+    assert torch.equal(cache.load()(x), calibrated.int8(x))  # the same int8 network
+
+    # The next start on the same network: the saved int8 is a start-up candidate, timed
+    # with the others before the first sweep; nothing is collected, calibrated or tried.
+    second = auto_forecaster(int8_cache_dir=tmp_path)
+    assert second.live_int8 is None and second.int8_skipped == ""
+    assert live_int8.INT8 in second.selection.times_ms
+    assert f"; int8 calibrated at an earlier start ({entry})" in second.selection.reason
     for k in range(3):
         second.add_frame(frame(k))
-    forecasts = forecast_until_decided(second, 3)
-    assert len(forecasts) == 2 * live_int8.TRIAL_PASSES  # no forecast spent collecting
-    assert f"int8 calibrated at an earlier start ({entry})" in second.selection.reason
+    assert second.forecast() is not None and second.live_int8 is None
     assert list(tmp_path.iterdir()) == [entry]  # nothing saved twice, no staging left
-
-
-@needs_int8
-def test_warm_up_runs_the_saved_int8_network_once_outside_the_trial(tmp_path):
-    first = auto_forecaster()
-    first.live_int8 = live_int8.LiveInt8(first.model, first.selection, count=3,
-                                         trial_passes=2, cache_dir=tmp_path)
-    for k in range(3):
-        first.add_frame(frame(k))
-    forecast_until_decided(first, 3)
-
-    second = auto_forecaster(int8_cache_dir=tmp_path)
-    saved = second.live_int8
-    passes = []
-    network = saved.int8
-
-    def counted(x):
-        passes.append(tuple(x.shape))
-        return network(x)
-
-    saved.int8 = counted
-    second.warm_up()
-    assert passes == [tuple(engines.example_input(tiny_config()).shape)]
-    assert saved._trial == {}  # the warm-up pass is not one of the timed ones
-    assert second.history_length == 0
 
 
 @needs_int8
@@ -162,13 +137,15 @@ def test_a_saved_network_that_does_not_load_is_calibrated_and_saved_again(tmp_pa
     cache = live_int8.Int8Cache(tmp_path, fc.selection.onnx_model)
     cache.entry.mkdir()
     cache.xml.write_text("<net>torn")
+    fc = auto_forecaster(int8_cache_dir=tmp_path)
+    assert "the int8 network saved at an earlier start did not load (" in fc.int8_skipped
+    assert live_int8.INT8 not in fc.selection.times_ms
+    assert fc.live_int8 is not None and fc.live_int8.state == "collecting"
     fc.live_int8 = live_int8.LiveInt8(fc.model, fc.selection, count=3, trial_passes=2,
                                       cache_dir=tmp_path)
-    assert fc.live_int8.state == "collecting"
     for k in range(3):
         fc.add_frame(frame(k))
     forecast_until_decided(fc, 3)
-    assert "(the one saved did not load: " in fc.selection.reason
     assert f", saved to {cache.entry}" in fc.selection.reason
     assert live_int8.Int8Cache(tmp_path, fc.selection.onnx_model).load() is not None
 

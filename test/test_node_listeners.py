@@ -102,7 +102,7 @@ def test_node_benchmark_writes_the_bev_only_and_all_outputs_figures(tmp_path: Pa
     bag = tmp_path / "street"
     write_street_bag(bag, n_frames=20)
     t0 = time.monotonic()
-    result = bench_node.measure_both(ckpt, bag, saved_int8=False)["node"]
+    result = bench_node.measure_both(ckpt, bag)["node"]  # no int8 beside it: two runs
     print(f"bench_node on the tiny bag: {time.monotonic() - t0:.0f} s", json.dumps(result)[:300])
     keys = {"forecasts_per_s", "forecast_ratio", "latency_ms_p50", "latency_ms_p95",
             "dropped_frames"}

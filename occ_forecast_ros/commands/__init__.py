@@ -17,6 +17,8 @@ COMMANDS: dict[str, str] = {
     "train": "train the occupancy network on rosbags",
     "evaluate": "score a checkpoint and the ray-tracing baselines on rosbags",
     "export": "write a small inference checkpoint (float16 weights, no optimiser state)",
+    "quantize": "quantize a checkpoint's network to int8 ahead of time, calibrated on bags "
+                "(OpenVINO + NNCF), beside the checkpoint for the node and evaluate",
     "replay": "publish a bag's clouds, odometry and TF on live ROS 2 topics",
     "demo": "the held-out bag through the forecaster node over DDS, scored (make demo)",
     "odometry": "poses for a bag without them: KISS-ICP LiDAR odometry, written as /odom and "

@@ -51,7 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "as the node picks it)")
     parser.add_argument("--precision", choices=PRECISIONS, default="fp32",
                         help="the network's arithmetic: fp32 (default), bf16 (where the CPU "
-                             "has it), int8 (openvino, needs --calibration-bag) or auto")
+                             "has it), int8 (openvino: calibrated on --calibration-bag, else the "
+                             "int8 network beside the checkpoint, occ-forecast quantize) or "
+                             "auto")
     parser.add_argument("--calibration-bag", action="append", default=[], metavar="BAG",
                         help="int8: calibrate on a few samples of this bag (repeatable; "
                              "best a drive not evaluated)")
@@ -118,10 +120,19 @@ def run(args: argparse.Namespace) -> int:
                          else fuse_for_inference(model)).to(device)
         calibration = (engines.calibration_inputs(args.calibration_bag, config)
                        if args.calibration_bag else None)
+        saved = None
+        if (calibration is None and device.type == "cpu" and args.backend in ("auto", "openvino")
+                and args.precision in ("auto", "int8")):
+            from ..core.int8_cache import load_beside
+
+            engine, note = load_beside(args.checkpoint, torch.get_num_threads())
+            saved = (engine, note) if engine is not None else None
+            if note and engine is None:
+                print(f"warning: {note}", file=sys.stderr, flush=True)
         selection = engines.select_engine(model, engines.example_input(config, device),
                                           args.backend, args.precision,
                                           threads=torch.get_num_threads(),
-                                          calibration=calibration)
+                                          calibration=calibration, saved_int8=saved)
         print(f"network: {selection.backend} {selection.precision} ({selection.reason}"
               f"{'; ' + selection.times_text() if selection.times_ms else ''}); CPU: "
               f"{selection.cpu.summary()}", file=sys.stderr, flush=True)

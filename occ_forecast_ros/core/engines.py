@@ -19,10 +19,11 @@ also run in
 the machine runs (interleaved, after a warm-up, within a time budget) and keeps the
 fastest; a candidate that fails to build is skipped and named, and torch fp32 is always
 there. The choice is made again at every start-up, since the machine (and its load) is
-part of the answer; only an int8 network calibrated in the node is kept on disk for the
-next start (core/int8_cache.py). `cpu_features` reads the CPU's instruction
-sets from /proc/cpuinfo (AVX2, AVX-512, AVX512-BF16, AMX, VNNI), which decide which
-precisions are candidates; the report of a selection carries them.
+part of the answer; only int8 networks are kept on disk, quantized beside the checkpoint
+or calibrated in the node, and timed there with the others (core/int8_cache.py).
+`cpu_features` reads the CPU's instruction sets from /proc/cpuinfo (AVX2, AVX-512,
+AVX512-BF16, AMX, VNNI), which decide which precisions are candidates; the report of a
+selection carries them.
 
 The exported engines have a fixed input shape (the example's); the Forecaster and the
 evaluation always pass one sample of the checkpoint's grid.
@@ -53,6 +54,8 @@ INT8_WITHIN_BOUND = True
 #: Timed passes per candidate at least, and the seconds the timing may take in all.
 MIN_TIMED_PASSES = 3
 SELECTION_BUDGET_S = 4.0
+#: Input grids int8 is calibrated on (calibration_inputs, live int8, occ-forecast quantize).
+CALIBRATION_SAMPLES = 8
 #: The CPU flags (as /proc/cpuinfo names them) that matter to the engines, in report order.
 CPU_FLAGS = ("avx2", "fma", "avx512f", "avx512_vnni", "avx_vnni", "avx512_bf16",
              "amx_tile", "amx_bf16", "amx_int8")
@@ -225,7 +228,8 @@ def quantize_int8(model, calibration: Sequence[np.ndarray] | None):
     if not calibration:
         raise EngineError("precision int8 needs samples to calibrate on: name a bag of the "
                           "sensor's drives (node parameter calibration_bag, occ-forecast "
-                          "evaluate --calibration-bag)")
+                          "evaluate --calibration-bag), or quantize the checkpoint ahead "
+                          "of time (occ-forecast quantize)")
     import nncf  # optional: only for int8
 
     grids = [np.ascontiguousarray(g, dtype=np.float32) for g in calibration]
@@ -413,24 +417,32 @@ def time_engines(engines: dict[str, Engine], example: torch.Tensor, *,
 def select_engine(model: torch.nn.Module, example: torch.Tensor, backend: str = "auto",
                   precision: str = "auto", *, threads: int = 0,
                   calibration: Sequence[np.ndarray] | None = None,
+                  saved_int8: tuple[Engine, str] | None = None,
+                  onnx_model: bytes | None = None,
                   budget_s: float = SELECTION_BUDGET_S) -> Selection:
     """
     Choose the engine for backend / precision, each a name or "auto" (module docstring).
 
     ``example``: an input of the shape every later call has, on the model's device.
+    ``saved_int8``: an int8 network quantized already and where it came from
+    (core/int8_cache.find_saved_int8): the int8 candidate, instead of calibrating one.
+    ``onnx_model``: the network's ONNX export when the caller has it already.
     With a single candidate nothing is timed. A candidate that fails to build is skipped
     (``Selection.failed``) while others remain; when none builds, a request that names
     the backend or the precision raises EngineError, and auto / auto falls back to torch
     fp32.
     """
     device = example.device
-    pairs = candidates(backend, precision, device, have_calibration=bool(calibration))
+    pairs = candidates(backend, precision, device,
+                       have_calibration=bool(calibration) or saved_int8 is not None)
     cpu = cpu_features()
     engines: dict[str, Engine] = {}
     failed: dict[str, str] = {}
-    onnx_model: bytes | None = None
     for b, p in pairs:
         name = f"{b} {p}"
+        if (b, p) == ("openvino", "int8") and saved_int8 is not None:
+            engines[name] = saved_int8[0]
+            continue
         try:
             if b != "torch" and onnx_model is None:
                 onnx_model = export_onnx(model, example)
@@ -447,14 +459,17 @@ def select_engine(model: torch.nn.Module, example: torch.Tensor, backend: str = 
         return Selection(engine, asked, "fallback: no candidate built ("
                          + "; ".join(f"{k}: {v}" for k, v in failed.items()) + ")", cpu,
                          failed=failed)
+    # Where the int8 candidate came from, when it was not calibrated here.
+    origin = f"; {saved_int8[1]}" if saved_int8 is not None and "openvino int8" in engines \
+        else ""
     if len(engines) == 1:
         (name, engine), = engines.items()
         why = "asked for" if "auto" not in asked else "the only candidate here"
-        return Selection(engine, asked, f"{name}: {why}", cpu, failed=failed,
+        return Selection(engine, asked, f"{name}: {why}{origin}", cpu, failed=failed,
                          onnx_model=onnx_model)
     times = time_engines(engines, example, budget_s=budget_s)
     best = min(times, key=times.get)
-    reason = f"{best}: fastest of {len(times)} measured here"
+    reason = f"{best}: fastest of {len(times)} measured here{origin}"
     return Selection(engines[best], asked, reason, cpu, times, failed, onnx_model)
 
 
@@ -471,7 +486,7 @@ def example_input(config, device: torch.device | str = "cpu", seed: int = 0) -> 
     return grid.float().to(device)
 
 
-def calibration_inputs(bags: Sequence[str | Path], config, count: int = 8,
+def calibration_inputs(bags: Sequence[str | Path], config, count: int = CALIBRATION_SAMPLES,
                        stride: int = 4) -> list[np.ndarray]:
     """
     Return the input grids of ``count`` samples of the bags, every ``stride``-th window.

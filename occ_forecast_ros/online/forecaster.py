@@ -228,11 +228,13 @@ class Forecaster:
         handed on in float32. ``selection`` says what was chosen and why.
     engine: an engines.Selection made already (it overrides backend and precision).
     calibration: input grids for int8 (engines.calibration_inputs).
-    live_int8: with precision auto, no calibration and a CPU OpenVINO runs int8 on, calibrate
-        int8 on the first forecasts' own input grids and keep it if it runs faster here
-        (online/live_int8.py); ``selection`` then says so.
-    int8_cache_dir: where live int8 keeps the network it calibrated, and looks for one
-        calibrated at an earlier start (core/int8_cache.py); None = nowhere.
+    checkpoint_path: the checkpoint the model came from, if any: an int8 network quantized
+        for it ahead of time (``occ-forecast quantize``, beside it) is a start-up candidate.
+    int8_cache_dir: where live int8 keeps the network it calibrated; one calibrated at an
+        earlier start is a start-up candidate too (core/int8_cache.py); None = nowhere.
+    live_int8: with precision auto, no calibration, no saved int8 network and a CPU
+        OpenVINO runs int8 on, calibrate int8 on the first forecasts' own input grids and
+        keep it if it runs faster here (online/live_int8.py); ``selection`` then says so.
     self_check_rays: > 0 remembers forecasts so that ``run_self_check`` can score each
         against the sweep that arrives at its horizon, with that many of the sweep's rays,
         beside the paper's ray tracing (self_check.SelfCheck; ``self_check.summary()`` has
@@ -261,7 +263,8 @@ class Forecaster:
                  past_returns: bool = False, backend: str = "torch",
                  engine: "engines_mod.Selection | None" = None,
                  calibration: Sequence[np.ndarray] | None = None, live_int8: bool = True,
-                 int8_cache_dir: str | Path | None = None):
+                 int8_cache_dir: str | Path | None = None,
+                 checkpoint_path: str | Path | None = None):
         if motion_model not in MOTION_MODELS:
             raise ValueError(f"motion_model = {motion_model!r} is not one of "
                              f"{', '.join(MOTION_MODELS)}")
@@ -274,19 +277,16 @@ class Forecaster:
         self.config = config
         self.device = resolve_device(device)
         self.model = model.to(self.device).eval()
+        self.checkpoint_path = Path(checkpoint_path) if checkpoint_path is not None else None
+        self.live_int8 = None
+        self.int8_skipped = ""  # why a saved int8 network was not used ("" = none was found)
         if engine is None:
-            engines_mod.check_choice(backend, precision)
-            engine = engines_mod.select_engine(
-                self.model, engines_mod.example_input(config, self.device), backend, precision,
-                threads=torch.get_num_threads(), calibration=calibration)
+            engine = self._select_engine(backend, precision, calibration, int8_cache_dir)
             # Only a selection made here: the warm-up probe shares the caller's engine.
-            wanted = live_int8 and live_int8_mod.wanted(engine, self.device)
-            self.live_int8 = (live_int8_mod.LiveInt8(self.model, engine,
-                                                     threads=torch.get_num_threads(),
-                                                     cache_dir=int8_cache_dir)
-                              if wanted else None)
-        else:
-            self.live_int8 = None
+            if live_int8 and live_int8_mod.wanted(engine, self.device):
+                self.live_int8 = live_int8_mod.LiveInt8(self.model, engine,
+                                                        threads=torch.get_num_threads(),
+                                                        cache_dir=int8_cache_dir)
         self._use_selection(engine)
         self.forecast_period_s = float(forecast_period_s)
         self.motion_model = motion_model
@@ -305,7 +305,6 @@ class Forecaster:
         self.duplicates = 0
         self.self_check = (SelfCheck(config, self_check_rays, depth_estimate=depth_estimate)
                            if self_check_rays > 0 else None)
-        self.checkpoint_path: Path | None = None  # set by from_checkpoint
         self.sensor_height_m = sensor_height_m
         self._ground = GroundTracker()
         self._ground_fit_ns: int | None = None  # stamp of the last sweep fitted
@@ -313,6 +312,37 @@ class Forecaster:
         # Share of the last fitted sweep's returns on the road inside the grid (level_base).
         self.road_fraction: float | None = None
         self._fitted_now = False
+
+    def _select_engine(self, backend: str, precision: str,
+                       calibration: Sequence[np.ndarray] | None,
+                       int8_cache_dir: str | Path | None) -> "engines_mod.Selection":
+        """
+        Time the candidates at start-up (engines.select_engine).
+
+        Without calibration grids, a saved int8 network (beside the checkpoint, or in the
+        cache) is the int8 candidate.
+        """
+        engines_mod.check_choice(backend, precision)
+        example = engines_mod.example_input(self.config, self.device)
+        threads = torch.get_num_threads()
+        saved, onnx_model = None, None
+        if (not calibration and backend in ("auto", "openvino")
+                and precision in ("auto", "int8") and self.device.type == "cpu"
+                and engines_mod.openvino_capabilities()):
+            from ..core import int8_cache
+
+            try:  # the cache's key is the ONNX export, which the selection needs anyway
+                onnx_model = engines_mod.export_onnx(self.model, example)
+            except Exception:  # the selection reports the export's failure
+                onnx_model = None
+            cache = (int8_cache.Int8Cache(int8_cache_dir, onnx_model)
+                     if int8_cache_dir is not None and onnx_model else None)
+            engine, note = int8_cache.find_saved_int8(self.checkpoint_path, cache, threads)
+            saved = (engine, note) if engine is not None else None
+            self.int8_skipped = note if engine is None else ""
+        return engines_mod.select_engine(self.model, example, backend, precision,
+                                         threads=threads, calibration=calibration,
+                                         saved_int8=saved, onnx_model=onnx_model)
 
     def _use_selection(self, selection: "engines_mod.Selection") -> None:
         self.selection = selection
@@ -375,8 +405,7 @@ class Forecaster:
             free_space=options.free_space, sensor_height_m=options.sensor_height or None,
             past_returns=options.past_returns, backend=options.backend,
             calibration=calibration, live_int8=options.live_int8,
-            int8_cache_dir=options.int8_cache_dir)
-        forecaster.checkpoint_path = path
+            int8_cache_dir=options.int8_cache_dir, checkpoint_path=path)
         if options.warm_up:
             forecaster.warm_up()
         return forecaster
@@ -385,8 +414,8 @@ class Forecaster:
         """
         Compile the renderer's kernels and run the network once on a made-up history.
 
-        The int8 network saved at an earlier start runs once too. The run uses a separate
-        Forecaster sharing the network, so this one's history stays empty.
+        The run uses a separate Forecaster sharing the network, so this one's history
+        stays empty.
         """
         h = self.config.horizon
         probe = Forecaster(self.model, self.config, self.device, self.fixed_sensor or "vlp16",
@@ -397,8 +426,6 @@ class Forecaster:
             probe.add_frame(Frame(int(k * h.input_period_s * 1e9) + 1, pts, np.eye(4), {},
                                   "warm-up"))
         probe.forecast()
-        if self.live_int8 is not None:  # the int8 network saved at an earlier start
-            self.live_int8.warm_up(engines_mod.example_input(self.config, self.device))
 
     # ---------------------------------------------------------------- history
     @property

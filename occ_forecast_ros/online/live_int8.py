@@ -2,10 +2,11 @@
 int8 for a node started without a calibration bag: calibrated on its own first sweeps.
 
 int8 (OpenVINO + NNCF) needs real input grids to calibrate on, and ``precision: auto``
-only considers it when the node is given a bag of the sensor's drives
-(``calibration_bag``). Without one, the Forecaster starts on the fastest engine it could
-build, and this keeps the network inputs of its first ``count`` forecasts, which are the
-sensor's own grids. Once it has them:
+only considers it at start-up when the node is given a bag of the sensor's drives
+(``calibration_bag``) or finds an int8 network saved already (core/int8_cache.py: beside
+the checkpoint, or in the cache). Without any, the Forecaster starts on the fastest
+engine it could build, and this keeps the network inputs of its first ``count``
+forecasts, which are the sensor's own grids. Once it has them:
 
 1. a background thread quantizes the network on them (NNCF, on the ONNX export the
    start-up selection made: seconds on 2 cores, while the node goes on forecasting with
@@ -14,8 +15,9 @@ sensor's own grids. Once it has them:
    each, so that both are timed under the node's real load;
 3. the faster one stays (``Selection.reason`` says which, with both medians).
 
-With an ``Int8Cache`` the quantized network is saved once calibrated, and a later start
-on the same network loads it and begins at step 2 (core/int8_cache.py).
+With an ``Int8Cache`` the quantized network is saved once calibrated; a later start on
+the same network finds it there and times it with the other candidates at start-up, so
+that nothing of this runs again (core/int8_cache.py).
 
 Every forecast is made either way: int8 is within 1 % of fp32 (engines.INT8_WITHIN_BOUND),
 and a failed quantization leaves the running engine, its reason recorded in
@@ -37,7 +39,7 @@ from ..core import engines as engines_mod
 from ..core.int8_cache import Int8Cache
 
 #: Input grids to calibrate on (engines.calibration_inputs uses as many from a bag).
-CALIBRATION_COUNT = 8
+CALIBRATION_COUNT = engines_mod.CALIBRATION_SAMPLES
 #: Passes of each engine, alternated, before the faster one is kept.
 TRIAL_PASSES = 5
 INT8 = "openvino int8"
@@ -73,31 +75,10 @@ class LiveInt8:
         self.cache_note = ""
         self.cache = (Int8Cache(cache_dir, selection.onnx_model)
                       if cache_dir is not None and selection.onnx_model else None)
-        self.from_cache = False
-        if self.cache is not None:
-            try:
-                self.int8 = self.cache.load(threads)
-            except Exception as exc:  # a torn or foreign entry: calibrate and save again
-                self.cache.discard()
-                self.cache_note = (f" (the one saved did not load: "
-                                   f"{type(exc).__name__}: {exc})")
-            self.from_cache = self.int8 is not None
-
-    def warm_up(self, example: torch.Tensor) -> None:
-        """
-        Run the int8 network once, when there is one, off the latency path.
-
-        A compiled OpenVINO network's first pass takes about twice its next ones (46-57
-        against 23 ms for int8 `cpu-1s` on 2 cores): without this, the trial's first pass.
-        """
-        if self.int8 is not None:
-            self.int8(example)
 
     @property
     def state(self) -> str:
         """Return the stage: collecting, calibrating, trial or done."""
-        if self.from_cache:
-            return "trial"
         if self._thread is None:
             return "collecting"
         if self._thread.is_alive():
@@ -148,7 +129,9 @@ class LiveInt8:
                 self.int8 = engines_mod.build_engine(
                     self.model, example, "openvino", "int8", threads=self.threads,
                     calibration=grids, onnx_model=self.selection.onnx_model)
-                self.warm_up(example)  # here, not in the first timed pass of the trial
+                # A compiled network's first pass takes about twice its next ones (46-57
+                # against 23 ms for int8 cpu-1s on 2 cores): here, not in the trial.
+                self.int8(example)
             except Exception as exc:  # EngineError, or NNCF / OpenVINO failures
                 self.error = str(exc) if isinstance(exc, engines_mod.EngineError) else (
                     f"{type(exc).__name__}: {exc}")
@@ -170,9 +153,7 @@ class LiveInt8:
         best = min(medians, key=medians.get)
         engine = self.int8 if best == INT8 else self.selection.engine
         times = ", ".join(f"{n} {medians[n]:.1f} ms" for n in sorted(medians, key=medians.get))
-        origin = (f"int8 calibrated at an earlier start ({self.cache.entry})"
-                  if self.from_cache else
-                  f"int8 calibrated on its first {self.count} sweeps in "
+        origin = (f"int8 calibrated on its first {self.count} sweeps in "
                   f"{self.calibration_s:.1f} s{self.cache_note}")
         reason = (f"{best}: faster than {running if best == INT8 else INT8} in the node, "
                   f"{origin} ({times}); at start-up: {self.selection.reason}")

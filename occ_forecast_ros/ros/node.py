@@ -312,12 +312,10 @@ class ForecasterNode(LifecycleNode):
             f"{self.forecaster.device}, {self.forecaster.precision}; forecaster ready")
         self._reported_selection = None
         self._report_engine(self.forecaster.selection)
+        if self.forecaster.int8_skipped:  # e.g. a checkpoint retrained after quantize
+            self.get_logger().warning(self.forecaster.int8_skipped)
         live = self.forecaster.live_int8
-        if live is not None and live.from_cache:
-            self.get_logger().info(
-                f"the int8 network saved at an earlier start ({live.cache.entry}) is timed "
-                f"in the next forecasts and kept if faster here (parameter int8_cache_dir)")
-        elif live is not None:
+        if live is not None:
             self.get_logger().info(
                 f"int8 is calibrated on the first {live.count} sweeps "
                 f"and kept if faster here (parameter live_int8)")
