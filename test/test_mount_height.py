@@ -226,3 +226,19 @@ def test_the_forecaster_takes_the_same_rule_online():
     forced.forecast(render_future=False, visibility=False)
     assert (forced.mount.source, forced.mount.height_m) == (SOURCE_OVERRIDE, 5.0)
     assert forced.road_fraction < 0.02  # the road lies 3.4 m above the grid's z = 0
+
+
+def test_the_ground_is_fitted_as_frames_come_in_not_in_the_forecast(monkeypatch):
+    """The first sweeps pay the fits before a forecast is possible, off its latency."""
+    config = load_config("cpu-1s")
+    torch.manual_seed(0)
+    fc = Forecaster(OccupancyNet(config), config, sensor="vlp16", max_rays=200)
+    frames = _road_frames(1.6, config.horizon.n_input + 1)
+    for f in frames[:-1]:
+        fc.add_frame(f)
+    assert fc._ground.estimate.sweeps_used == 3  # every sweep until 3 fits, then every 2 s
+    monkeypatch.setattr(fc._ground, "update", lambda *a: pytest.fail("fitted in forecast()"))
+    fc.forecast(render_future=False, visibility=False)
+    assert fc.mount.height_m == pytest.approx(1.6, abs=0.03)
+    fc.add_frame(frames[-1])  # 0.1 s later: no fit due
+    fc.forecast(render_future=False, visibility=False)

@@ -250,8 +250,8 @@ class Forecaster:
         BEV are the network's either way.
     sensor_height_m: the LiDAR's height above the road, which a level_base grid counts z
         from; None: the mount rule (estimation/ground.choose_sensor_height) on the mount
-        from TF and a running ground estimate (GroundTracker) refitted every
-        GROUND_REFIT_S of input time; ``mount`` is the current choice.
+        from TF and a running ground estimate (GroundTracker) refitted as frames are added,
+        every GROUND_REFIT_S of input time; ``mount`` is the current choice.
     """
 
     def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
@@ -307,11 +307,11 @@ class Forecaster:
                            if self_check_rays > 0 else None)
         self.sensor_height_m = sensor_height_m
         self._ground = GroundTracker()
+        self._ground_lock = threading.Lock()  # add_frame fits, forecast reads the estimate
         self._ground_fit_ns: int | None = None  # stamp of the last sweep fitted
         self.mount: MountHeight | None = None
-        # Share of the last fitted sweep's returns on the road inside the grid (level_base).
+        # Share of the last forecast's t0 returns on the road inside the grid (level_base).
         self.road_fraction: float | None = None
-        self._fitted_now = False
 
     def _select_engine(self, backend: str, precision: str,
                        calibration: Sequence[np.ndarray] | None,
@@ -469,7 +469,26 @@ class Forecaster:
                 self._history.popleft()
         if outcome == "reset" and self.self_check is not None:
             self.self_check.forget()
+        self._fit_ground(frame)
         return outcome
+
+    def _fit_ground(self, frame: Frame) -> None:
+        """
+        Refit the ground on a new sweep when due (level_base, no sensor_height_m).
+
+        Due on every sweep until the estimate holds a few, then every GROUND_REFIT_S of
+        input time. Here rather than in forecast(): a fit costs 7-10 ms, which the first
+        sweeps of a drive, before the history is long enough to forecast, pay off the
+        latency path.
+        """
+        if self.config.grid.frame != "level_base" or self.sensor_height_m is not None:
+            return
+        with self._ground_lock:
+            last = self._ground_fit_ns
+            if (last is None or frame.stamp_ns < last or self._ground.estimate.sweeps_used < 3
+                    or frame.stamp_ns - last >= GROUND_REFIT_S * 1e9):
+                self._ground.update(frame.points, frame.T_world_sensor)
+                self._ground_fit_ns = frame.stamp_ns
 
     def run_self_check(self):
         """
@@ -587,7 +606,7 @@ class Forecaster:
                              f"expected ({h.n_output}, 4, 4)")
         inputs = [*inputs[:-1], self._levelled(inputs[-1])]
         sample = samples.make_sample(inputs, None, cfg, output_poses_world=future_poses_world)
-        if self._fitted_now:  # the t0 sweep's share of returns on the road, in the grid
+        if grid.frame == "level_base":  # the t0 sweep's share of returns on the road, in the grid
             newest = sample.input_points[:, 3] == h.n_input - 1
             self.road_fraction = road_fraction(sample.input_points[newest], grid.z_range)
         timings["prepare"] = _ms_since(t_start)
@@ -643,26 +662,15 @@ class Forecaster:
         """
         Return the t0 frame with the LiDAR height the level_base grid counts from (self.mount).
 
-        The ground is refitted on t0's sweep when GROUND_REFIT_S of input time has passed
-        since the last fit, and on every sweep until the estimate holds a few of them; at
-        the same cadence (with an override too) forecast() measures the sweep's share of
-        returns on the road (self.road_fraction).
+        The mount rule on the mount from TF and the ground estimate, which add_frame keeps
+        up to date (t0's sweep is in it when a fit was due); forecast() then measures the
+        sweep's share of returns on the road (self.road_fraction).
         """
         if self.config.grid.frame != "level_base":
             return t0
         tf_height = float(np.asarray(t0.T_base_sensor)[2, 3])
-        last = self._ground_fit_ns
-        self._fitted_now = (last is None or t0.stamp_ns < last
-                            or t0.stamp_ns - last >= GROUND_REFIT_S * 1e9)
-        if self.sensor_height_m is not None:
-            estimate = None
-        else:
-            if self._fitted_now or self._ground.estimate.sweeps_used < 3:
-                self._ground.update(t0.points, t0.T_world_sensor)
-                self._fitted_now = True
-            estimate = self._ground.estimate
-        if self._fitted_now:
-            self._ground_fit_ns = t0.stamp_ns
+        with self._ground_lock:
+            estimate = self._ground.estimate if self.sensor_height_m is None else None
         self.mount = choose_sensor_height(tf_height, estimate, self.sensor_height_m)
         return replace(t0, sensor_height_m=self.mount.height_m)
 
