@@ -6,6 +6,7 @@ subscriber process checks every output topic.
 """
 from __future__ import annotations
 
+import json
 import subprocess
 import time
 from pathlib import Path
@@ -204,3 +205,34 @@ def test_replay_remap_loop_and_clock(tmp_path: Path):
     # /clock follows bag time (odometry runs 0.05 s past the last cloud).
     assert len(clocks) > 10 and min(clocks) >= stamps[0] and max(clocks) <= stamps[-1] + 50_000_000
     assert "deprecated" not in (tmp_path / "replay.log").read_text()
+
+
+def test_replay_restamps_and_writes_its_summary(tmp_path: Path):
+    """What ros/session.py reads back from the replay process: counts, shift, play time."""
+    bag = tmp_path / "short"
+    stamps = write_street_bag(bag, n_frames=5)
+    env = isolated_ros_env()
+    clouds = []
+    qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+    summary = tmp_path / "replay.json"
+    with ros_context(env, "restamp_check") as (node, executor):
+        node.create_subscription(PointCloud2, "/points",
+                                 lambda m: clouds.append(stamp_to_ns(m.header.stamp)), qos)
+        replay = start([PYTHON, "-m", "occ_forecast_ros.cli", "replay", str(bag), "--restamp",
+                        "--wait-subscribers", "30", "--summary", str(summary)], env,
+                       tmp_path / "replay.log")
+        try:
+            end = time.monotonic() + 60
+            while replay.poll() is None and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.05)
+            for _ in range(20):  # what is still in flight
+                executor.spin_once(timeout_sec=0.05)
+        finally:
+            stop(replay)
+    assert replay.returncode == 0, (tmp_path / "replay.log").read_text()
+    result = json.loads(summary.read_text())
+    assert result["published"]["/points"] == 5 and result["subscribed"] is True
+    assert [s - result["stamp_offset_ns"] for s in clouds] == stamps
+    # Restamped: the first cloud reads as the wall time it went out at, not the bag's.
+    assert abs(clouds[0] - time.time_ns()) < 120e9 and abs(stamps[0] - time.time_ns()) > 1e9
+    assert 0.3 < result["play_s"] < 30  # 0.45 s of bag time at 1x

@@ -26,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--odom-topic", help="Odometry topic when the bag has several")
     parser.add_argument("--wait-subscribers", type=float, default=0.0, metavar="SECONDS",
                         help="wait up to this long for a subscriber on the cloud topic first")
+    parser.add_argument("--summary", metavar="JSON",
+                        help="write the counts, the stamp shift and the play time here at the end")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -34,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     published = replay(args.bag, rate=args.rate, remap_rules=args.remap, loop=args.loop,
                        clock=args.clock, restamp=args.restamp, qos=args.qos,
                        cloud_topic=args.cloud_topic, odom_topic=args.odom_topic,
-                       wait_subscribers_s=args.wait_subscribers,
+                       wait_subscribers_s=args.wait_subscribers, summary=args.summary,
                        log=lambda message: print(message, flush=True))
     print(f"published {sum(published.values())} messages "
           f"({', '.join(f'{t}: {n}' for t, n in published.items())})", flush=True)

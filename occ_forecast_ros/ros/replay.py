@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import heapq
 import importlib
+import json
 import itertools
 import threading
 import time
@@ -191,8 +192,10 @@ class BagReplayer:
                 # Bag time since the very start, loops laid end to end.
                 elapsed_bag = (bag_ns - loop_first) + loop_index * duration_ns
                 live_ns = bag_ns + self.stamp_offset_ns
-                self._sleep_until(wall_start + elapsed_bag * 1e-9 / self.rate, stop, live_ns)
+                # Converted before its time comes, so that it goes out at its stamp: a
+                # 38k-point cloud takes milliseconds, which a driver does not add.
                 out = self._to_rclpy(topic, msg)
+                self._sleep_until(wall_start + elapsed_bag * 1e-9 / self.rate, stop, live_ns)
                 try:
                     self._publish_clock(live_ns)
                     self.publishers[topic].publish(out)
@@ -246,11 +249,16 @@ class BagReplayer:
 def replay(bag: str | Path, *, rate: float = 1.0, remap_rules: Sequence[str] = (),
            loop: bool = False, clock: bool = False, restamp: bool = False,
            qos: str = "reliable", cloud_topic: str | None = None, odom_topic: str | None = None,
-           wait_subscribers_s: float = 0.0, log=print) -> dict[str, int]:
+           wait_subscribers_s: float = 0.0, summary: str | Path | None = None,
+           log=print) -> dict[str, int]:
     """
     Play a bag on live topics in a node of its own (Ctrl-C stops it).
 
-    Returns the number of messages published per bag topic.
+    Returns the number of messages published per bag topic. ``summary``: a JSON file to
+    write at the end, for a process that runs this one (ros/session.py): those counts,
+    ``stamp_offset_ns`` (live stamp - bag stamp, --restamp), ``play_s`` (the wall time
+    from the first message to the last) and ``subscribed`` (whether a subscriber came
+    within ``wait_subscribers_s``).
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -267,14 +275,20 @@ def replay(bag: str | Path, *, rate: float = 1.0, remap_rules: Sequence[str] = (
         shown = ", ".join(f"{t} -> {replayer.published_topic(t)}" for t in replayer.topics)
         log(f"replaying {bag} ({shown}) at {rate:g}x{', looping' if loop else ''}"
             f"{', with /clock' if clock else ''}")
-        if wait_subscribers_s > 0:
-            replayer.wait_for_subscribers(wait_subscribers_s)
+        subscribed = (replayer.wait_for_subscribers(wait_subscribers_s)
+                      if wait_subscribers_s > 0 else None)
+        start = time.monotonic()
         try:
             replayer.run()
+            play_s = time.monotonic() - start
             replayer.flush()
         except (KeyboardInterrupt, ExternalShutdownException):
-            pass
+            play_s = time.monotonic() - start
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+    if summary is not None:
+        Path(summary).write_text(json.dumps(
+            {"published": dict(replayer.published), "stamp_offset_ns": replayer.stamp_offset_ns,
+             "play_s": play_s, "subscribed": subscribed}) + "\n")
     return dict(replayer.published)

@@ -2,13 +2,15 @@
 One measured run of the forecaster node on a bag, over real DDS (demo and bench).
 
 The node runs as its own process (`python -m occ_forecast_ros.ros.node`, the same code
-as the `forecaster` executable); this process replays the bag with restamped headers
+as the `forecaster` executable), and so does the replay of the bag with restamped headers
 (`occ-forecast replay --restamp`: stamps read as the wall clock, so arrival - stamp is
-the true input-stamp-to-delivery latency) and records every output. Discovery is kept
+the true input-stamp-to-delivery latency), as a LiDAR driver would; this process
+records every output, as a planner would. Discovery is kept
 on the loopback interface in a random domain, so runs never see other ROS graphs.
 """
 from __future__ import annotations
 
+import json
 import os
 import random
 import signal
@@ -21,7 +23,6 @@ from pathlib import Path
 
 from ..io.bags import BagReader
 from ..config import Config
-from .replay import BagReplayer
 
 
 def isolated_ros_env(base: dict[str, str] | None = None) -> dict[str, str]:
@@ -143,30 +144,32 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
     try:
         recorder = ForecastRecorder(node, "/forecaster", config.horizon.n_output,
                                     keep_points=keep_points, outputs=outputs or OUTPUTS)
-        replayer = BagReplayer(node, bag, rate=rate, restamp=True)
         lifecycle = LifecycleClient(node, executor)
         if not lifecycle.wait_for_state("active", ready_timeout_s,
                                         alive=lambda: proc.poll() is None):
             raise RuntimeError("the forecaster node did not become active:\n"
                                + node_log.read_text(errors="replace")[-3000:])
-        if not replayer.wait_for_subscribers(30.0):
+        log(f"replaying {bag} at {rate:g}x into the node")
+        replay_log, summary_path = out_dir / "replay.log", out_dir / "replay.json"
+        with open(replay_log, "w") as fh:
+            player = subprocess.Popen(
+                [sys.executable, "-m", "occ_forecast_ros.cli", "replay", str(bag), "--rate",
+                 f"{rate:g}", "--restamp", "--wait-subscribers", "30", "--summary",
+                 str(summary_path)], env=env, stdout=fh, stderr=subprocess.STDOUT,
+                start_new_session=True)
+        try:
+            while player.poll() is None:
+                executor.spin_once(timeout_sec=0.05)
+        finally:
+            stop_process(player)
+        summary = (json.loads(summary_path.read_text()) if summary_path.is_file() else None)
+        if player.returncode != 0 or summary is None:
+            raise RuntimeError(f"the replay of {bag} failed (exit {player.returncode}):\n"
+                               + replay_log.read_text(errors="replace")[-3000:])
+        if summary["subscribed"] is False:
             raise RuntimeError("the forecaster node did not subscribe to "
                                f"{reader.cloud_topic} within 30 s")
-        log(f"replaying {bag} at {rate:g}x into the node")
-        done = threading.Event()
-        t_replay = time.monotonic()
-
-        def play() -> None:
-            try:
-                replayer.run()
-            finally:
-                done.set()
-
-        player = threading.Thread(target=play, daemon=True)
-        player.start()
-        while not done.is_set():
-            executor.spin_once(timeout_sec=0.05)
-        replay_wall_s = time.monotonic() - t_replay
+        replay_wall_s = float(summary["play_s"])
         # Let the last forecasts and one more /diagnostics arrive.
         n_diag = len(recorder.rec.diagnostics)
         end = time.monotonic() + 30.0
@@ -183,7 +186,7 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
         node.destroy_node()
         rclpy.try_shutdown(context=context)
     diagnostics = rec.diagnostics[-1] if rec.diagnostics else {}
-    return SessionResult(recording=rec, stamp_offset_ns=replayer.stamp_offset_ns,
+    return SessionResult(recording=rec, stamp_offset_ns=int(summary["stamp_offset_ns"]),
                          diagnostics=diagnostics, rss_mb=sampler.samples,
-                         published=dict(replayer.published), replay_wall_s=replay_wall_s,
+                         published=dict(summary["published"]), replay_wall_s=replay_wall_s,
                          node_exit_code=code, node_log=node_log)
