@@ -95,4 +95,7 @@ def carve(sigma: torch.Tensor, carvable: np.ndarray | torch.Tensor) -> torch.Ten
     mask = torch.as_tensor(carvable, dtype=torch.bool, device=sigma.device)
     if sigma.dim() == 5 and mask.dim() == 4:
         mask = mask[:, None]  # [B, 1, Z, Y, X]: one mask for every future time
-    return sigma.masked_fill(mask, 0.0)
+    # A product with the 0/1 mask, not masked_fill: masked_fill broadcast over the T
+    # future times took 6-8 ms for cpu-1s's [1, 5, 12, 200, 200] on 2 cores, the product
+    # 0.7-1 ms. The same values for a finite density (the network's is).
+    return sigma * (~mask).to(sigma.dtype)

@@ -292,7 +292,9 @@ def depth_loss(result: RenderResult, kind: str = "l1") -> torch.Tensor:
 
 def occupancy_probability(sigma: torch.Tensor) -> torch.Tensor:
     """1 - exp(-sigma): probability that a ray crossing one voxel length stops in it."""
-    return -torch.expm1(-sigma)
+    # Not -expm1(-sigma): torch's expm1 is not vectorised on the CPU and took 1.5x as long
+    # for cpu-1s's 2.4 M voxels; the two differ by under 1e-7 (absolute).
+    return 1.0 - torch.exp(-sigma)
 
 
 def ray_visibility(origins, ends, grid: GridConfig):
