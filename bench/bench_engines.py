@@ -6,10 +6,13 @@ Inference engines on this CPU (section "engines"): speed and accuracy of every b
 run() -> {"engines": {...}}: for the shipped models/cpu-1s.pt (its 200 x 200 x 12 grid,
 batch 1, 2 threads) every backend x precision that builds here (core/engines.py: torch
 fp32 and bf16 where native, OpenVINO fp32, bf16 where native and int8 calibrated with
-NNCF on 8 samples of bags/sim_train.mcap, ONNX Runtime fp32):
+NNCF on 8 samples of bags/sim_train.mcap, ONNX Runtime fp32), and the int8 network
+shipped beside the checkpoint ("openvino int8 (shipped)", models/cpu-1s.int8: what the
+node runs):
 
 * cpu, openvino_capabilities: what the CPU offers (/proc/cpuinfo flags, OpenVINO's view);
-* auto: what ``backend: auto`` / ``precision: auto`` picks here and the times it measured;
+* auto: what ``backend: auto`` / ``precision: auto`` picks here (the shipped int8 network
+  among the candidates, as in the node) and the times it measured;
 * forward_ms: the network alone, median ms per pass, all candidates interleaved pass by
   pass (the machine is shared: interleaving spreads its load over every candidate alike);
 * l1_m, l1_rel: near-field L1 (paper protocol) of the model on every --stride-th sample of
@@ -36,7 +39,7 @@ runtime.configure(THREADS)  # before torch loads: passive OpenMP waiting, as the
 
 import torch  # noqa: E402
 
-from occ_forecast_ros.core import engines  # noqa: E402
+from occ_forecast_ros.core import engines, int8_cache  # noqa: E402
 from occ_forecast_ros.core.samples import frames_from_bag, samples_from_frames  # noqa: E402
 from occ_forecast_ros.evaluation.metrics import MetricAccumulator  # noqa: E402
 from occ_forecast_ros.evaluation.predictors import ModelPredictor, score_depths  # noqa: E402
@@ -48,6 +51,7 @@ HELDOUT = REPO / "bags" / "sim_heldout.mcap"
 CALIBRATION = REPO / "bags" / "sim_train.mcap"
 CALIBRATION_SAMPLES = engines.CALIBRATION_SAMPLES
 BOUND = 0.01  # relative near-field L1 difference from torch fp32
+SHIPPED_INT8 = "openvino int8 (shipped)"  # models/cpu-1s.int8, calibrated on sim_train
 
 
 def build_all(model, example, calibration) -> tuple[dict, dict]:
@@ -70,6 +74,12 @@ def build_all(model, example, calibration) -> tuple[dict, dict]:
                                                onnx_model=onnx_model)
         except engines.EngineError as exc:
             failed[name] = str(exc)
+    if "INT8" in caps:  # the int8 network shipped beside the checkpoint (make int8)
+        shipped, why = int8_cache.load_beside(CHECKPOINT, THREADS)
+        if shipped is not None:
+            built[SHIPPED_INT8] = shipped
+        else:
+            failed[SHIPPED_INT8] = why or f"{int8_cache.beside(CHECKPOINT)} does not exist"
     return built, failed
 
 
@@ -96,7 +106,11 @@ def run(stride: int = 6, budget_s: float = 20.0) -> dict:
     with torch.inference_mode():
         model = prepare_for_inference(loaded.model)
     example = engines.example_input(config)
-    auto = engines.select_engine(model, example, threads=THREADS)
+    # As the node picks: the shipped int8 network is a candidate where OpenVINO runs int8.
+    shipped = (int8_cache.load_beside(CHECKPOINT, THREADS)
+               if "INT8" in engines.openvino_capabilities() else (None, ""))
+    auto = engines.select_engine(model, example, threads=THREADS,
+                                 saved_int8=shipped if shipped[0] is not None else None)
     calibration = engines.calibration_inputs([CALIBRATION], config, CALIBRATION_SAMPLES)
     built, failed = build_all(model, example, calibration)
     forward = engines.time_engines(built, example, budget_s=budget_s, min_passes=10)
