@@ -54,8 +54,12 @@ BOUND = 0.01  # relative near-field L1 difference from torch fp32
 SHIPPED_INT8 = "openvino int8 (shipped)"  # models/cpu-1s.int8, calibrated on sim_train
 
 
-def build_all(model, example, calibration) -> tuple[dict, dict]:
-    """Every (backend, precision) that builds here -> engine; and why the others did not."""
+def build_all(model, example, calibration, shipped) -> tuple[dict, dict]:
+    """
+    Every (backend, precision) that builds here -> engine; and why the others did not.
+
+    shipped: int8_cache.load_beside's answer for the checkpoint (engine or None, note).
+    """
     caps = engines.openvino_capabilities()
     pairs = [("torch", "fp32")]
     if engines.torch_bf16_native(example.device):
@@ -74,12 +78,10 @@ def build_all(model, example, calibration) -> tuple[dict, dict]:
                                                onnx_model=onnx_model)
         except engines.EngineError as exc:
             failed[name] = str(exc)
-    if "INT8" in caps:  # the int8 network shipped beside the checkpoint (make int8)
-        shipped, why = int8_cache.load_beside(CHECKPOINT, THREADS)
-        if shipped is not None:
-            built[SHIPPED_INT8] = shipped
-        else:
-            failed[SHIPPED_INT8] = why or f"{int8_cache.beside(CHECKPOINT)} does not exist"
+    if shipped[0] is not None:  # the int8 network shipped beside the checkpoint (make int8)
+        built[SHIPPED_INT8] = shipped[0]
+    elif "INT8" in caps:
+        failed[SHIPPED_INT8] = shipped[1] or f"{int8_cache.beside(CHECKPOINT)} does not exist"
     return built, failed
 
 
@@ -112,7 +114,7 @@ def run(stride: int = 6, budget_s: float = 20.0) -> dict:
     auto = engines.select_engine(model, example, threads=THREADS,
                                  saved_int8=shipped if shipped[0] is not None else None)
     calibration = engines.calibration_inputs([CALIBRATION], config, CALIBRATION_SAMPLES)
-    built, failed = build_all(model, example, calibration)
+    built, failed = build_all(model, example, calibration, shipped)
     forward = engines.time_engines(built, example, budget_s=budget_s, min_passes=10)
     l1, n_samples = heldout_l1(built, model, config, stride)
     ref = l1["torch fp32"]

@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     from ..learning.checkpoint import check_compatible, load_checkpoint
     from ..config import ConfigError, load_config
     from ..device import resolve_device
-    from ..core import engines
+    from ..core import engines, int8_cache
     from ..errors import UsageError
     from ..evaluation.evaluate import evaluate
     from ..learning.model import fuse_for_inference, prepare_for_inference
@@ -121,11 +121,8 @@ def run(args: argparse.Namespace) -> int:
         calibration = (engines.calibration_inputs(args.calibration_bag, config)
                        if args.calibration_bag else None)
         saved = None
-        if (calibration is None and device.type == "cpu" and args.backend in ("auto", "openvino")
-                and args.precision in ("auto", "int8")):
-            from ..core.int8_cache import load_beside
-
-            engine, note = load_beside(args.checkpoint, torch.get_num_threads())
+        if int8_cache.saved_int8_applies(args.backend, args.precision, device, calibration):
+            engine, note = int8_cache.load_beside(args.checkpoint, torch.get_num_threads())
             saved = (engine, note) if engine is not None else None
             if note and engine is None:
                 print(f"warning: {note}", file=sys.stderr, flush=True)

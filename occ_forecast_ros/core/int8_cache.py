@@ -28,10 +28,10 @@ import tempfile
 from importlib.metadata import version
 from pathlib import Path
 
-from .engines import OpenVinoEngine
+from .engines import OpenVinoEngine, openvino_capabilities
 
 __all__ = ["Int8Cache", "default_directory", "beside", "write_beside", "load_beside",
-           "find_saved_int8"]
+           "find_saved_int8", "saved_int8_applies"]
 
 IR_NAME = "network.xml"
 MANIFEST_NAME = "int8.json"
@@ -47,6 +47,13 @@ def _versions() -> dict[str, str]:
     # From the installed metadata: importing NNCF takes about 3 s, which a start-up that
     # only loads the saved network need not pay.
     return {"openvino": version("openvino"), "nncf": version("nncf")}
+
+
+def saved_int8_applies(backend: str, precision: str, device, calibration) -> bool:
+    """Whether a saved int8 network can be the int8 candidate of a start-up selection."""
+    return (not calibration and backend in ("auto", "openvino")
+            and precision in ("auto", "int8") and device.type == "cpu"
+            and bool(openvino_capabilities()))
 
 
 def _sha256(path: Path) -> str:
@@ -111,10 +118,11 @@ def load_beside(checkpoint: str | Path, threads: int = 0) -> tuple[OpenVinoEngin
     except (OSError, ValueError, KeyError, TypeError) as exc:
         return None, (f"{folder} was not used: its {MANIFEST_NAME} does not say which "
                       f"checkpoint it was quantized from ({type(exc).__name__}: {exc})")
-    if sha != _sha256(checkpoint):
+    actual = _sha256(checkpoint)
+    if sha != actual:
         return None, (f"{folder} was not used: it was quantized from another checkpoint "
-                      f"(sha256 {sha[:12]}, not {_sha256(checkpoint)[:12]}); run "
-                      f"occ-forecast quantize again")
+                      f"(sha256 {sha[:12]}, not {actual[:12]}); run occ-forecast quantize "
+                      f"again")
     try:
         engine = OpenVinoEngine(folder / IR_NAME, "int8", threads)
     except Exception as exc:  # a torn folder, or an IR this OpenVINO cannot read

@@ -35,6 +35,7 @@ import torch
 from ..core import free_space as free_space_mod
 from ..core import render as render_mod
 from ..core import engines as engines_mod
+from ..core import int8_cache
 from ..core import samples, views
 from .. import runtime, sensors
 from ..io import transforms
@@ -326,11 +327,7 @@ class Forecaster:
         example = engines_mod.example_input(self.config, self.device)
         threads = torch.get_num_threads()
         saved, onnx_model = None, None
-        if (not calibration and backend in ("auto", "openvino")
-                and precision in ("auto", "int8") and self.device.type == "cpu"
-                and engines_mod.openvino_capabilities()):
-            from ..core import int8_cache
-
+        if int8_cache.saved_int8_applies(backend, precision, self.device, calibration):
             try:  # the cache's key is the ONNX export, which the selection needs anyway
                 onnx_model = engines_mod.export_onnx(self.model, example)
             except Exception:  # the selection reports the export's failure

@@ -162,7 +162,7 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
                 executor.spin_once(timeout_sec=0.05)
         finally:
             stop_process(player)
-        summary = (json.loads(summary_path.read_text()) if summary_path.is_file() else None)
+        summary = json.loads(summary_path.read_text()) if summary_path.is_file() else None
         if player.returncode != 0 or summary is None:
             raise RuntimeError(f"the replay of {bag} failed (exit {player.returncode}):\n"
                                + replay_log.read_text(errors="replace")[-3000:])
