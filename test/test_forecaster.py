@@ -354,12 +354,18 @@ def test_occupancy_columns_match_the_voxel_centres():
     """
     rng = np.random.default_rng(3)
     z, y, x = GRID.shape_zyx
-    prob = rng.uniform(0, 1, (2, z, y, x)).astype(np.float32)
+    sigma = rng.exponential(1.0, (2, z, y, x)).astype(np.float32)
+    # Densities at the threshold's own and one float step either side: the selection on
+    # sigma must agree with the threshold on the probability there too.
+    at = np.float32(-np.log1p(-0.7))
+    sigma[0, 2:5, 0, :3] = [np.nextafter(at, 0, dtype=np.float32), at,
+                            np.nextafter(at, 9, dtype=np.float32)]
+    prob = 1 - np.exp(-sigma)
     T = np.eye(4)
     T[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     T[:3, 3] = [120.5, -40.25, 3.0]
-    fc = Forecast(stamp_ns=1, frame_id="lidar", times_s=(0.1, 0.2), sigma=-np.log1p(-prob),
-                  probability=prob, T_world_ref=T, T_world_future=np.stack([T, T]),
+    fc = Forecast(stamp_ns=1, frame_id="lidar", times_s=(0.1, 0.2), sigma=sigma,
+                  T_world_ref=T, T_world_future=np.stack([T, T]),
                   T_ref_future=np.stack([np.eye(4)] * 2), future_points=[],
                   observed_columns=np.ones((y, x), bool), input_stamps_ns=np.zeros(3, np.int64))
     band = np.zeros(z, bool)

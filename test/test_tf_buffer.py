@@ -102,11 +102,13 @@ def test_horizon_is_the_discounted_maximum_over_future_steps():
     prob[0, :, 0, 0] = [0.2, 0.6]
     prob[2, 1, 0, 0] = 0.9
     prob[1, 0, 0, 1] = 0.5
-    fc = Forecast(0, "lidar", (0.1, 0.2, 0.3), prob, prob, np.eye(4), np.zeros((3, 4, 4)),
+    sigma = -np.log1p(-prob)  # the Forecast holds the density; probability = 1 - exp(-sigma)
+    fc = Forecast(0, "lidar", (0.1, 0.2, 0.3), sigma, np.eye(4), np.zeros((3, 4, 4)),
                   np.zeros((3, 4, 4)), [], np.array([[True, False]]), np.zeros(1))
-    np.testing.assert_allclose(horizon_probability(fc), [[0.9, 0.5]])
-    np.testing.assert_allclose(horizon_probability(fc, discount=0.5), [[0.6, 0.25]])
-    np.testing.assert_allclose(horizon_probability(fc, np.array([True, False])), [[0.2, 0.5]])
+    np.testing.assert_allclose(horizon_probability(fc), [[0.9, 0.5]], atol=1e-6)
+    np.testing.assert_allclose(horizon_probability(fc, discount=0.5), [[0.6, 0.25]], atol=1e-6)
+    np.testing.assert_allclose(horizon_probability(fc, np.array([True, False])), [[0.2, 0.5]],
+                               atol=1e-6)
     assert bev_values(horizon_probability(fc), fc.observed_columns).tolist() == [[90, -1]]
     with pytest.raises(ValueError, match="discount"):
         horizon_probability(fc, discount=1.5)

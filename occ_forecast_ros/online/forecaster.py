@@ -22,6 +22,7 @@ worker): the history is guarded by a lock, and `forecast` copies what it needs f
 """
 from __future__ import annotations
 
+import functools
 import threading
 import time
 from collections import deque
@@ -68,7 +69,9 @@ class Forecast:
     frame_id: the input cloud's frame id.
     times_s: (T,) future times after t0, seconds.
     sigma: (T, Z, Y, X) float32 density per voxel length.
-    probability: (T, Z, Y, X) float32 occupancy probability 1 - exp(-sigma).
+    probability: (T, Z, Y, X) float32 occupancy probability 1 - exp(-sigma), made from
+    sigma when first asked for: the node's outputs take their maxima and thresholds on
+    sigma (the probability is monotone in it) and convert only what they keep.
     T_world_ref: (4, 4) the reference frame in the world.
     T_world_future: (T, 4, 4) future sensor poses in the world.
     T_ref_future: (T, 4, 4) future sensor poses in the reference frame.
@@ -82,7 +85,6 @@ class Forecast:
     frame_id: str
     times_s: tuple[float, ...]
     sigma: np.ndarray
-    probability: np.ndarray
     T_world_ref: np.ndarray
     T_world_future: np.ndarray
     T_ref_future: np.ndarray
@@ -92,25 +94,29 @@ class Forecast:
     timings_ms: dict[str, float] = field(default_factory=dict)
     _bev_cache: dict = field(default_factory=dict, repr=False, compare=False)
 
+    @functools.cached_property
+    def probability(self) -> np.ndarray:
+        return probability_of(self.sigma)
+
     def bev_probability(self, z_mask: np.ndarray | None = None) -> np.ndarray:
         """
         Return the (T, Y, X) max occupancy probability over z of each column.
 
         z_mask (Z,) bool limits the column to some layers (e.g. the obstacle band above
         the ground). Kept per mask: the BEV grids and the horizon grid of one forecast
-        share it.
+        share it. The maximum is taken on sigma and only it converted (12x fewer exp).
         """
-        layers = np.flatnonzero(np.ones(self.probability.shape[1], bool) if z_mask is None
+        layers = np.flatnonzero(np.ones(self.sigma.shape[1], bool) if z_mask is None
                                 else np.asarray(z_mask, bool))
         key = layers.tobytes()
         if key not in self._bev_cache:
             if len(layers) == 0:
-                bev = np.zeros((self.probability.shape[0], *self.probability.shape[2:]),
-                               dtype=self.probability.dtype)
+                bev = np.zeros((self.sigma.shape[0], *self.sigma.shape[2:]),
+                               dtype=self.sigma.dtype)
             elif layers[-1] - layers[0] + 1 == len(layers):  # a band: a view, no copy
-                bev = self.probability[:, layers[0]:layers[-1] + 1].max(axis=1)
+                bev = probability_of(self.sigma[:, layers[0]:layers[-1] + 1].max(axis=1))
             else:
-                bev = self.probability[:, layers].max(axis=1)
+                bev = probability_of(self.sigma[:, layers].max(axis=1))
             self._bev_cache[key] = bev
         return self._bev_cache[key]
 
@@ -118,6 +124,16 @@ class Forecast:
         """Return the rendered future scans in the world frame."""
         return [transforms.transform_points(self.T_world_ref, p).astype(np.float32)
                 for p in self.future_points]
+
+
+def probability_of(sigma: np.ndarray) -> np.ndarray:
+    """1 - exp(-sigma) in sigma's float type (render.occupancy_probability, for numpy)."""
+    return np.subtract(1.0, np.exp(-sigma), dtype=sigma.dtype)
+
+
+def sigma_of(probability: float) -> float:
+    """The density whose occupancy probability is `probability` (inverse of probability_of)."""
+    return float(-np.log1p(-probability)) if probability < 1.0 else float("inf")
 
 
 def bev_values(probability_yx: np.ndarray, observed_yx: np.ndarray | None) -> np.ndarray:
@@ -624,7 +640,6 @@ class Forecaster:
             if self.free_space == "carve":
                 sigma = free_space_mod.carve(sigma, seen.carvable)
         timings["network"] = _ms_since(t)
-        probability = render_mod.occupancy_probability(sigma)
 
         T_ref_future = np.asarray(sample.T_ref_output, dtype=np.float64)
         if render_future:
@@ -639,7 +654,6 @@ class Forecaster:
                     else np.ones(grid.shape_zyx[1:], dtype=bool))
 
         sigma_np = sigma[0].float().cpu().numpy()
-        prob_np = probability[0].float().cpu().numpy()
         if self.self_check is not None:
             self.self_check.remember(t0, sigma_np, sample.T_world_ref, sample.input_points[:, :3])
         with self._lock:
@@ -648,7 +662,7 @@ class Forecaster:
         timings["total"] = _ms_since(t_start)
         return Forecast(
             stamp_ns=int(t0), frame_id=inputs[-1].frame_id, times_s=tuple(h.output_times_s),
-            sigma=sigma_np, probability=prob_np,
+            sigma=sigma_np,
             T_world_ref=np.asarray(sample.T_world_ref, dtype=np.float64),
             T_world_future=future_poses_world, T_ref_future=T_ref_future,
             future_points=future_points, observed_columns=observed,

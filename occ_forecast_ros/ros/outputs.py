@@ -28,7 +28,8 @@ import numpy as np
 from nav_msgs.msg import OccupancyGrid
 
 from ..config import GridConfig
-from ..online.forecaster import Forecast, bev_values, horizon_probability
+from ..online.forecaster import (Forecast, bev_values, horizon_probability, probability_of,
+                                 sigma_of)
 from ..io.transforms import yaw_only
 from . import conversions
 
@@ -43,19 +44,24 @@ def occupancy_columns(fc: Forecast, grid: GridConfig, threshold: float, max_poin
     z_mask (Z,) bool limits the voxels to some layers (e.g. the obstacle band above the
     ground, as for the BEV grids); None = every layer.
     """
-    prob = np.ascontiguousarray(fc.probability)
+    sigma = np.ascontiguousarray(fc.sigma)
     # Only the layers of the band are searched (a band of layers is one slice: half the
     # grid or less for the default obstacle band, no copy).
-    layers = np.flatnonzero(np.ones(prob.shape[1], bool) if z_mask is None
+    layers = np.flatnonzero(np.ones(sigma.shape[1], bool) if z_mask is None
                             else np.asarray(z_mask, bool))
     z0 = int(layers[0]) if len(layers) else 0
-    band = prob[:, z0:int(layers[-1]) + 1] if len(layers) else prob[:, :0]
-    above = band > threshold
+    band = sigma[:, z0:int(layers[-1]) + 1] if len(layers) else sigma[:, :0]
+    # The probability is monotone in sigma: select on sigma (a hair below the threshold's
+    # sigma, against rounding), convert only the selected voxels, then apply the
+    # threshold itself to their probability.
+    above = band > np.float32(sigma_of(threshold) * (1.0 - 1e-6))
     if len(layers) and len(layers) != band.shape[1]:  # layers with gaps inside the span
         above[:, ~np.isin(np.arange(z0, z0 + band.shape[1]), layers)] = False
     flat = np.flatnonzero(above)  # one pass; np.nonzero would build four index arrays
+    p = probability_of(band.reshape(-1)[flat])
+    selected = p > threshold
+    flat, p = flat[selected], p[selected]
     it, iz, iy, ix = np.unravel_index(flat, band.shape)
-    p = band[it, iz, iy, ix]
     truncated = len(p) > max_points
     if truncated:
         keep = np.argpartition(-p, max_points - 1)[:max_points]
