@@ -462,9 +462,9 @@ _SECTIONS = {"grid": GridConfig, "horizon": HorizonConfig, "model": ModelConfig,
 
 PAPER_GRID = GridConfig()
 CPU_GRID = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-0.6, 4.2), 0.4, frame="level_base")
-CPU_MODEL = ModelConfig(variant="dynamic", encoder_widths=(16, 32, 64, 128, 128),
-                        encoder_layers=(2, 2, 3, 3, 2), decoder_widths=(64, 32),
-                        skip_kernel=1, head_kernel=1)
+CPU_MODEL = ModelConfig(variant="dynamic", encoder_widths=(12, 24, 48, 96, 96),
+                        encoder_layers=(2, 2, 3, 3, 2), decoder_widths=(48, 24),
+                        free_space_input=True, skip_kernel=1, head_kernel=1)
 CPU_TRAIN = TrainConfig(batch_size=2, epochs=4, lr_decay_epochs=3, rays_per_sample=16384)
 
 
@@ -484,23 +484,18 @@ PRESETS: dict[str, Config] = {
     "av2-3s": _paper("av2-3s", 5, 5, 0.6, 0.03),
     # CPU presets: fit the online step into the 2-core budget (see BENCHMARKS.md).
     # Measured choice: +/-40 m at 0.4 m, z from 0.55 m below the road to 4.25 m above it
-    # for a LiDAR 1.85 m up (12 levels: the skip conv costs (T*Z)^2), every width of the
-    # paper network halved, in the level frame (one checkpoint for any LiDAR mounting).
-    # CPU network (bench/bench_layers.py): 1x1 skip and head, blocks 4 and 5 of 3 and 2
-    # layers, 3.5 GMAC instead of 6.9, and more accurate on both held-out sets
-    # (docs/learning.md "The CPU network").
+    # for a LiDAR 1.85 m up (12 levels: the skip conv costs (T*Z)^2), in the level frame
+    # (one checkpoint for any LiDAR mounting).
+    # CPU network (bench/bench_layers.py, docs/learning.md "The CPU network"): 1x1 skip
+    # and head, blocks 4 and 5 of 3 and 2 layers, 3/4 of every width of the paper network
+    # halved (encoder 12-24-48-96-96, decoder 48-24), and the newest sweep's free space as
+    # input (model.free_space_input): 2.15 GMAC for cpu-1s instead of 6.9, more accurate
+    # on both held-out sets and the real drive than the wider networks it replaced.
     # Training: 16k rays per sample, the paper's schedule (15 epochs, lr x0.1 every 5)
     # compressed to 4 epochs with the x0.1 decay after 3, to fit `make train-demo` into
-    # ~30 minutes per checkpoint on the shared 2 cores.
-    # cpu-1s also takes the newest sweep's free space as input (model.free_space_input,
-    # docs/learning.md "The network"). It runs on every 10 Hz sweep in the node, so every
-    # width is 3/4 of CPU_MODEL's: 2.15 GMAC, int8 27 % faster, as accurate on both
-    # held-out sets and the real drive (BENCHMARKS.md "Network layers").
+    # 30 minutes on the shared 2 cores.
     "cpu-1s": Config(name="cpu-1s", grid=CPU_GRID, horizon=HorizonConfig(5, 5, 0.2, 0.2, 0.03),
-                     model=dataclasses.replace(CPU_MODEL, free_space_input=True,
-                                               encoder_widths=(12, 24, 48, 96, 96),
-                                               decoder_widths=(48, 24)),
-                     train=CPU_TRAIN),
+                     model=CPU_MODEL, train=CPU_TRAIN),
     # 2 Hz logs (nuScenes keyframes, slow-rate LiDARs): 2 in / 2 out at 0.5 s, with the
     # nuScenes presets' 0.1 s tolerance for irregular keyframe spacing.
     "cpu-2hz-1s": Config(name="cpu-2hz-1s", grid=CPU_GRID,

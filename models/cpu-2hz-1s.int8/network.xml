@@ -2,11 +2,11 @@
 <net name="onnx_Frontend_IR" version="11">
 	<layers>
 		<layer id="0" name="occupancy" type="Parameter" version="opset1">
-			<data shape="1,2,12,200,200" element_type="f32" />
+			<data shape="1,3,12,200,200" element_type="f32" />
 			<output>
 				<port id="0" precision="FP32" names="occupancy">
 					<dim>1</dim>
-					<dim>2</dim>
+					<dim>3</dim>
 					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
@@ -42,7 +42,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>2</dim>
+					<dim>3</dim>
 					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
@@ -55,7 +55,7 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>2</dim>
+					<dim>3</dim>
 					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
@@ -75,7 +75,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>2</dim>
+					<dim>3</dim>
 					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
@@ -87,29 +87,29 @@
 			<output>
 				<port id="2" precision="FP32" names="/Reshape_output_0">
 					<dim>1</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="8" name="Constant_10822" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 24, 1, 1" offset="40" size="576" />
+		<layer id="8" name="Constant_10814" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 36, 1, 1" offset="40" size="864" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="9" name="Convert_10823" type="Convert" version="opset1">
+		<layer id="9" name="Convert_10815" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
 					<dim>24</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -117,14 +117,14 @@
 			<output>
 				<port id="1" precision="FP32">
 					<dim>24</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="10" name="Constant_10824" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="616" size="96" />
+		<layer id="10" name="Constant_10816" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="904" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -139,7 +139,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -153,7 +153,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>24</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -164,13 +164,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>24</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -185,7 +185,7 @@
 			</output>
 		</layer>
 		<layer id="13" name="skip.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="712" size="96" />
+			<data element_type="f32" shape="24" offset="1000" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="skip.bias">
 					<dim>24</dim>
@@ -193,7 +193,7 @@
 			</output>
 		</layer>
 		<layer id="14" name="Constant_9" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -243,7 +243,7 @@
 			</output>
 		</layer>
 		<layer id="18" name="Constant_10" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -346,25 +346,25 @@
 			</output>
 		</layer>
 		<layer id="24" name="/skip/Conv/fq_output_0/input_low" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="824" size="4" />
+			<data element_type="f32" shape="" offset="1112" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
 		<layer id="25" name="/skip/Conv/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="828" size="4" />
+			<data element_type="f32" shape="" offset="1116" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
 		<layer id="26" name="/skip/Conv/fq_output_0/output_low" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="824" size="4" />
+			<data element_type="f32" shape="" offset="1112" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
 		<layer id="27" name="/skip/Conv/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="828" size="4" />
+			<data element_type="f32" shape="" offset="1116" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -392,41 +392,41 @@
 				</port>
 			</output>
 		</layer>
-		<layer id="29" name="Constant_10826" type="Const" version="opset1">
-			<data element_type="i8" shape="16, 24, 3, 3" offset="832" size="3456" />
+		<layer id="29" name="Constant_10818" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 36, 3, 3" offset="1120" size="3888" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>16</dim>
-					<dim>24</dim>
+					<dim>12</dim>
+					<dim>36</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="30" name="Convert_10827" type="Convert" version="opset1">
+		<layer id="30" name="Convert_10819" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>16</dim>
-					<dim>24</dim>
+					<dim>12</dim>
+					<dim>36</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>16</dim>
-					<dim>24</dim>
+					<dim>12</dim>
+					<dim>36</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="31" name="Constant_10828" type="Const" version="opset1">
-			<data element_type="f32" shape="16, 1, 1, 1" offset="4288" size="64" />
+		<layer id="31" name="Constant_10820" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="5008" size="48" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -437,13 +437,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
-					<dim>24</dim>
+					<dim>12</dim>
+					<dim>36</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -451,8 +451,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>16</dim>
-					<dim>24</dim>
+					<dim>12</dim>
+					<dim>36</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -463,13 +463,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>24</dim>
+					<dim>36</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>16</dim>
-					<dim>24</dim>
+					<dim>12</dim>
+					<dim>36</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -477,22 +477,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="34" name="encoder.block1.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="16" offset="4352" size="64" />
+			<data element_type="f32" shape="12" offset="5056" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block1.0.bias">
-					<dim>16</dim>
+					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="35" name="Constant_24" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -503,7 +503,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 				</port>
 			</input>
 			<output>
@@ -517,7 +517,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -542,7 +542,7 @@
 			</output>
 		</layer>
 		<layer id="39" name="Constant_25" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -604,7 +604,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -613,7 +613,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -624,13 +624,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -638,7 +638,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block1/block1.0/Conv_output_0">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -648,7 +648,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -656,7 +656,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block1/block1.1/Relu_output_0">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -669,7 +669,7 @@
 			</output>
 		</layer>
 		<layer id="47" name="/encoder/block1/block1.1/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="4416" size="4" />
+			<data element_type="f32" shape="" offset="5104" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -681,7 +681,7 @@
 			</output>
 		</layer>
 		<layer id="49" name="/encoder/block1/block1.1/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="4416" size="4" />
+			<data element_type="f32" shape="" offset="5104" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -691,7 +691,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -703,47 +703,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="51" name="Constant_10830" type="Const" version="opset1">
-			<data element_type="i8" shape="16, 16, 3, 3" offset="4420" size="2304" />
+		<layer id="51" name="Constant_10822" type="Const" version="opset1">
+			<data element_type="i8" shape="12, 12, 3, 3" offset="5108" size="1296" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>16</dim>
-					<dim>16</dim>
+					<dim>12</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="52" name="Convert_10831" type="Convert" version="opset1">
+		<layer id="52" name="Convert_10823" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>16</dim>
-					<dim>16</dim>
+					<dim>12</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>16</dim>
-					<dim>16</dim>
+					<dim>12</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="53" name="Constant_10832" type="Const" version="opset1">
-			<data element_type="f32" shape="16, 1, 1, 1" offset="6724" size="64" />
+		<layer id="53" name="Constant_10824" type="Const" version="opset1">
+			<data element_type="f32" shape="12, 1, 1, 1" offset="6404" size="48" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -754,13 +754,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
-					<dim>16</dim>
+					<dim>12</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -768,8 +768,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>16</dim>
-					<dim>16</dim>
+					<dim>12</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -780,13 +780,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>16</dim>
-					<dim>16</dim>
+					<dim>12</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -794,22 +794,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="56" name="encoder.block1.2.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="16" offset="6788" size="64" />
+			<data element_type="f32" shape="12" offset="6452" size="48" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block1.2.bias">
-					<dim>16</dim>
+					<dim>12</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="57" name="Constant_40" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -820,7 +820,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 				</port>
 			</input>
 			<output>
@@ -834,7 +834,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -859,7 +859,7 @@
 			</output>
 		</layer>
 		<layer id="61" name="Constant_41" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -921,7 +921,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>16</dim>
+					<dim>12</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -930,7 +930,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -941,13 +941,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -955,7 +955,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block1/block1.2/Conv_output_0">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -965,7 +965,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -973,7 +973,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block1/block1.3/Relu_output_0">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -986,7 +986,7 @@
 			</output>
 		</layer>
 		<layer id="69" name="/encoder/block1/block1.3/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6852" size="4" />
+			<data element_type="f32" shape="" offset="6500" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -998,7 +998,7 @@
 			</output>
 		</layer>
 		<layer id="71" name="/encoder/block1/block1.3/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6852" size="4" />
+			<data element_type="f32" shape="" offset="6500" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -1008,7 +1008,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -1020,7 +1020,7 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -1031,7 +1031,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -1039,13 +1039,13 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block1/block1.4/MaxPool_output_0">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="2" precision="I64">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1056,7 +1056,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1068,7 +1068,7 @@
 			</output>
 		</layer>
 		<layer id="75" name="/encoder/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_1_output_0">
 					<dim>1</dim>
@@ -1076,7 +1076,7 @@
 			</output>
 		</layer>
 		<layer id="76" name="/encoder/Constant_2" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_2_output_0">
 					<dim>1</dim>
@@ -1084,7 +1084,7 @@
 			</output>
 		</layer>
 		<layer id="77" name="Constant_186" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -1121,7 +1121,7 @@
 			</output>
 		</layer>
 		<layer id="80" name="/encoder/Constant" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_output_0">
 					<dim>1</dim>
@@ -1153,7 +1153,7 @@
 			</output>
 		</layer>
 		<layer id="82" name="/encoder/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="6864" size="16" />
+			<data element_type="i64" shape="2" offset="6512" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_3_output_0">
 					<dim>2</dim>
@@ -1181,7 +1181,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1192,7 +1192,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/Resize_output_0">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -1205,7 +1205,7 @@
 			</output>
 		</layer>
 		<layer id="86" name="/encoder/Resize/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -1217,7 +1217,7 @@
 			</output>
 		</layer>
 		<layer id="88" name="/encoder/Resize/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -1227,7 +1227,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -1239,47 +1239,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="90" name="Constant_10834" type="Const" version="opset1">
-			<data element_type="i8" shape="32, 16, 3, 3" offset="6884" size="4608" />
+		<layer id="90" name="Constant_10826" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 12, 3, 3" offset="6532" size="2592" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>32</dim>
-					<dim>16</dim>
+					<dim>24</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="91" name="Convert_10835" type="Convert" version="opset1">
+		<layer id="91" name="Convert_10827" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>32</dim>
-					<dim>16</dim>
+					<dim>24</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
-					<dim>16</dim>
+					<dim>24</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="92" name="Constant_10836" type="Const" version="opset1">
-			<data element_type="f32" shape="32, 1, 1, 1" offset="11492" size="128" />
+		<layer id="92" name="Constant_10828" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="9124" size="96" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -1290,13 +1290,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
-					<dim>16</dim>
+					<dim>24</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -1304,8 +1304,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>32</dim>
-					<dim>16</dim>
+					<dim>24</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -1316,13 +1316,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
-					<dim>16</dim>
+					<dim>24</dim>
+					<dim>12</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -1330,22 +1330,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="95" name="encoder.block2.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="32" offset="11620" size="128" />
+			<data element_type="f32" shape="24" offset="9220" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block2.0.bias">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="96" name="Constant_57" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -1356,7 +1356,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 			</input>
 			<output>
@@ -1370,7 +1370,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1395,7 +1395,7 @@
 			</output>
 		</layer>
 		<layer id="100" name="Constant_58" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -1457,7 +1457,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -1466,7 +1466,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -1477,13 +1477,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -1491,7 +1491,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block2/block2.0/Conv_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1501,7 +1501,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1509,7 +1509,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block2/block2.1/Relu_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1522,7 +1522,7 @@
 			</output>
 		</layer>
 		<layer id="108" name="/encoder/block2/block2.1/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="11748" size="4" />
+			<data element_type="f32" shape="" offset="9316" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -1534,7 +1534,7 @@
 			</output>
 		</layer>
 		<layer id="110" name="/encoder/block2/block2.1/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="11748" size="4" />
+			<data element_type="f32" shape="" offset="9316" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -1544,7 +1544,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1556,47 +1556,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="112" name="Constant_10838" type="Const" version="opset1">
-			<data element_type="i8" shape="32, 32, 3, 3" offset="11752" size="9216" />
+		<layer id="112" name="Constant_10830" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 24, 3, 3" offset="9320" size="5184" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="113" name="Convert_10839" type="Convert" version="opset1">
+		<layer id="113" name="Convert_10831" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="114" name="Constant_10840" type="Const" version="opset1">
-			<data element_type="f32" shape="32, 1, 1, 1" offset="20968" size="128" />
+		<layer id="114" name="Constant_10832" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="14504" size="96" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -1607,13 +1607,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -1621,8 +1621,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -1633,13 +1633,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -1647,22 +1647,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="117" name="encoder.block2.2.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="32" offset="21096" size="128" />
+			<data element_type="f32" shape="24" offset="14600" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block2.2.bias">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="118" name="Constant_73" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -1673,7 +1673,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 			</input>
 			<output>
@@ -1687,7 +1687,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1712,7 +1712,7 @@
 			</output>
 		</layer>
 		<layer id="122" name="Constant_74" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -1774,7 +1774,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -1783,7 +1783,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -1794,13 +1794,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -1808,7 +1808,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block2/block2.2/Conv_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1818,7 +1818,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1826,7 +1826,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block2/block2.3/Relu_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1839,7 +1839,7 @@
 			</output>
 		</layer>
 		<layer id="130" name="/encoder/block2/block2.3/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -1851,7 +1851,7 @@
 			</output>
 		</layer>
 		<layer id="132" name="/encoder/block2/block2.3/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -1861,7 +1861,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1873,7 +1873,7 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1884,7 +1884,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -1892,53 +1892,53 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block2/block2.4/MaxPool_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="2" precision="I64">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="135" name="Constant_10842" type="Const" version="opset1">
-			<data element_type="i8" shape="64, 32, 3, 3" offset="21224" size="18432" />
+		<layer id="135" name="Constant_10834" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 24, 3, 3" offset="14696" size="10368" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="136" name="Convert_10843" type="Convert" version="opset1">
+		<layer id="136" name="Convert_10835" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="137" name="Constant_10844" type="Const" version="opset1">
-			<data element_type="f32" shape="64, 1, 1, 1" offset="39656" size="256" />
+		<layer id="137" name="Constant_10836" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="25064" size="192" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -1949,13 +1949,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -1963,8 +1963,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -1975,13 +1975,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -1989,22 +1989,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="140" name="encoder.block3.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="64" offset="39912" size="256" />
+			<data element_type="f32" shape="48" offset="25256" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block3.0.bias">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="141" name="Constant_90" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -2015,7 +2015,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</input>
 			<output>
@@ -2029,7 +2029,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2054,7 +2054,7 @@
 			</output>
 		</layer>
 		<layer id="145" name="Constant_91" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -2116,7 +2116,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -2125,7 +2125,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -2136,13 +2136,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -2150,7 +2150,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block3/block3.0/Conv_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2160,7 +2160,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2168,7 +2168,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block3/block3.1/Relu_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2181,7 +2181,7 @@
 			</output>
 		</layer>
 		<layer id="153" name="/encoder/block3/block3.1/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="40168" size="4" />
+			<data element_type="f32" shape="" offset="25448" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -2193,7 +2193,7 @@
 			</output>
 		</layer>
 		<layer id="155" name="/encoder/block3/block3.1/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="40168" size="4" />
+			<data element_type="f32" shape="" offset="25448" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -2203,7 +2203,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2215,47 +2215,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="157" name="Constant_10846" type="Const" version="opset1">
-			<data element_type="i8" shape="64, 64, 3, 3" offset="40172" size="36864" />
+		<layer id="157" name="Constant_10838" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 48, 3, 3" offset="25452" size="20736" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="158" name="Convert_10847" type="Convert" version="opset1">
+		<layer id="158" name="Convert_10839" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="159" name="Constant_10848" type="Const" version="opset1">
-			<data element_type="f32" shape="64, 1, 1, 1" offset="77036" size="256" />
+		<layer id="159" name="Constant_10840" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="46188" size="192" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -2266,13 +2266,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -2280,8 +2280,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -2292,13 +2292,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -2306,22 +2306,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="162" name="encoder.block3.2.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="64" offset="77292" size="256" />
+			<data element_type="f32" shape="48" offset="46380" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block3.2.bias">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="163" name="Constant_106" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -2332,7 +2332,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</input>
 			<output>
@@ -2346,7 +2346,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2371,7 +2371,7 @@
 			</output>
 		</layer>
 		<layer id="167" name="Constant_107" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -2433,7 +2433,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -2442,7 +2442,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -2453,13 +2453,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -2467,7 +2467,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block3/block3.2/Conv_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2477,7 +2477,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2485,7 +2485,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block3/block3.3/Relu_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2498,7 +2498,7 @@
 			</output>
 		</layer>
 		<layer id="175" name="/encoder/block3/block3.3/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="77548" size="4" />
+			<data element_type="f32" shape="" offset="46572" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -2510,7 +2510,7 @@
 			</output>
 		</layer>
 		<layer id="177" name="/encoder/block3/block3.3/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="77548" size="4" />
+			<data element_type="f32" shape="" offset="46572" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -2520,7 +2520,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2532,47 +2532,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="179" name="Constant_10850" type="Const" version="opset1">
-			<data element_type="i8" shape="64, 64, 3, 3" offset="77552" size="36864" />
+		<layer id="179" name="Constant_10842" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 48, 3, 3" offset="46576" size="20736" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="180" name="Convert_10851" type="Convert" version="opset1">
+		<layer id="180" name="Convert_10843" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="181" name="Constant_10852" type="Const" version="opset1">
-			<data element_type="f32" shape="64, 1, 1, 1" offset="114416" size="256" />
+		<layer id="181" name="Constant_10844" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="67312" size="192" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -2583,13 +2583,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -2597,8 +2597,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -2609,13 +2609,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -2623,22 +2623,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="184" name="encoder.block3.4.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="64" offset="114672" size="256" />
+			<data element_type="f32" shape="48" offset="67504" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block3.4.bias">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="185" name="Constant_122" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -2649,7 +2649,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</input>
 			<output>
@@ -2663,7 +2663,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2688,7 +2688,7 @@
 			</output>
 		</layer>
 		<layer id="189" name="Constant_123" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -2750,7 +2750,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -2759,7 +2759,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -2770,13 +2770,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -2784,7 +2784,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block3/block3.4/Conv_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2794,7 +2794,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2802,7 +2802,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block3/block3.5/Relu_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2815,7 +2815,7 @@
 			</output>
 		</layer>
 		<layer id="197" name="/encoder/block3/block3.5/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="114928" size="4" />
+			<data element_type="f32" shape="" offset="67696" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -2827,7 +2827,7 @@
 			</output>
 		</layer>
 		<layer id="199" name="/encoder/block3/block3.5/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="114928" size="4" />
+			<data element_type="f32" shape="" offset="67696" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -2837,7 +2837,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2849,7 +2849,7 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2860,7 +2860,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -2868,13 +2868,13 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block3/block3.6/MaxPool_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 				<port id="2" precision="I64">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -2885,7 +2885,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -2897,7 +2897,7 @@
 			</output>
 		</layer>
 		<layer id="203" name="/encoder/Constant_5" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_5_output_0">
 					<dim>1</dim>
@@ -2905,7 +2905,7 @@
 			</output>
 		</layer>
 		<layer id="204" name="/encoder/Constant_6" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_6_output_0">
 					<dim>1</dim>
@@ -2913,7 +2913,7 @@
 			</output>
 		</layer>
 		<layer id="205" name="Constant_204" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -2950,7 +2950,7 @@
 			</output>
 		</layer>
 		<layer id="208" name="/encoder/Constant_4" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_4_output_0">
 					<dim>1</dim>
@@ -2982,7 +2982,7 @@
 			</output>
 		</layer>
 		<layer id="210" name="/encoder/Constant_7" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="6864" size="16" />
+			<data element_type="i64" shape="2" offset="6512" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_7_output_0">
 					<dim>2</dim>
@@ -3010,7 +3010,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3021,7 +3021,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/Resize_1_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -3034,7 +3034,7 @@
 			</output>
 		</layer>
 		<layer id="214" name="/encoder/Resize_1/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -3046,7 +3046,7 @@
 			</output>
 		</layer>
 		<layer id="216" name="/encoder/Resize_1/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -3056,7 +3056,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -3068,47 +3068,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="218" name="Constant_10854" type="Const" version="opset1">
-			<data element_type="i8" shape="128, 64, 3, 3" offset="114932" size="73728" />
+		<layer id="218" name="Constant_10846" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 48, 3, 3" offset="67700" size="41472" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="219" name="Convert_10855" type="Convert" version="opset1">
+		<layer id="219" name="Convert_10847" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="220" name="Constant_10856" type="Const" version="opset1">
-			<data element_type="f32" shape="128, 1, 1, 1" offset="188660" size="512" />
+		<layer id="220" name="Constant_10848" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="109172" size="384" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -3119,13 +3119,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -3133,8 +3133,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -3145,13 +3145,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -3159,22 +3159,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="223" name="encoder.block4.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="128" offset="189172" size="512" />
+			<data element_type="f32" shape="96" offset="109556" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block4.0.bias">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="224" name="Constant_139" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -3185,7 +3185,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</input>
 			<output>
@@ -3199,7 +3199,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3224,7 +3224,7 @@
 			</output>
 		</layer>
 		<layer id="228" name="Constant_140" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -3286,7 +3286,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -3295,7 +3295,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -3306,13 +3306,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -3320,7 +3320,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block4/block4.0/Conv_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3330,7 +3330,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3338,7 +3338,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block4/block4.1/Relu_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3351,7 +3351,7 @@
 			</output>
 		</layer>
 		<layer id="236" name="/encoder/block4/block4.1/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="189684" size="4" />
+			<data element_type="f32" shape="" offset="109940" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -3363,7 +3363,7 @@
 			</output>
 		</layer>
 		<layer id="238" name="/encoder/block4/block4.1/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="189684" size="4" />
+			<data element_type="f32" shape="" offset="109940" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -3373,7 +3373,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3385,47 +3385,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="240" name="Constant_10858" type="Const" version="opset1">
-			<data element_type="i8" shape="128, 128, 3, 3" offset="189688" size="147456" />
+		<layer id="240" name="Constant_10850" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 96, 3, 3" offset="109944" size="82944" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="241" name="Convert_10859" type="Convert" version="opset1">
+		<layer id="241" name="Convert_10851" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="242" name="Constant_10860" type="Const" version="opset1">
-			<data element_type="f32" shape="128, 1, 1, 1" offset="337144" size="512" />
+		<layer id="242" name="Constant_10852" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="192888" size="384" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -3436,13 +3436,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -3450,8 +3450,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -3462,13 +3462,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -3476,22 +3476,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="245" name="encoder.block4.2.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="128" offset="337656" size="512" />
+			<data element_type="f32" shape="96" offset="193272" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block4.2.bias">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="246" name="Constant_155" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -3502,7 +3502,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</input>
 			<output>
@@ -3516,7 +3516,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3541,7 +3541,7 @@
 			</output>
 		</layer>
 		<layer id="250" name="Constant_156" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -3603,7 +3603,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -3612,7 +3612,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -3623,13 +3623,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -3637,7 +3637,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block4/block4.2/Conv_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3647,7 +3647,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3655,7 +3655,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block4/block4.3/Relu_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3668,7 +3668,7 @@
 			</output>
 		</layer>
 		<layer id="258" name="/encoder/block4/block4.3/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="338168" size="4" />
+			<data element_type="f32" shape="" offset="193656" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -3680,7 +3680,7 @@
 			</output>
 		</layer>
 		<layer id="260" name="/encoder/block4/block4.3/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="338168" size="4" />
+			<data element_type="f32" shape="" offset="193656" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -3690,7 +3690,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3702,47 +3702,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="262" name="Constant_10862" type="Const" version="opset1">
-			<data element_type="i8" shape="128, 128, 3, 3" offset="338172" size="147456" />
+		<layer id="262" name="Constant_10854" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 96, 3, 3" offset="193660" size="82944" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="263" name="Convert_10863" type="Convert" version="opset1">
+		<layer id="263" name="Convert_10855" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="264" name="Constant_10864" type="Const" version="opset1">
-			<data element_type="f32" shape="128, 1, 1, 1" offset="485628" size="512" />
+		<layer id="264" name="Constant_10856" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="276604" size="384" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -3753,13 +3753,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -3767,8 +3767,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -3779,13 +3779,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -3793,22 +3793,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="267" name="encoder.block4.4.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="128" offset="486140" size="512" />
+			<data element_type="f32" shape="96" offset="276988" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block4.4.bias">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="268" name="Constant_171" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -3819,7 +3819,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</input>
 			<output>
@@ -3833,7 +3833,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3858,7 +3858,7 @@
 			</output>
 		</layer>
 		<layer id="272" name="Constant_172" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -3920,7 +3920,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -3929,7 +3929,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -3940,13 +3940,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -3954,7 +3954,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block4/block4.4/Conv_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3964,7 +3964,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3972,7 +3972,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block4/block4.5/Relu_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -3985,7 +3985,7 @@
 			</output>
 		</layer>
 		<layer id="280" name="/encoder/block4/block4.5/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="486652" size="4" />
+			<data element_type="f32" shape="" offset="277372" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -3997,7 +3997,7 @@
 			</output>
 		</layer>
 		<layer id="282" name="/encoder/block4/block4.5/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="486652" size="4" />
+			<data element_type="f32" shape="" offset="277372" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -4007,7 +4007,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -4019,7 +4019,7 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -4030,7 +4030,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -4042,7 +4042,7 @@
 			</output>
 		</layer>
 		<layer id="285" name="/encoder/Constant_9" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_9_output_0">
 					<dim>1</dim>
@@ -4050,7 +4050,7 @@
 			</output>
 		</layer>
 		<layer id="286" name="/encoder/Constant_10" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_10_output_0">
 					<dim>1</dim>
@@ -4058,7 +4058,7 @@
 			</output>
 		</layer>
 		<layer id="287" name="Constant_222" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -4095,7 +4095,7 @@
 			</output>
 		</layer>
 		<layer id="290" name="/encoder/Constant_8" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_8_output_0">
 					<dim>1</dim>
@@ -4127,7 +4127,7 @@
 			</output>
 		</layer>
 		<layer id="292" name="/encoder/Constant_11" type="Const" version="opset1">
-			<data element_type="i64" shape="2" offset="6864" size="16" />
+			<data element_type="i64" shape="2" offset="6512" size="16" />
 			<output>
 				<port id="0" precision="I64" names="/encoder/Constant_11_output_0">
 					<dim>2</dim>
@@ -4155,7 +4155,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>25</dim>
 					<dim>25</dim>
 				</port>
@@ -4166,7 +4166,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/Resize_2_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4179,7 +4179,7 @@
 			</output>
 		</layer>
 		<layer id="296" name="/encoder/Resize_2/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -4191,7 +4191,7 @@
 			</output>
 		</layer>
 		<layer id="298" name="/encoder/Resize_2/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="6880" size="4" />
+			<data element_type="f32" shape="" offset="6528" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -4201,7 +4201,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4213,7 +4213,7 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4224,25 +4224,25 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>16</dim>
+					<dim>12</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="3" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4250,47 +4250,47 @@
 			<output>
 				<port id="4" precision="FP32" names="/encoder/Concat_3_output_0">
 					<dim>1</dim>
-					<dim>240</dim>
+					<dim>180</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="301" name="Constant_10866" type="Const" version="opset1">
-			<data element_type="i8" shape="128, 240, 3, 3" offset="486656" size="276480" />
+		<layer id="301" name="Constant_10858" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 180, 3, 3" offset="277376" size="155520" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>240</dim>
+					<dim>96</dim>
+					<dim>180</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="302" name="Convert_10867" type="Convert" version="opset1">
+		<layer id="302" name="Convert_10859" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>240</dim>
+					<dim>96</dim>
+					<dim>180</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>240</dim>
+					<dim>96</dim>
+					<dim>180</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="303" name="Constant_10868" type="Const" version="opset1">
-			<data element_type="f32" shape="128, 1, 1, 1" offset="763136" size="512" />
+		<layer id="303" name="Constant_10860" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="432896" size="384" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -4301,13 +4301,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
-					<dim>240</dim>
+					<dim>96</dim>
+					<dim>180</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -4315,8 +4315,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>128</dim>
-					<dim>240</dim>
+					<dim>96</dim>
+					<dim>180</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -4327,13 +4327,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>240</dim>
+					<dim>180</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>240</dim>
+					<dim>96</dim>
+					<dim>180</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -4341,22 +4341,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="306" name="encoder.block5.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="128" offset="763648" size="512" />
+			<data element_type="f32" shape="96" offset="433280" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block5.0.bias">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="307" name="Constant_242" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -4367,7 +4367,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</input>
 			<output>
@@ -4381,7 +4381,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4406,7 +4406,7 @@
 			</output>
 		</layer>
 		<layer id="311" name="Constant_243" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -4468,7 +4468,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -4477,7 +4477,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -4488,13 +4488,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -4502,7 +4502,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block5/block5.0/Conv_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4512,7 +4512,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4520,7 +4520,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block5/block5.1/Relu_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4533,7 +4533,7 @@
 			</output>
 		</layer>
 		<layer id="319" name="/encoder/block5/block5.1/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="764160" size="4" />
+			<data element_type="f32" shape="" offset="433664" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -4545,7 +4545,7 @@
 			</output>
 		</layer>
 		<layer id="321" name="/encoder/block5/block5.1/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="764160" size="4" />
+			<data element_type="f32" shape="" offset="433664" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -4555,7 +4555,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4567,47 +4567,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="323" name="Constant_10870" type="Const" version="opset1">
-			<data element_type="i8" shape="128, 128, 3, 3" offset="764164" size="147456" />
+		<layer id="323" name="Constant_10862" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 96, 3, 3" offset="433668" size="82944" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="324" name="Convert_10871" type="Convert" version="opset1">
+		<layer id="324" name="Convert_10863" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="325" name="Constant_10872" type="Const" version="opset1">
-			<data element_type="f32" shape="128, 1, 1, 1" offset="911620" size="512" />
+		<layer id="325" name="Constant_10864" type="Const" version="opset1">
+			<data element_type="f32" shape="96, 1, 1, 1" offset="516612" size="384" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -4618,13 +4618,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -4632,8 +4632,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -4644,13 +4644,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>128</dim>
+					<dim>96</dim>
+					<dim>96</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -4658,22 +4658,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="328" name="encoder.block5.2.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="128" offset="912132" size="512" />
+			<data element_type="f32" shape="96" offset="516996" size="384" />
 			<output>
 				<port id="0" precision="FP32" names="encoder.block5.2.bias">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="329" name="Constant_258" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -4684,7 +4684,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 			</input>
 			<output>
@@ -4698,7 +4698,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4723,7 +4723,7 @@
 			</output>
 		</layer>
 		<layer id="333" name="Constant_259" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -4785,7 +4785,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
+					<dim>96</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -4794,7 +4794,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -4805,13 +4805,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -4819,7 +4819,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/encoder/block5/block5.2/Conv_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4829,7 +4829,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4837,7 +4837,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/encoder/block5/block5.3/Relu_output_0">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4850,7 +4850,7 @@
 			</output>
 		</layer>
 		<layer id="341" name="/encoder/block5/block5.3/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="912644" size="4" />
+			<data element_type="f32" shape="" offset="517380" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -4862,7 +4862,7 @@
 			</output>
 		</layer>
 		<layer id="343" name="/encoder/block5/block5.3/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="912644" size="4" />
+			<data element_type="f32" shape="" offset="517380" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -4872,7 +4872,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
@@ -4884,48 +4884,48 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="345" name="Constant_10874" type="Const" version="opset1">
-			<data element_type="i8" shape="128, 64, 3, 3" offset="912648" size="73728" />
+		<layer id="345" name="Constant_10866" type="Const" version="opset1">
+			<data element_type="i8" shape="96, 48, 3, 3" offset="517384" size="41472" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="346" name="Convert_10875" type="Convert" version="opset1">
+		<layer id="346" name="Convert_10867" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="347" name="Constant_10876" type="Const" version="opset1">
-			<data element_type="f32" shape="1, 64, 1, 1" offset="986376" size="256" />
+		<layer id="347" name="Constant_10868" type="Const" version="opset1">
+			<data element_type="f32" shape="1, 48, 1, 1" offset="558856" size="192" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -4935,22 +4935,22 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -4961,13 +4961,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>128</dim>
+					<dim>96</dim>
 					<dim>50</dim>
 					<dim>50</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>128</dim>
-					<dim>64</dim>
+					<dim>96</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -4975,22 +4975,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="350" name="decoder.0.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="64" offset="986632" size="256" />
+			<data element_type="f32" shape="48" offset="559048" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="decoder.0.bias">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="351" name="Constant_272" type="Const" version="opset1">
-			<data element_type="i64" shape="4" offset="986888" size="32" />
+			<data element_type="i64" shape="4" offset="559240" size="32" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -5001,7 +5001,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -5010,7 +5010,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5021,13 +5021,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5035,7 +5035,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/decoder/decoder.0/ConvTranspose_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5045,7 +5045,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5053,7 +5053,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/decoder/decoder.1/Relu_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5066,7 +5066,7 @@
 			</output>
 		</layer>
 		<layer id="356" name="/decoder/decoder.1/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="986920" size="4" />
+			<data element_type="f32" shape="" offset="559272" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5078,7 +5078,7 @@
 			</output>
 		</layer>
 		<layer id="358" name="/decoder/decoder.1/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="986920" size="4" />
+			<data element_type="f32" shape="" offset="559272" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5088,7 +5088,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5100,47 +5100,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="360" name="Constant_10878" type="Const" version="opset1">
-			<data element_type="i8" shape="64, 64, 3, 3" offset="986924" size="36864" />
+		<layer id="360" name="Constant_10870" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 48, 3, 3" offset="559276" size="20736" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="361" name="Convert_10879" type="Convert" version="opset1">
+		<layer id="361" name="Convert_10871" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="362" name="Constant_10880" type="Const" version="opset1">
-			<data element_type="f32" shape="64, 1, 1, 1" offset="1023788" size="256" />
+		<layer id="362" name="Constant_10872" type="Const" version="opset1">
+			<data element_type="f32" shape="48, 1, 1, 1" offset="580012" size="192" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -5151,13 +5151,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -5165,8 +5165,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -5177,13 +5177,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>64</dim>
+					<dim>48</dim>
+					<dim>48</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -5191,22 +5191,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="365" name="decoder.2.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="64" offset="1024044" size="256" />
+			<data element_type="f32" shape="48" offset="580204" size="192" />
 			<output>
 				<port id="0" precision="FP32" names="decoder.2.bias">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="366" name="Constant_281" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -5217,7 +5217,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 			</input>
 			<output>
@@ -5231,7 +5231,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5256,7 +5256,7 @@
 			</output>
 		</layer>
 		<layer id="370" name="Constant_282" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -5318,7 +5318,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
+					<dim>48</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -5327,7 +5327,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5338,13 +5338,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5352,7 +5352,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/decoder/decoder.2/Conv_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5362,7 +5362,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5370,7 +5370,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/decoder/decoder.3/Relu_output_0">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5383,7 +5383,7 @@
 			</output>
 		</layer>
 		<layer id="378" name="/decoder/decoder.3/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1024300" size="4" />
+			<data element_type="f32" shape="" offset="580396" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5395,7 +5395,7 @@
 			</output>
 		</layer>
 		<layer id="380" name="/decoder/decoder.3/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1024300" size="4" />
+			<data element_type="f32" shape="" offset="580396" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5405,7 +5405,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
@@ -5417,48 +5417,48 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="382" name="Constant_10882" type="Const" version="opset1">
-			<data element_type="i8" shape="64, 32, 3, 3" offset="1024304" size="18432" />
+		<layer id="382" name="Constant_10874" type="Const" version="opset1">
+			<data element_type="i8" shape="48, 24, 3, 3" offset="580400" size="10368" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="383" name="Convert_10883" type="Convert" version="opset1">
+		<layer id="383" name="Convert_10875" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="384" name="Constant_10884" type="Const" version="opset1">
-			<data element_type="f32" shape="1, 32, 1, 1" offset="1042736" size="128" />
+		<layer id="384" name="Constant_10876" type="Const" version="opset1">
+			<data element_type="f32" shape="1, 24, 1, 1" offset="590768" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5468,22 +5468,22 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -5494,13 +5494,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>64</dim>
+					<dim>48</dim>
 					<dim>100</dim>
 					<dim>100</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>64</dim>
-					<dim>32</dim>
+					<dim>48</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -5508,22 +5508,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="387" name="decoder.4.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="32" offset="1042864" size="128" />
+			<data element_type="f32" shape="24" offset="590864" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="decoder.4.bias">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="388" name="Constant_295" type="Const" version="opset1">
-			<data element_type="i64" shape="4" offset="1042992" size="32" />
+			<data element_type="i64" shape="4" offset="590960" size="32" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>4</dim>
@@ -5534,7 +5534,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -5543,7 +5543,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5554,13 +5554,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5568,7 +5568,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/decoder/decoder.4/ConvTranspose_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5578,7 +5578,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5586,7 +5586,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/decoder/decoder.5/Relu_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5599,7 +5599,7 @@
 			</output>
 		</layer>
 		<layer id="393" name="/decoder/decoder.5/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1043024" size="4" />
+			<data element_type="f32" shape="" offset="590992" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5611,7 +5611,7 @@
 			</output>
 		</layer>
 		<layer id="395" name="/decoder/decoder.5/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1043024" size="4" />
+			<data element_type="f32" shape="" offset="590992" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5621,7 +5621,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5633,47 +5633,47 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="397" name="Constant_10886" type="Const" version="opset1">
-			<data element_type="i8" shape="32, 32, 3, 3" offset="1043028" size="9216" />
+		<layer id="397" name="Constant_10878" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 24, 3, 3" offset="590996" size="5184" />
 			<output>
 				<port id="0" precision="I8">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="398" name="Convert_10887" type="Convert" version="opset1">
+		<layer id="398" name="Convert_10879" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</input>
 			<output>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="399" name="Constant_10888" type="Const" version="opset1">
-			<data element_type="f32" shape="32, 1, 1, 1" offset="1052244" size="128" />
+		<layer id="399" name="Constant_10880" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="596180" size="96" />
 			<output>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -5684,13 +5684,13 @@
 			<data auto_broadcast="numpy" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 					<dim>1</dim>
@@ -5698,8 +5698,8 @@
 			</input>
 			<output>
 				<port id="2" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -5710,13 +5710,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
-					<dim>32</dim>
-					<dim>32</dim>
+					<dim>24</dim>
+					<dim>24</dim>
 					<dim>3</dim>
 					<dim>3</dim>
 				</port>
@@ -5724,22 +5724,22 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="402" name="decoder.6.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="32" offset="1052372" size="128" />
+			<data element_type="f32" shape="24" offset="596276" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="decoder.6.bias">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 			</output>
 		</layer>
 		<layer id="403" name="Constant_304" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -5750,7 +5750,7 @@
 			<data output_type="i64" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 			</input>
 			<output>
@@ -5764,7 +5764,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5789,7 +5789,7 @@
 			</output>
 		</layer>
 		<layer id="407" name="Constant_305" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -5851,7 +5851,7 @@
 			<data special_zero="false" />
 			<input>
 				<port id="0" precision="FP32">
-					<dim>32</dim>
+					<dim>24</dim>
 				</port>
 				<port id="1" precision="I64">
 					<dim>4</dim>
@@ -5860,7 +5860,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5871,13 +5871,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5885,7 +5885,7 @@
 			<output>
 				<port id="2" precision="FP32" names="/decoder/decoder.6/Conv_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5895,7 +5895,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5903,7 +5903,7 @@
 			<output>
 				<port id="1" precision="FP32" names="/decoder/decoder.7/Relu_output_0">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5916,7 +5916,7 @@
 			</output>
 		</layer>
 		<layer id="415" name="/decoder/decoder.7/Relu/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1052500" size="4" />
+			<data element_type="f32" shape="" offset="596372" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5928,7 +5928,7 @@
 			</output>
 		</layer>
 		<layer id="417" name="/decoder/decoder.7/Relu/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1052500" size="4" />
+			<data element_type="f32" shape="" offset="596372" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -5938,7 +5938,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
@@ -5950,29 +5950,29 @@
 			<output>
 				<port id="5" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="419" name="Constant_10890" type="Const" version="opset1">
-			<data element_type="i8" shape="24, 32, 1, 1" offset="1052504" size="768" />
+		<layer id="419" name="Constant_10882" type="Const" version="opset1">
+			<data element_type="i8" shape="24, 24, 1, 1" offset="596376" size="576" />
 			<output>
 				<port id="0" precision="I8">
 					<dim>24</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="420" name="Convert_10891" type="Convert" version="opset1">
+		<layer id="420" name="Convert_10883" type="Convert" version="opset1">
 			<data destination_type="f32" />
 			<input>
 				<port id="0" precision="I8">
 					<dim>24</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -5980,14 +5980,14 @@
 			<output>
 				<port id="1" precision="FP32">
 					<dim>24</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
 			</output>
 		</layer>
-		<layer id="421" name="Constant_10892" type="Const" version="opset1">
-			<data element_type="f32" shape="24, 1, 1, 1" offset="1053272" size="96" />
+		<layer id="421" name="Constant_10884" type="Const" version="opset1">
+			<data element_type="f32" shape="24, 1, 1, 1" offset="596952" size="96" />
 			<output>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
@@ -6002,7 +6002,7 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>24</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -6016,7 +6016,7 @@
 			<output>
 				<port id="2" precision="FP32">
 					<dim>24</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -6027,13 +6027,13 @@
 			<input>
 				<port id="0" precision="FP32">
 					<dim>1</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>200</dim>
 					<dim>200</dim>
 				</port>
 				<port id="1" precision="FP32">
 					<dim>24</dim>
-					<dim>32</dim>
+					<dim>24</dim>
 					<dim>1</dim>
 					<dim>1</dim>
 				</port>
@@ -6048,7 +6048,7 @@
 			</output>
 		</layer>
 		<layer id="424" name="decoder.8.bias" type="Const" version="opset1">
-			<data element_type="f32" shape="24" offset="1053368" size="96" />
+			<data element_type="f32" shape="24" offset="597048" size="96" />
 			<output>
 				<port id="0" precision="FP32" names="decoder.8.bias">
 					<dim>24</dim>
@@ -6056,7 +6056,7 @@
 			</output>
 		</layer>
 		<layer id="425" name="Constant_320" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -6106,7 +6106,7 @@
 			</output>
 		</layer>
 		<layer id="429" name="Constant_321" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64">
 					<dim>1</dim>
@@ -6209,25 +6209,25 @@
 			</output>
 		</layer>
 		<layer id="435" name="/decoder/decoder.8/Conv/fq_output_0/input_low" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1053464" size="4" />
+			<data element_type="f32" shape="" offset="597144" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
 		<layer id="436" name="/decoder/decoder.8/Conv/fq_output_0/input_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1053468" size="4" />
+			<data element_type="f32" shape="" offset="597148" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
 		<layer id="437" name="/decoder/decoder.8/Conv/fq_output_0/output_low" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1053464" size="4" />
+			<data element_type="f32" shape="" offset="597144" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
 		</layer>
 		<layer id="438" name="/decoder/decoder.8/Conv/fq_output_0/output_high" type="Const" version="opset1">
-			<data element_type="f32" shape="" offset="1053468" size="4" />
+			<data element_type="f32" shape="" offset="597148" size="4" />
 			<output>
 				<port id="0" precision="FP32" />
 			</output>
@@ -6281,7 +6281,7 @@
 			</output>
 		</layer>
 		<layer id="441" name="/Constant_2" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_2_output_0">
 					<dim>1</dim>
@@ -6289,7 +6289,7 @@
 			</output>
 		</layer>
 		<layer id="442" name="/Constant_3" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="1053472" size="8" />
+			<data element_type="i64" shape="1" offset="597152" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_3_output_0">
 					<dim>1</dim>
@@ -6297,7 +6297,7 @@
 			</output>
 		</layer>
 		<layer id="443" name="/Constant_4" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_4_output_0">
 					<dim>1</dim>
@@ -6305,7 +6305,7 @@
 			</output>
 		</layer>
 		<layer id="444" name="/Constant_1" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="816" size="8" />
+			<data element_type="i64" shape="1" offset="1104" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_1_output_0">
 					<dim>1</dim>
@@ -6343,7 +6343,7 @@
 			</output>
 		</layer>
 		<layer id="446" name="/Constant_6" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="6856" size="8" />
+			<data element_type="i64" shape="1" offset="6504" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_6_output_0">
 					<dim>1</dim>
@@ -6351,7 +6351,7 @@
 			</output>
 		</layer>
 		<layer id="447" name="/Constant_7" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="1053472" size="8" />
+			<data element_type="i64" shape="1" offset="597152" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_7_output_0">
 					<dim>1</dim>
@@ -6359,7 +6359,7 @@
 			</output>
 		</layer>
 		<layer id="448" name="/Constant_8" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="808" size="8" />
+			<data element_type="i64" shape="1" offset="1096" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_8_output_0">
 					<dim>1</dim>
@@ -6367,7 +6367,7 @@
 			</output>
 		</layer>
 		<layer id="449" name="/Constant_5" type="Const" version="opset1">
-			<data element_type="i64" shape="1" offset="1053480" size="8" />
+			<data element_type="i64" shape="1" offset="597160" size="8" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_5_output_0">
 					<dim>1</dim>
@@ -6423,7 +6423,7 @@
 			</output>
 		</layer>
 		<layer id="452" name="/Constant_9" type="Const" version="opset1">
-			<data element_type="i64" shape="5" offset="1053488" size="40" />
+			<data element_type="i64" shape="5" offset="597168" size="40" />
 			<output>
 				<port id="0" precision="I64" names="/Constant_9_output_0">
 					<dim>5</dim>
