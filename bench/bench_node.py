@@ -25,6 +25,9 @@ Each has:
 * dropped_frames: clouds whose inference was skipped because a newer one arrived first
   (the node's /diagnostics).
 * rss_mb: the node's peak resident memory during the run (/proc/<pid>/status).
+* cpu: cores used on average by the node, the replay and the subscriber while the bag
+  played (CPU seconds per second), and machine_busy, the busy share of all the machine's
+  cores (/proc/stat): near 1 says the cores, not the node's waits, bound the figures.
 * engine: the network's engine as the node chose it, and why.
 Each runs from an empty int8 cache, as a node's first start on a machine, with the int8
 network beside the checkpoint; both run once more on a copy without it, where the node
@@ -97,6 +100,8 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
         "forecast_ratio": round(fig["forecasts"] / eligible, 3) if eligible else 0.0,
         "dropped_frames": int(diag_in.get("dropped_frames", 0) or 0),
         "rss_mb": round(max(result.rss_mb), 1) if result.rss_mb else None,
+        # cores used by each process while the bag played, and the machine's busy share
+        "cpu": result.cpu,
         "forecasts": fig["forecasts"],
         "forecastable_sweeps": eligible,
         "clouds_received": int(diag_in.get("clouds", 0) or 0),

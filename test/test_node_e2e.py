@@ -7,6 +7,7 @@ subscriber process checks every output topic.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import time
 from pathlib import Path
@@ -236,3 +237,4 @@ def test_replay_restamps_and_writes_its_summary(tmp_path: Path):
     # Restamped: the first cloud reads as the wall time it went out at, not the bag's.
     assert abs(clouds[0] - time.time_ns()) < 120e9 and abs(stamps[0] - time.time_ns()) > 1e9
     assert 0.3 < result["play_s"] < 30  # 0.45 s of bag time at 1x
+    assert 0 < result["play_cpu_s"] < result["play_s"] * (os.cpu_count() or 1)

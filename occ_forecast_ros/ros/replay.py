@@ -257,8 +257,8 @@ def replay(bag: str | Path, *, rate: float = 1.0, remap_rules: Sequence[str] = (
     Returns the number of messages published per bag topic. ``summary``: a JSON file to
     write at the end, for a process that runs this one (ros/session.py): those counts,
     ``stamp_offset_ns`` (live stamp - bag stamp, --restamp), ``play_s`` (the wall time
-    from the first message to the last) and ``subscribed`` (whether a subscriber came
-    within ``wait_subscribers_s``).
+    from the first message to the last), ``play_cpu_s`` (this process's CPU seconds in that
+    time) and ``subscribed`` (whether a subscriber came within ``wait_subscribers_s``).
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -277,18 +277,18 @@ def replay(bag: str | Path, *, rate: float = 1.0, remap_rules: Sequence[str] = (
             f"{', with /clock' if clock else ''}")
         subscribed = (replayer.wait_for_subscribers(wait_subscribers_s)
                       if wait_subscribers_s > 0 else None)
-        start = time.monotonic()
+        start, cpu_start = time.monotonic(), time.process_time()
         try:
             replayer.run()
-            play_s = time.monotonic() - start
+            play_s, play_cpu_s = time.monotonic() - start, time.process_time() - cpu_start
             replayer.flush()
         except (KeyboardInterrupt, ExternalShutdownException):
-            play_s = time.monotonic() - start
+            play_s, play_cpu_s = time.monotonic() - start, time.process_time() - cpu_start
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
     if summary is not None:
         Path(summary).write_text(json.dumps(
             {"published": dict(replayer.published), "stamp_offset_ns": replayer.stamp_offset_ns,
-             "play_s": play_s, "subscribed": subscribed}) + "\n")
+             "play_s": play_s, "play_cpu_s": play_cpu_s, "subscribed": subscribed}) + "\n")
     return dict(replayer.published)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import resource
 import signal
 import subprocess
 import sys
@@ -50,6 +51,10 @@ class SessionResult:
     replay_wall_s: float = 0.0
     node_exit_code: int | None = None
     node_log: Path | None = None
+    # CPU used per second while the bag played, by the node, the replay and the
+    # subscriber, and the machine's busy share of all its cores (CpuUsage.figures; the
+    # replay's over its play time): what they took from each other.
+    cpu: dict[str, float] = field(default_factory=dict)
 
 
 def process_usage(pid: int) -> tuple[int, float]:
@@ -63,6 +68,48 @@ def process_usage(pid: int) -> tuple[int, float]:
     if "VmRSS" not in fields:
         raise ProcessLookupError(f"process {pid} has exited")
     return int(fields["Threads"]), int(fields["VmRSS"].split()[0]) / 1024.0
+
+
+def process_cpu_s(pid: int) -> float:
+    """CPU seconds (user + system) a running process has used, from /proc/<pid>/stat."""
+    stat = Path(f"/proc/{pid}/stat").read_text()
+    fields = stat[stat.rindex(")") + 2:].split()  # after the command name, which may hold spaces
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def machine_cpu_s() -> tuple[float, float]:
+    """(busy, total) CPU seconds of all cores since boot, from /proc/stat."""
+    values = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    idle = values[3] + values[4]  # idle + iowait
+    total = sum(values[:8])  # guest time is already inside user and nice
+    return (total - idle) / os.sysconf("SC_CLK_TCK"), total / os.sysconf("SC_CLK_TCK")
+
+
+class CpuUsage:
+    """CPU seconds of the node, this process (the subscriber) and the machine over a span."""
+
+    def __init__(self, node_pid: int):
+        self.node_pid = node_pid
+        self._start, self._t0 = self._now(), time.monotonic()
+
+    def _now(self) -> dict[str, float]:
+        me = resource.getrusage(resource.RUSAGE_SELF)
+        busy, total = machine_cpu_s()
+        return {"node": process_cpu_s(self.node_pid), "subscriber": me.ru_utime + me.ru_stime,
+                "busy": busy, "total": total}
+
+    def figures(self) -> dict[str, float]:
+        """
+        Each process's CPU seconds per second of the span (1.0 = one core all the time).
+
+        Also the machine's busy share of all its cores and the span itself.
+        """
+        end, wall_s = self._now(), time.monotonic() - self._t0
+        d = {k: end[k] - self._start[k] for k in end}
+        out = {f"{k}_cores": round(d[k] / wall_s, 3) for k in ("node", "subscriber")}
+        out["machine_busy"] = round(d["busy"] / d["total"], 3) if d["total"] > 0 else 0.0
+        out["cores"], out["span_s"] = os.cpu_count() or 0, round(wall_s, 2)
+        return out
 
 
 class _RssSampler(threading.Thread):
@@ -150,6 +197,7 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
             raise RuntimeError("the forecaster node did not become active:\n"
                                + node_log.read_text(errors="replace")[-3000:])
         log(f"replaying {bag} at {rate:g}x into the node")
+        usage = None  # from the first forecast to the replay's end: the node at work
         replay_log, summary_path = out_dir / "replay.log", out_dir / "replay.json"
         with open(replay_log, "w") as fh:
             player = subprocess.Popen(
@@ -160,8 +208,11 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
         try:
             while player.poll() is None:
                 executor.spin_once(timeout_sec=0.05)
+                if usage is None and recorder.last_output_monotonic is not None:
+                    usage = CpuUsage(proc.pid)
         finally:
             stop_process(player)
+        cpu = usage.figures() if usage is not None else {}
         summary = json.loads(summary_path.read_text()) if summary_path.is_file() else None
         if player.returncode != 0 or summary is None:
             raise RuntimeError(f"the replay of {bag} failed (exit {player.returncode}):\n"
@@ -170,6 +221,8 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
             raise RuntimeError("the forecaster node did not subscribe to "
                                f"{reader.cloud_topic} within 30 s")
         replay_wall_s = float(summary["play_s"])
+        if replay_wall_s > 0:
+            cpu["replay_cores"] = round(float(summary["play_cpu_s"]) / replay_wall_s, 3)
         # Let the last forecasts and one more /diagnostics arrive.
         n_diag = len(recorder.rec.diagnostics)
         end = time.monotonic() + 30.0
@@ -189,4 +242,4 @@ def run_session(bag: str | Path, checkpoint: str | Path, out_dir: str | Path, *,
     return SessionResult(recording=rec, stamp_offset_ns=int(summary["stamp_offset_ns"]),
                          diagnostics=diagnostics, rss_mb=sampler.samples,
                          published=dict(summary["published"]), replay_wall_s=replay_wall_s,
-                         node_exit_code=code, node_log=node_log)
+                         node_exit_code=code, node_log=node_log, cpu=cpu)
