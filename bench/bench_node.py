@@ -110,7 +110,8 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
         "subscribed": list(outputs or ("all",)),
         "node_processing_ms_p50": float(diag_lat.get("processing_ms_p50") or "nan"),
         "node_processing_ms_p95": float(diag_lat.get("processing_ms_p95") or "nan"),
-        "last_stage_ms": {k[len("stage_"):-len("_ms")]: float(v) for k, v in diag_lat.items()
+        # each stage's median over the node's last 100 forecasts (its /diagnostics)
+        "stage_ms_p50": {k[len("stage_"):-len("_ms")]: float(v) for k, v in diag_lat.items()
                           if k.startswith("stage_") and v},
         # the network's engine as the node chose it (backend / precision auto) and why
         "engine": {k: diag_lat.get(k, "")

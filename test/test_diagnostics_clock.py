@@ -63,3 +63,17 @@ def test_the_latency_status_carries_the_engine_and_the_clock():
     assert latency["engine_reason"].endswith("fastest of 3 measured here")
     assert latency["clock_offset_s"] == "100000000.000" and latency["stamps_off_clock"] == "1"
     assert latency["latency_ms_p95"] == "" and latency["_message"].startswith("n/a")
+
+
+def test_stage_times_are_medians_over_the_forecasts_that_ran_them():
+    stats = PipelineStats(window=4)
+    for network, render in [(900.0, None), (30.0, 20.0), (40.0, None), (50.0, 24.0),
+                            (35.0, None)]:  # the first falls out of the window of 4
+        stages = {"network": network} if render is None else {"network": network,
+                                                               "render": render}
+        stats.forecast_published(10.0, 50.0, stages, clock_offset_s=0.0)
+    stage_ms = stats.snapshot()["stage_ms"]
+    assert stage_ms == {"network": 37.5, "render": 22.0}
+    diag = parse_diagnostics(diagnostic_array(stats.snapshot() | {"sim_time": False}, TH,
+                                              Time(), "forecaster"))
+    assert float(diag["forecaster: latency"]["stage_network_ms"]) == 37.5

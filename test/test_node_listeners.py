@@ -113,5 +113,5 @@ def test_node_benchmark_writes_the_bev_only_and_all_outputs_figures(tmp_path: Pa
     assert result["forecasts_per_s"] == result["all_outputs"]["forecasts_per_s"]
     # tiny-e2e: 3 inputs 0.1 s apart, so every sweep from the third on can be forecast.
     assert result["bev_only"]["forecastable_sweeps"] == 18
-    assert "render" not in result["bev_only"]["last_stage_ms"]
+    assert "render" not in result["bev_only"]["stage_ms_p50"]
     assert "render" in result["all_outputs"]["last_stage_ms"]

@@ -632,6 +632,8 @@ class Forecaster:
         t = time.perf_counter()
         occupancy = network_input([sample], cfg, self.device,
                                   seen=[seen] if seen is not None else None)
+        timings["input"] = _ms_since(t)
+        t = time.perf_counter()
         with torch.inference_mode():
             # A channels_last network (model.prepare_for_inference) hands back a strided
             # view: make it dense once, here, or every later pass (probability, renderer,

@@ -73,7 +73,7 @@ class PipelineStats:
         self._drop_events: deque[int] = deque(maxlen=window)
         self._forecast_times: deque[float] = deque(maxlen=window)
         self._callback_ms: deque[float] = deque(maxlen=window)
-        self.last_timings_ms: dict[str, float] = {}
+        self._stage_ms: deque[dict[str, float]] = deque(maxlen=window)  # per forecast
         # Forecasts made without an output because nobody subscribed to it, by output;
         # "all": due forecasts not made at all, as no output had a subscriber.
         self.unheard: Counter = Counter()
@@ -137,7 +137,7 @@ class PipelineStats:
         """Count a forecast out; latency_ms None: its input stamp was not this clock's."""
         with self._lock:
             if timings_ms is not None:
-                self.last_timings_ms = dict(timings_ms)
+                self._stage_ms.append(dict(timings_ms))
             self.forecasts += 1
             if latency_ms is not None:
                 self._latency_ms.append(latency_ms)
@@ -155,7 +155,7 @@ class PipelineStats:
             proc = np.array(self._processing_ms, dtype=np.float64)
             drops = list(self._drop_events)
             cb = np.array(self._callback_ms, dtype=np.float64)
-            stages = dict(self.last_timings_ms)
+            stage_rows = list(self._stage_ms)
             times = list(self._forecast_times)
             snap = {
                 "clouds": self.clouds, "frames_buffered": self.frames_buffered,
@@ -175,7 +175,11 @@ class PipelineStats:
         snap["processing_ms_p50"] = float(np.percentile(proc, 50)) if proc.size else None
         snap["processing_ms_p95"] = float(np.percentile(proc, 95)) if proc.size else None
         snap["cloud_callback_ms_p95"] = float(np.percentile(cb, 95)) if cb.size else None
-        snap["stage_ms"] = stages
+        # Each stage's median over the window's forecasts that ran it (the render only
+        # runs while someone takes the rendered scans).
+        names = dict.fromkeys(k for row in stage_rows for k in row)
+        snap["stage_ms"] = {k: float(np.median([row[k] for row in stage_rows if k in row]))
+                            for k in names}
         snap["drop_ratio"] = float(np.mean(drops)) if drops else 0.0
         snap["forecasts_per_s"] = (float((len(times) - 1) / (times[-1] - times[0]))
                                    if len(times) >= 2 and times[-1] > times[0] else 0.0)
