@@ -109,9 +109,12 @@ def test_node_benchmark_writes_the_bev_only_and_all_outputs_figures(tmp_path: Pa
     for run in ("bev_only", "all_outputs"):
         assert keys <= set(result[run]), (run, sorted(result[run]))
         assert result[run]["forecasts"] > 0 and 0 < result[run]["forecast_ratio"] <= 1
+        cpu = result[run]["cpu"]  # the cores each process used while the bag played
+        assert 0 < cpu["node_cores"] <= cpu["cores"] and 0 < cpu["machine_busy"] <= 1
+        assert cpu["replay_cores"] > 0 and cpu["subscriber_cores"] > 0
     assert result["latency_ms_p95"] == result["all_outputs"]["latency_ms_p95"]
     assert result["forecasts_per_s"] == result["all_outputs"]["forecasts_per_s"]
     # tiny-e2e: 3 inputs 0.1 s apart, so every sweep from the third on can be forecast.
     assert result["bev_only"]["forecastable_sweeps"] == 18
     assert "render" not in result["bev_only"]["stage_ms_p50"]
-    assert "render" in result["all_outputs"]["last_stage_ms"]
+    assert "render" in result["all_outputs"]["stage_ms_p50"]

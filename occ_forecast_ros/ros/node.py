@@ -7,7 +7,10 @@ logic is ROS-free: online.OnlineFrames pairs each decoded cloud with its pose an
 executor thread only decodes clouds and appends posed frames to the history (cheap);
 inference runs on a worker thread fed through a one-slot mailbox, so callbacks stay
 responsive and, when inference is slower than the input, the newest cloud wins and the
-skipped ones are counted. The worker builds only the outputs that have a subscriber.
+skipped ones are counted. A second worker builds and publishes the messages of each
+forecast (only the outputs that have a subscriber) and runs the self-check, while the
+first already forecasts the next cloud: the network's pass leaves a core and the GIL
+free for it.
 
 Life cycle (rclpy.lifecycle): configure loads and warms the model
 (Forecaster.from_checkpoint) and creates the publishers; activate subscribes and starts the
@@ -32,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import queue
 import sys
 import threading
 import time
@@ -143,6 +147,10 @@ class ForecasterNode(LifecycleNode):
         self.config_error = ""
         self._active: list = []  # what activate creates and deactivate destroys
         self._worker: threading.Thread | None = None
+        self._publisher: threading.Thread | None = None
+        # Forecasts from the inference worker to the publishing one: one waits at most
+        # while one is published (put blocks beyond that), so none is lost or reordered.
+        self._outbox: queue.Queue = queue.Queue(maxsize=1)
         self.mailbox: LatestMailbox = LatestMailbox()
         self.mailbox.close()  # activate opens a fresh one with its worker
         self.tf: TransformSource | None = None
@@ -201,9 +209,13 @@ class ForecasterNode(LifecycleNode):
         """Subscribe to the inputs (and TF), start the inference worker and the timers."""
         self._make_subscriptions()
         self.mailbox = LatestMailbox()
+        self._outbox = queue.Queue(maxsize=1)
         self._worker = threading.Thread(target=self._worker_loop, name="forecaster-inference",
                                         daemon=True)
+        self._publisher = threading.Thread(target=self._publish_loop,
+                                           name="forecaster-publish", daemon=True)
         self._worker.start()
+        self._publisher.start()
         self.get_logger().info("forecaster active")
         return super().on_activate(state)  # activates the lifecycle publishers
 
@@ -242,6 +254,10 @@ class ForecasterNode(LifecycleNode):
         if self._worker is not None:
             self._worker.join(timeout=30.0)
             self._worker = None
+        if self._publisher is not None:  # after the worker: nothing more comes after None
+            self._outbox.put(None)
+            self._publisher.join(timeout=30.0)
+            self._publisher = None
         for entity in self._active:
             if isinstance(entity, TransformSource):
                 entity.destroy()
@@ -506,18 +522,32 @@ class ForecasterNode(LifecycleNode):
             self.stats.outputs_unheard(set(FORECAST_OUTPUTS) - listened)
             self._report_mount(forecaster.mount, forecaster.road_fraction)
             self._report_engine(forecaster.selection)
+            while not mailbox.closed:  # wait while the previous forecast is still going out
+                try:
+                    self._outbox.put((fc, received, listened), timeout=0.5)
+                    break
+                except queue.Full:
+                    continue
+
+    def _publish_loop(self) -> None:
+        """Publish each forecast the inference worker hands over, then run the self-check."""
+        while True:
+            item = self._outbox.get()
+            if item is None:
+                return
+            fc, received, listened = item
             try:
                 self.publish_forecast(fc, received, listened)
             except Exception as exc:
-                if mailbox.closed:
-                    return  # deactivating or shutting down: the publishers may be gone
+                if self.mailbox.closed:
+                    continue  # deactivating or shutting down: the publishers may be gone
                 self.stats.bad_input("forecast_failed")
-                self.get_logger().error(f"publishing the forecast at {stamp} ns failed: {exc}",
-                                        throttle_duration_sec=THROTTLE_S)
+                self.get_logger().error(f"publishing the forecast at {fc.stamp_ns} ns failed: "
+                                        f"{exc}", throttle_duration_sec=THROTTLE_S)
             try:  # after publishing: the self-check's cost stays off the latency
-                forecaster.run_self_check()
+                self.forecaster.run_self_check()
             except Exception as exc:  # a diagnostic must never stop the forecasts
-                self.get_logger().error(f"self-check at {stamp} ns failed: {exc}",
+                self.get_logger().error(f"self-check at {fc.stamp_ns} ns failed: {exc}",
                                         throttle_duration_sec=THROTTLE_S)
 
     def _report_mount(self, mount, road_fraction: float | None) -> None:
