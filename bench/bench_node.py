@@ -112,7 +112,7 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
         "node_processing_ms_p95": float(diag_lat.get("processing_ms_p95") or "nan"),
         # each stage's median over the node's last 100 forecasts (its /diagnostics)
         "stage_ms_p50": {k[len("stage_"):-len("_ms")]: float(v) for k, v in diag_lat.items()
-                          if k.startswith("stage_") and v},
+                         if k.startswith("stage_") and v},
         # the network's engine as the node chose it (backend / precision auto) and why
         "engine": {k: diag_lat.get(k, "")
                    for k in ("engine", "engine_reason", "engine_times", "cpu")},

@@ -69,8 +69,9 @@ def test_stage_times_are_medians_over_the_forecasts_that_ran_them():
     stats = PipelineStats(window=4)
     for network, render in [(900.0, None), (30.0, 20.0), (40.0, None), (50.0, 24.0),
                             (35.0, None)]:  # the first falls out of the window of 4
-        stages = {"network": network} if render is None else {"network": network,
-                                                               "render": render}
+        stages = {"network": network}
+        if render is not None:
+            stages["render"] = render
         stats.forecast_published(10.0, 50.0, stages, clock_offset_s=0.0)
     stage_ms = stats.snapshot()["stage_ms"]
     assert stage_ms == {"network": 37.5, "render": 22.0}
