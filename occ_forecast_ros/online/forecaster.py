@@ -132,7 +132,7 @@ def probability_of(sigma: np.ndarray) -> np.ndarray:
 
 
 def sigma_of(probability: float) -> float:
-    """The density whose occupancy probability is `probability` (inverse of probability_of)."""
+    """Return the density whose occupancy probability is `probability` (probability_of^-1)."""
     return float(-np.log1p(-probability)) if probability < 1.0 else float("inf")
 
 

@@ -255,8 +255,12 @@ class ForecasterNode(LifecycleNode):
             self._worker.join(timeout=30.0)
             self._worker = None
         if self._publisher is not None:  # after the worker: nothing more comes after None
-            self._outbox.put(None)
-            self._publisher.join(timeout=30.0)
+            try:
+                self._outbox.put(None, timeout=30.0)  # behind the forecast still in hand
+                self._publisher.join(timeout=30.0)
+            except queue.Full:
+                self.get_logger().error("the publishing worker did not take its last "
+                                        "forecast within 30 s; leaving it")
             self._publisher = None
         for entity in self._active:
             if isinstance(entity, TransformSource):
