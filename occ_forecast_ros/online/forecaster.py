@@ -10,7 +10,8 @@ the frames the model needs by time (the checkpoint's `horizon.input_period_s`, w
             -> batch.network_input -> the network (engines.Engine: torch, OpenVINO or
                ONNX Runtime, chosen by engines.select_engine) -> density sigma [T_out, Z, Y, X]
             -> free_space.carve (zero density where the t0 sweep saw empty space)
-            -> occupancy probability (render.occupancy_probability)
+            -> occupancy probability 1 - exp(-sigma) (probability_of), where an output
+               keeps it: its maxima and thresholds are taken on sigma
             -> future sensor poses (constant-velocity extrapolation by default)
             -> rendered future scans: a sensor model's rays cast from each future pose
                through sigma (render.render); point = origin + depth * direction
@@ -113,10 +114,10 @@ class Forecast:
             if len(layers) == 0:
                 bev = np.zeros((self.sigma.shape[0], *self.sigma.shape[2:]),
                                dtype=self.sigma.dtype)
-            elif layers[-1] - layers[0] + 1 == len(layers):  # a band: a view, no copy
-                bev = probability_of(self.sigma[:, layers[0]:layers[-1] + 1].max(axis=1))
             else:
-                bev = probability_of(self.sigma[:, layers].max(axis=1))
+                band = (self.sigma[:, layers[0]:layers[-1] + 1]  # a band: a view, no copy
+                        if layers[-1] - layers[0] + 1 == len(layers) else self.sigma[:, layers])
+                bev = probability_of(band.max(axis=1))
             self._bev_cache[key] = bev
         return self._bev_cache[key]
 
