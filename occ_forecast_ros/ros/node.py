@@ -325,6 +325,8 @@ class ForecasterNode(LifecycleNode):
                                f"{exc}") from None
         self.config = self.forecaster.config
         self.checkpoint_path = path
+        from . import outputs
+        outputs.warm_up()  # the occupancy cloud's kernel, off the first forecast's latency
         g, h = self.config.grid, self.config.horizon
         self.get_logger().info(
             f"checkpoint {path} ({self.config.name}): grid {g.shape_zyx} at {g.voxel_size} m, "

@@ -26,12 +26,46 @@ import array
 
 import numpy as np
 from nav_msgs.msg import OccupancyGrid
+from numba import njit
 
 from ..config import GridConfig
 from ..online.forecaster import (Forecast, bev_values, horizon_probability, probability_of,
                                  sigma_of)
 from ..io.transforms import yaw_only
 from . import conversions
+
+
+@njit(cache=True)
+def _voxels_above(sigma, layers, cut, index_out, sigma_out):
+    """
+    Write (t, z, y, x) and sigma of the voxels of the marked layers with sigma above cut.
+
+    sigma [T, Z, Y, X], layers (Z,) bool; in C order, as np.nonzero would list them.
+    Returns how many were written. By hand as one pass: numpy takes a comparison, a
+    flatnonzero and an unravel_index over the grid (three passes and four index arrays).
+    """
+    n = 0
+    for t in range(sigma.shape[0]):
+        for z in range(sigma.shape[1]):
+            if not layers[z]:
+                continue
+            for y in range(sigma.shape[2]):
+                for x in range(sigma.shape[3]):
+                    s = sigma[t, z, y, x]
+                    if s > cut:
+                        index_out[n, 0] = t
+                        index_out[n, 1] = z
+                        index_out[n, 2] = y
+                        index_out[n, 3] = x
+                        sigma_out[n] = s
+                        n += 1
+    return n
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) the kernel of occupancy_columns."""
+    _voxels_above(np.zeros((1, 1, 1, 1), np.float32), np.ones(1, bool), np.float32(0.0),
+                  np.empty((1, 4), np.int32), np.empty(1, np.float32))
 
 
 def occupancy_columns(fc: Forecast, grid: GridConfig, threshold: float, max_points: int,
@@ -44,29 +78,29 @@ def occupancy_columns(fc: Forecast, grid: GridConfig, threshold: float, max_poin
     z_mask (Z,) bool limits the voxels to some layers (e.g. the obstacle band above the
     ground, as for the BEV grids); None = every layer.
     """
-    sigma = np.ascontiguousarray(fc.sigma)
-    # Only the layers of the band are searched (a band of layers is one slice: half the
-    # grid or less for the default obstacle band, no copy).
-    layers = np.flatnonzero(np.ones(sigma.shape[1], bool) if z_mask is None
-                            else np.asarray(z_mask, bool))
-    z0 = int(layers[0]) if len(layers) else 0
-    band = sigma[:, z0:int(layers[-1]) + 1] if len(layers) else sigma[:, :0]
+    sigma = np.ascontiguousarray(fc.sigma, dtype=np.float32)
+    layers = (np.ones(sigma.shape[1], bool) if z_mask is None
+              else np.ascontiguousarray(z_mask, dtype=bool))
+    if sigma.ndim != 4 or layers.shape != sigma.shape[1:2]:
+        raise ValueError(f"occupancy_columns: z_mask has shape {layers.shape} for a sigma of "
+                         f"shape {sigma.shape}; expected ({sigma.shape[1]},)")
     # The probability is monotone in sigma: select on sigma (a hair below the threshold's
     # sigma, against rounding), convert only the selected voxels, then apply the
-    # threshold itself to their probability.
-    above = band > np.float32(sigma_of(threshold) * (1.0 - 1e-6))
-    if len(layers) and len(layers) != band.shape[1]:  # layers with gaps inside the span
-        above[:, ~np.isin(np.arange(z0, z0 + band.shape[1]), layers)] = False
-    flat = np.flatnonzero(above)  # one pass; np.nonzero would build four index arrays
-    p = probability_of(band.reshape(-1)[flat])
+    # threshold itself to their probability. The buffers fit every voxel of the layers;
+    # only the rows written are touched.
+    size = sigma.shape[0] * int(layers.sum()) * sigma.shape[2] * sigma.shape[3]
+    index, candidates = np.empty((size, 4), np.int32), np.empty(size, np.float32)
+    n = _voxels_above(sigma, layers, np.float32(sigma_of(threshold) * (1.0 - 1e-6)), index,
+                      candidates)
+    index, p = index[:n], probability_of(candidates[:n])
     selected = p > threshold
-    flat, p = flat[selected], p[selected]
-    it, iz, iy, ix = np.unravel_index(flat, band.shape)
+    if not selected.all():  # a density within the margin below the threshold's (rare)
+        index, p = index[selected], p[selected]
     truncated = len(p) > max_points
     if truncated:
         keep = np.argpartition(-p, max_points - 1)[:max_points]
-        it, iz, iy, ix, p = it[keep], iz[keep], iy[keep], ix[keep], p[keep]
-    iz = iz + z0
+        index, p = index[keep], p[keep]
+    it, iz, iy, ix = index.T
     # Voxel index -> world point is one affine map: fold the voxel size, the grid corner
     # and T_world_ref into it and apply it in float32 (the message's type), axis by axis:
     # an (N, 3) @ (3, 3) product goes through BLAS with K = 3 and was 5x slower.
