@@ -97,6 +97,20 @@ def test_waits_for_history_then_forecasts(config, net):
     assert out.observed_columns.shape == (y, x) and out.observed_columns.any()
 
 
+def test_carving_in_place_leaves_the_network_s_own_density_untouched(config):
+    """The forecast is carved in place; a network handing back its buffer keeps it intact."""
+    model = WallModel(config, x_wall=3.0)
+    before = model.sigma.clone()
+    fc = Forecaster(model, config, sensor="vlp16", max_rays=500, free_space="carve")
+    for k in range(3):
+        fc.add_frame(frame(1.0 + 0.1 * k))
+    out = fc.forecast()
+    torch.testing.assert_close(model.sigma, before)
+    ix = int((3.0 - GRID.x_range[0]) / GRID.voxel_size)
+    wall = out.sigma[..., ix]
+    assert wall.min() == 0.0 and wall.max() == 50.0  # the rays to the 6 m returns cut it
+
+
 def test_picks_frames_by_time_with_tolerance():
     config = tiny_config(n_in=3, period=0.2)  # 10 Hz input, every other frame wanted
     fc = Forecaster(OccupancyNet(config), config, sensor="vlp16", max_rays=500)
@@ -398,6 +412,9 @@ def test_occupancy_columns_match_the_voxel_centres():
     np.testing.assert_allclose(got[order], want[np.lexsort(want.T)], atol=1e-4)
     np.testing.assert_array_equal(np.sort(cols["probability"]),
                                   np.sort(prob[it, iz, iy, ix][best]))
+
+    with pytest.raises(ValueError, match=r"z_mask has shape \(3,\) for a sigma of shape"):
+        occupancy_columns(fc, GRID, 0.7, 40, np.ones(3, bool))
 
 
 def test_bf16_precision_stays_close_to_fp32(config):

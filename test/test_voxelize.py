@@ -49,6 +49,17 @@ def test_batches_and_input_types():
     assert occ[2].sum() == 0
 
 
+def test_extra_slices_stay_zero_after_the_points_slices():
+    a = np.array([[0.0, 0.0, 0.0, 1.0]], np.float32)
+    b = np.array([[0.0, 0.0, 0.0, 0.0]], np.float32)
+    occ = voxelize([a, b], 2, GRID, slices=3)
+    assert occ.shape == (2, 3, 2, 4, 8)
+    torch.testing.assert_close(occ[:, :2], voxelize([a, b], 2, GRID))
+    assert occ[:, 2].sum() == 0
+    with pytest.raises(ValueError, match="slices = 1 must be an integer >= n_time 2"):
+        voxelize([a], 2, GRID, slices=1)
+
+
 def test_matches_a_numpy_histogram_on_a_real_scan(kitti_dir):
     scan = np.fromfile(kitti_dir / "velodyne" / "000000.bin", np.float32).reshape(-1, 4)
     grid = GridConfig((-20.0, 20.0), (-20.0, 20.0), (-3.0, 1.0), 0.4)

@@ -64,14 +64,16 @@ def network_input(samples: Sequence[Sample], config: Config, device: torch.devic
     seen_by_newest_sweep, when the caller has it already.
     """
     device = torch.device(device)
-    occupancy = voxelize([s.input_points for s in samples], config.horizon.n_input,
-                         config.grid, device=device)
-    if not config.model.free_space_input:
+    n_input, free_space = config.horizon.n_input, config.model.free_space_input
+    occupancy = voxelize([s.input_points for s in samples], n_input, config.grid,
+                         device=device, slices=n_input + int(free_space))
+    if not free_space:
         return occupancy
     if seen is None:
         seen = [seen_by_newest_sweep(s, config.grid) for s in samples]
-    free = torch.from_numpy(np.stack([v.free for v in seen])).to(device, torch.float32)
-    return torch.cat([occupancy, free[:, None]], dim=1)
+    for b, v in enumerate(seen):  # the last slice, left zero by voxelize
+        occupancy[b, n_input] = torch.from_numpy(v.free).to(device)
+    return occupancy
 
 
 def collate_samples(samples: Sequence[Sample], config: Config, device: torch.device | str = "cpu",

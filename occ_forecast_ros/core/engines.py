@@ -129,7 +129,11 @@ def openvino_capabilities() -> tuple[str, ...]:
 
 # ---------------------------------------------------------------------- engines
 class Engine:
-    """One way to run the network: ``engine(occupancy) -> density`` (float32)."""
+    """
+    One way to run the network: ``engine(occupancy) -> density`` (float32).
+
+    The density is a tensor of the pass's own: the caller may change it in place.
+    """
 
     backend = ""
     precision = ""
@@ -153,11 +157,18 @@ class TorchEngine(Engine):
                               "(int8 needs backend openvino)")
         self.model = model.eval()
         self.precision = precision
+        # A module may hand back a tensor of its own (a buffer, as test stand-ins do):
+        # copied then, so that a caller's in-place change cannot reach the module.
+        self._module_storage = {t.untyped_storage().data_ptr()
+                                for t in (*model.parameters(), *model.buffers())}
 
     def __call__(self, occupancy: torch.Tensor) -> torch.Tensor:
         with torch.inference_mode(), torch.autocast(occupancy.device.type, dtype=torch.bfloat16,
                                                     enabled=self.precision == "bf16"):
-            return self.model(occupancy).float()
+            out = self.model(occupancy).float()
+            if out.untyped_storage().data_ptr() in self._module_storage:
+                out = out.clone()
+            return out
 
 
 def export_onnx(model: torch.nn.Module, example: torch.Tensor) -> bytes:

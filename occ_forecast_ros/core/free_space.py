@@ -85,12 +85,15 @@ def seen_by_newest_sweep(sample: Sample, grid: GridConfig, max_rays: int = MAX_R
     return SeenSpace(free, hit, columns | (free | hit).any(axis=0))
 
 
-def carve(sigma: torch.Tensor, carvable: np.ndarray | torch.Tensor) -> torch.Tensor:
+def carve(sigma: torch.Tensor, carvable: np.ndarray | torch.Tensor,
+          in_place: bool = False) -> torch.Tensor:
     """
     Return ``sigma`` with zero density in the ``carvable`` voxels at every future time.
 
     sigma: [B, T, Z, Y, X] or [T, Z, Y, X]; carvable: [Z, Y, X] bool (or [B, Z, Y, X] for a
-    batch). A new tensor; ``sigma`` is left as it is.
+    batch). A new tensor, ``sigma`` left as it is; or ``in_place``: sigma itself, carved
+    (a dense tensor of the caller's own: no new grid, 0.7 ms instead of 5 for cpu-1s's
+    under load, as a fresh grid's pages must be faulted in first).
     """
     mask = torch.as_tensor(carvable, dtype=torch.bool, device=sigma.device)
     if sigma.dim() == 5 and mask.dim() == 4:
@@ -98,4 +101,5 @@ def carve(sigma: torch.Tensor, carvable: np.ndarray | torch.Tensor) -> torch.Ten
     # A product with the 0/1 mask, not masked_fill: masked_fill broadcast over the T
     # future times took 6-8 ms for cpu-1s's [1, 5, 12, 200, 200] on 2 cores, the product
     # 0.7-1 ms. The same values for a finite density (the network's is).
-    return sigma * (~mask).to(sigma.dtype)
+    keep = (~mask).to(sigma.dtype)
+    return sigma.mul_(keep) if in_place else sigma * keep

@@ -11,7 +11,7 @@ from ..config import GridConfig
 
 
 @njit(cache=True)
-def _mark_cpu(points, b, n_time, lower, voxel_size, nz, ny, nx, out):
+def _mark_cpu(points, b, n_time, n_slices, lower, voxel_size, nz, ny, nx, out):
     """
     Mark voxels on the CPU path of voxelize for one batch element.
 
@@ -30,32 +30,38 @@ def _mark_cpu(points, b, n_time, lower, voxel_size, nz, ny, nx, out):
         # Written so that NaN compares False: outside.
         if not (fx >= 0 and fx < nx and fy >= 0 and fy < ny and fz >= 0 and fz < nz):
             continue
-        lin = (((b * n_time + int(t)) * nz + int(fz)) * ny + int(fy)) * nx + int(fx)
+        lin = (((b * n_slices + int(t)) * nz + int(fz)) * ny + int(fy)) * nx + int(fx)
         out[lin] = 1.0
     return -1
 
 
 def voxelize(points_list: Sequence[np.ndarray | torch.Tensor], n_time: int, grid: GridConfig,
-             device: torch.device | str | None = None) -> torch.Tensor:
+             device: torch.device | str | None = None, slices: int | None = None
+             ) -> torch.Tensor:
     """
     Binary occupancy of each batch element's points.
 
     points_list: one (M, 4) array per batch element with columns x, y, z (metres, grid
         frame) and an integer time index in [0, n_time). Points outside the grid are
         ignored; a time index outside [0, n_time) or not an integer raises ValueError.
-    Returns a float32 tensor [len(points_list), n_time, Z, Y, X] on ``device`` (default:
-    the device of the first tensor input, else the CPU). Voxel indices are
+    Returns a float32 tensor [len(points_list), slices, Z, Y, X] on ``device`` (default:
+    the device of the first tensor input, else the CPU). ``slices`` (default n_time): more
+    than n_time leaves the slices after the points' zero, for the caller to fill in place
+    (the network's free-space slice) instead of concatenating a copy. Voxel indices are
     ``GridConfig.index_of``'s, computed in float64 so that points on a voxel boundary
     fall on the same side on every device.
     """
     if not isinstance(n_time, int) or n_time < 1:
         raise ValueError(f"voxelize: n_time = {n_time!r} must be a positive integer")
+    slices = n_time if slices is None else slices
+    if not isinstance(slices, int) or slices < n_time:
+        raise ValueError(f"voxelize: slices = {slices!r} must be an integer >= n_time {n_time}")
     if device is None:
         device = next((p.device for p in points_list if isinstance(p, torch.Tensor)), "cpu")
     device = torch.device(device)
     nz, ny, nx = grid.shape_zyx
     batch = len(points_list)
-    out = torch.zeros(batch * n_time * nz * ny * nx, dtype=torch.float32, device=device)
+    out = torch.zeros(batch * slices * nz * ny * nx, dtype=torch.float32, device=device)
     lower = np.asarray(grid.lower, np.float64)  # the numba kernel's copy of index_of
     for b, pts in enumerate(points_list):
         p = torch.as_tensor(pts, device=device)
@@ -66,7 +72,7 @@ def voxelize(points_list: Sequence[np.ndarray | torch.Tensor], n_time: int, grid
             continue
         if device.type == "cpu":
             rows = p.numpy()
-            bad_row = _mark_cpu(np.ascontiguousarray(rows), b, n_time, lower,
+            bad_row = _mark_cpu(np.ascontiguousarray(rows), b, n_time, slices, lower,
                                 float(grid.voxel_size), nz, ny, nx, out.numpy())
             if bad_row >= 0:
                 raise ValueError(f"voxelize: points_list[{b}] has time index "
@@ -82,7 +88,7 @@ def voxelize(points_list: Sequence[np.ndarray | torch.Tensor], n_time: int, grid
                              f"expected an integer in [0, {n_time})")
         idx, inside = grid.index_of(p)
         idx = idx[inside]
-        lin = (((b * n_time + t_int[inside].to(torch.int64)) * nz + idx[:, 2]) * ny
+        lin = (((b * slices + t_int[inside].to(torch.int64)) * nz + idx[:, 2]) * ny
                + idx[:, 1]) * nx + idx[:, 0]
         out[lin] = 1.0
-    return out.view(batch, n_time, nz, ny, nx)
+    return out.view(batch, slices, nz, ny, nx)

@@ -640,8 +640,8 @@ class Forecaster:
             # view: make it dense once, here, or every later pass (probability, renderer,
             # threshold, BEV max) walks it out of order (measured: BEV 8 ms instead of 1).
             sigma = self._run_network(occupancy).contiguous()  # [1, T_out, Z, Y, X] float32
-            if self.free_space == "carve":
-                sigma = free_space_mod.carve(sigma, seen.carvable)
+            if self.free_space == "carve":  # in place: the engine's output is this pass's own
+                sigma = free_space_mod.carve(sigma, seen.carvable, in_place=True)
         timings["network"] = _ms_since(t)
 
         T_ref_future = np.asarray(sample.T_ref_output, dtype=np.float64)
