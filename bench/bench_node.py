@@ -15,23 +15,27 @@ subscribes to, so it runs twice:
 * node.all_outputs: every output, also the occupancy cloud and the rendered future
   points (node.latency_ms_p95 and node.forecasts_per_s repeat these figures).
 
+Each replays the bag ROUNDS times, into a fresh node every time, and pools the rounds.
 Each has:
 * latency_ms_p50 / _p95: input cloud stamp -> the forecast's last subscribed output
   delivered to the subscriber (wall clock; the replay stamps clouds with the wall time
-  they are sent).
+  they are sent), over the forecasts of every round; ``rounds`` has each round's own
+  percentiles, rate and ratio.
 * forecasts_per_s: forecasts delivered per second of replay.
 * forecast_ratio: forecasts delivered / sweeps that could be forecast (those with the
   model's whole input history, (n_input - 1) * input_period_s, behind them in the bag).
 * dropped_frames: clouds whose inference was skipped because a newer one arrived first
-  (the node's /diagnostics).
+  (the node's /diagnostics), over the rounds.
 * rss_mb: the node's peak resident memory during the run (/proc/<pid>/status).
 * cpu: cores used on average by the node, the replay and the subscriber while the bag
   played (CPU seconds per second), and machine_busy, the busy share of all the machine's
   cores (/proc/stat): near 1 says the cores, not the node's waits, bound the figures.
 * engine: the network's engine as the node chose it, and why.
-Each runs from an empty int8 cache, as a node's first start on a machine, with the int8
-network beside the checkpoint; both run once more on a copy without it, where the node
-calibrates int8 on its first sweeps (measure_both).
+* node_processing_ms_p50 / _p95, stage_ms_p50: the node's own /diagnostics figures
+  (stages: medians over its last 100 forecasts), each the median over the rounds.
+Each round runs from an empty int8 cache, as a node's first start on a machine, with the int8
+network beside the checkpoint; bev_only and all_outputs run once more (one round) on a
+copy without it, where the node calibrates int8 on its first sweeps (measure_both).
 The machine is shared: the 1-minute load average before and after is reported.
 """
 from __future__ import annotations
@@ -45,6 +49,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
@@ -53,6 +59,9 @@ DEFAULT_BAG = REPO / "bags" / "sim_heldout.mcap"
 
 
 BEV_OUTPUTS = ("bev", "horizon")
+# Replays of each run with the int8 network beside the checkpoint: one 15 s replay's p95
+# rests on its 7 slowest forecasts, which a moment of the shared host's other work sets.
+ROUNDS = 3
 
 
 def forecastable_sweeps(bag: Path, checkpoint: Path) -> int:
@@ -69,14 +78,16 @@ def forecastable_sweeps(bag: Path, checkpoint: Path) -> int:
 
 def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
             extra_params: dict[str, str] | None = None,
-            outputs: tuple[str, ...] | None = None) -> dict:
+            outputs: tuple[str, ...] | None = None, rounds: int = 1) -> dict:
     """
-    Replay `bag` into the node.
+    Replay `bag` into the node `rounds` times, a fresh node each time; pool the figures.
 
-    extra_params override node parameters (name -> value);
-    outputs: what the subscriber takes (recorder.OUTPUTS; default all).
+    extra_params override node parameters (name -> value); an int8_cache_dir gets a
+    folder per round, so that every round is a first start. outputs: what the subscriber
+    takes (recorder.OUTPUTS; default all). The latency percentiles are over the forecasts
+    of every round; "rounds" keeps each round's own.
     """
-    from occ_forecast_ros.ros.recorder import latency_figures
+    from occ_forecast_ros.ros.recorder import latencies_ms, latency_figures
     from occ_forecast_ros.ros.session import run_session
 
     if not checkpoint.exists():
@@ -84,37 +95,72 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
                                 "(train it: make train-demo)")
     eligible = forecastable_sweeps(bag, checkpoint)
     load_before = round(os.getloadavg()[0], 2)
-    with tempfile.TemporaryDirectory() as tmp:
-        result = run_session(bag, checkpoint, tmp, rate=rate, keep_points=False,
-                             extra_params=extra_params, outputs=outputs,
-                             log=lambda m: print(f"bench_node: {m}", file=sys.stderr, flush=True))
-    rec = result.recording
-    fig = latency_figures(rec)
-    diag_in = result.diagnostics.get("forecaster: input", {})
-    diag_lat = result.diagnostics.get("forecaster: latency", {})
-    forecasts_per_s = fig["forecasts"] / result.replay_wall_s if result.replay_wall_s > 0 else 0.0
+    results, per_round = [], []
+    for k in range(rounds):
+        params = dict(extra_params or {})
+        if "int8_cache_dir" in params:
+            params["int8_cache_dir"] = str(Path(params["int8_cache_dir"]) / f"round_{k}")
+        with tempfile.TemporaryDirectory() as tmp:
+            result = run_session(bag, checkpoint, tmp, rate=rate, keep_points=False,
+                                 extra_params=params, outputs=outputs,
+                                 log=lambda m: print(f"bench_node: {m}", file=sys.stderr,
+                                                     flush=True))
+        fig = latency_figures(result.recording)
+        results.append(result)
+        per_round.append({
+            "latency_ms_p50": round(fig["latency_ms_p50"], 1),
+            "latency_ms_p95": round(fig["latency_ms_p95"], 1),
+            "forecasts_per_s": round(fig["forecasts"] / result.replay_wall_s, 2)
+            if result.replay_wall_s > 0 else 0.0,
+            "forecast_ratio": round(fig["forecasts"] / eligible, 3) if eligible else 0.0})
+    latencies = np.concatenate([latencies_ms(r.recording) for r in results])
+    forecasts = len(latencies)
+    replay_s = sum(r.replay_wall_s for r in results)
+    diag = [r.diagnostics for r in results]
+
+    def diag_values(section: str, key: str) -> list[float]:
+        return [float(d[section][key]) for d in diag
+                if d.get(section, {}).get(key) not in (None, "")]
+
+    def median_or_nan(values: list[float]) -> float:
+        return float(np.median(values)) if values else float("nan")
+
+    stage_keys = {k for d in diag for k in d.get("forecaster: latency", {})
+                  if k.startswith("stage_") and d["forecaster: latency"][k]}
+    last_latency = diag[-1].get("forecaster: latency", {})
+    cpu_keys = {k for r in results for k in r.cpu}
     return {
-        "latency_ms_p50": round(fig["latency_ms_p50"], 1),
-        "latency_ms_p95": round(fig["latency_ms_p95"], 1),
-        "forecasts_per_s": round(forecasts_per_s, 2),
-        "forecast_ratio": round(fig["forecasts"] / eligible, 3) if eligible else 0.0,
-        "dropped_frames": int(diag_in.get("dropped_frames", 0) or 0),
-        "rss_mb": round(max(result.rss_mb), 1) if result.rss_mb else None,
-        # cores used by each process while the bag played, and the machine's busy share
-        "cpu": result.cpu,
-        "forecasts": fig["forecasts"],
+        "latency_ms_p50": round(float(np.percentile(latencies, 50)), 1)
+        if forecasts else float("nan"),
+        "latency_ms_p95": round(float(np.percentile(latencies, 95)), 1)
+        if forecasts else float("nan"),
+        "forecasts_per_s": round(forecasts / replay_s, 2) if replay_s > 0 else 0.0,
+        "forecast_ratio": round(forecasts / (eligible * rounds), 3) if eligible else 0.0,
+        "dropped_frames": int(sum(diag_values("forecaster: input", "dropped_frames"))),
+        "rss_mb": round(max(max(r.rss_mb) for r in results if r.rss_mb), 1)
+        if any(r.rss_mb for r in results) else None,
+        # cores used on average by each process while the bag played, and the machine's
+        # busy share (means over the rounds)
+        "cpu": {k: round(float(np.mean([r.cpu[k] for r in results if k in r.cpu])), 3)
+                for k in sorted(cpu_keys)},
+        "forecasts": forecasts,
         "forecastable_sweeps": eligible,
-        "clouds_received": int(diag_in.get("clouds", 0) or 0),
-        "clouds_replayed": int(result.published.get("/points", 0)),
-        "replay_s": round(result.replay_wall_s, 2),
+        "rounds": per_round,
+        "clouds_received": int(sum(diag_values("forecaster: input", "clouds"))),
+        "clouds_replayed": int(sum(r.published.get("/points", 0) for r in results)),
+        "replay_s": round(replay_s, 2),
         "subscribed": list(outputs or ("all",)),
-        "node_processing_ms_p50": float(diag_lat.get("processing_ms_p50") or "nan"),
-        "node_processing_ms_p95": float(diag_lat.get("processing_ms_p95") or "nan"),
-        # each stage's median over the node's last 100 forecasts (its /diagnostics)
-        "stage_ms_p50": {k[len("stage_"):-len("_ms")]: float(v) for k, v in diag_lat.items()
-                         if k.startswith("stage_") and v},
-        # the network's engine as the node chose it (backend / precision auto) and why
-        "engine": {k: diag_lat.get(k, "")
+        # the node's own /diagnostics figures: medians over the rounds
+        "node_processing_ms_p50": median_or_nan(
+            diag_values("forecaster: latency", "processing_ms_p50")),
+        "node_processing_ms_p95": median_or_nan(
+            diag_values("forecaster: latency", "processing_ms_p95")),
+        # each stage's median over the node's last 100 forecasts, then over the rounds
+        "stage_ms_p50": {k[len("stage_"):-len("_ms")]: median_or_nan(
+            diag_values("forecaster: latency", k)) for k in sorted(stage_keys)},
+        # the network's engine as the last round's node chose it (backend / precision
+        # auto) and why
+        "engine": {k: last_latency.get(k, "")
                    for k in ("engine", "engine_reason", "engine_times", "cpu")},
         "checkpoint": str(checkpoint.relative_to(REPO) if checkpoint.is_relative_to(REPO)
                           else checkpoint),
@@ -127,7 +173,8 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
 
 
 def measure_both(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
-                 extra_params: dict[str, str] | None = None, live_int8: bool = True) -> dict:
+                 extra_params: dict[str, str] | None = None, live_int8: bool = True,
+                 rounds: int = ROUNDS) -> dict:
     """
     {"node": {"bev_only": ..., "all_outputs": ..., and the all-outputs figures}}.
 
@@ -136,7 +183,8 @@ def measure_both(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
     (occ-forecast quantize; the shipped ones have one). With ``live_int8`` and such a
     network, both run once more on a copy of the checkpoint without it, as a user's own
     checkpoint starts: int8 calibrated on the node's first sweeps ("bev_only_live_int8",
-    "all_outputs_live_int8").
+    "all_outputs_live_int8"). The first two run ``rounds`` times (measure); the live int8
+    ones once, as what they show is the one first start.
     """
     from occ_forecast_ros.core.int8_cache import beside
 
@@ -148,10 +196,12 @@ def measure_both(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
             shutil.copy2(checkpoint, runs["_live_int8"])
         node = {}
         for suffix, ckpt in runs.items():
+            n = 1 if suffix else rounds
             first = {"int8_cache_dir": str(Path(tmp) / f"cache{suffix}_bev"), **params}
-            node[f"bev_only{suffix}"] = measure(ckpt, bag, rate, first, outputs=BEV_OUTPUTS)
+            node[f"bev_only{suffix}"] = measure(ckpt, bag, rate, first, outputs=BEV_OUTPUTS,
+                                                rounds=n)
             first = {"int8_cache_dir": str(Path(tmp) / f"cache{suffix}_all"), **params}
-            node[f"all_outputs{suffix}"] = measure(ckpt, bag, rate, first)
+            node[f"all_outputs{suffix}"] = measure(ckpt, bag, rate, first, rounds=n)
     return {"node": {**node["all_outputs"], **node}}
 
 

@@ -102,7 +102,8 @@ def test_node_benchmark_writes_the_bev_only_and_all_outputs_figures(tmp_path: Pa
     bag = tmp_path / "street"
     write_street_bag(bag, n_frames=20)
     t0 = time.monotonic()
-    result = bench_node.measure_both(ckpt, bag)["node"]  # no int8 beside it: two runs
+    # No int8 beside it: two runs, of two rounds each (pooled).
+    result = bench_node.measure_both(ckpt, bag, rounds=2)["node"]
     print(f"bench_node on the tiny bag: {time.monotonic() - t0:.0f} s", json.dumps(result)[:300])
     keys = {"forecasts_per_s", "forecast_ratio", "latency_ms_p50", "latency_ms_p95",
             "dropped_frames"}
@@ -112,6 +113,13 @@ def test_node_benchmark_writes_the_bev_only_and_all_outputs_figures(tmp_path: Pa
         cpu = result[run]["cpu"]  # the cores each process used while the bag played
         assert 0 < cpu["node_cores"] <= cpu["cores"] and 0 < cpu["machine_busy"] <= 1
         assert cpu["replay_cores"] > 0 and cpu["subscriber_cores"] > 0
+        rounds = result[run]["rounds"]
+        assert len(rounds) == 2 and all(r["forecasts_per_s"] > 0 for r in rounds)
+        # Pooled over the rounds: the percentiles are over every round's forecasts.
+        eligible = result[run]["forecastable_sweeps"]
+        assert result[run]["forecasts"] == sum(round(r["forecast_ratio"] * eligible)
+                                               for r in rounds) > eligible
+        assert result[run]["latency_ms_p95"] >= result[run]["latency_ms_p50"] > 0
     assert result["latency_ms_p95"] == result["all_outputs"]["latency_ms_p95"]
     assert result["forecasts_per_s"] == result["all_outputs"]["forecasts_per_s"]
     # tiny-e2e: 3 inputs 0.1 s apart, so every sweep from the third on can be forecast.

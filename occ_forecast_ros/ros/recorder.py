@@ -179,6 +179,14 @@ def delivery_ns(rec: Recording) -> dict[int, int]:
     return last
 
 
+def latencies_ms(rec: Recording) -> np.ndarray:
+    """Each forecast's input stamp -> delivery latency in ms (delivery_ns), by stamp."""
+    delivered = delivery_ns(rec)
+    stamps = np.array(sorted(delivered), dtype=np.int64)
+    arrivals = np.array([delivered[s] for s in stamps], dtype=np.int64)
+    return (arrivals - stamps) * 1e-6
+
+
 def latency_figures(rec: Recording) -> dict[str, float]:
     """
     Summarise input stamp -> delivery latency over the recording.
@@ -187,13 +195,11 @@ def latency_figures(rec: Recording) -> dict[str, float]:
     forecasts per second over the recording.
     """
     delivered = delivery_ns(rec)
-    stamps = np.array(sorted(delivered), dtype=np.int64)
-    arrivals = np.array([delivered[s] for s in stamps], dtype=np.int64)
-    if len(arrivals) == 0:
+    if not delivered:
         return {"latency_ms_p50": float("nan"), "latency_ms_p95": float("nan"),
                 "forecasts": 0, "forecasts_per_s": 0.0}
-    lat = (arrivals - stamps) * 1e-6
-    span = (arrivals.max() - arrivals.min()) * 1e-9
+    lat = latencies_ms(rec)
+    span = (max(delivered.values()) - min(delivered.values())) * 1e-9
     return {"latency_ms_p50": float(np.percentile(lat, 50)),
             "latency_ms_p95": float(np.percentile(lat, 95)),
             "forecasts": int(len(lat)),
