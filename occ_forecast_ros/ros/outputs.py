@@ -35,7 +35,7 @@ from ..io.transforms import yaw_only
 from . import conversions
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # the inference worker runs on while it publishes
 def _voxels_above(sigma, layers, cut, index_out, sigma_out):
     """
     Write (t, z, y, x) and sigma of the voxels of the marked layers with sigma above cut.
