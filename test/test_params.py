@@ -98,3 +98,27 @@ def test_int8_cache_dir_defaults_under_ros_home_and_none_keeps_nothing(monkeypat
     assert params_mod.int8_cache_dir("") == str(home / ".ros" / "occ_forecast_ros" / "int8")
     assert params_mod.int8_cache_dir("none") is None and params_mod.int8_cache_dir("None") is None
     assert params_mod.int8_cache_dir("/data/int8") == "/data/int8"
+
+
+def test_fastdds_profile_holds_the_largest_occupancy_clouds_in_shared_memory():
+    """config/fastdds_large_messages.xml: a segment for two forecasts' capped clouds."""
+    import xml.etree.ElementTree as ET
+
+    import numpy as np
+
+    from occ_forecast_ros.io.pointcloud2 import pack_points
+
+    ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+    root = ET.parse(REPO / "config" / "fastdds_large_messages.xml").getroot()
+    shm = [d for d in root.iterfind("f:transport_descriptors/f:transport_descriptor", ns)
+           if d.findtext("f:type", namespaces=ns) == "SHM"]
+    assert len(shm) == 1
+    used = {t.text for t in root.iterfind("f:participant/f:rtps/f:userTransports/f:transport_id",
+                                          ns)}
+    assert shm[0].findtext("f:transport_id", namespaces=ns) in used
+    assert root.find("f:participant", ns).get("is_default_profile") == "true"
+    # The occupancy cloud's point: x, y, z, t, probability (ros/outputs.occupancy_columns).
+    _, point_step, _ = pack_points({k: np.zeros(1, np.float32)
+                                    for k in ("x", "y", "z", "t", "probability")})
+    cap = next(s.default for s in params_mod.PARAMETERS if s.name == "max_occupancy_points")
+    assert int(shm[0].findtext("f:segment_size", namespaces=ns)) >= 2 * cap * point_step
