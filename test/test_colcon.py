@@ -71,6 +71,7 @@ def test_executables_land_where_ros2_run_looks(workspace):
     assert (share / "ament_index" / "resource_index" / "packages" / "occ_forecast_ros").is_file()
     assert (share / "occ_forecast_ros" / "package.xml").is_file()
     assert list((share / "occ_forecast_ros" / "config").glob("*.yaml"))
+    assert (share / "occ_forecast_ros" / "config" / "fastdds_large_messages.xml").is_file()
     # each shipped checkpoint with its int8 network beside it, as the node looks for it
     for ckpt in (REPO / "models").glob("*.pt"):
         int8 = share / "occ_forecast_ros" / "models" / f"{ckpt.stem}.int8"
