@@ -107,9 +107,11 @@ def test_fastdds_profile_holds_the_largest_occupancy_clouds_in_shared_memory():
     import numpy as np
 
     from occ_forecast_ros.io.pointcloud2 import pack_points
+    from occ_forecast_ros.ros.fastdds import segment_bytes
 
+    profile = REPO / "config" / "fastdds_large_messages.xml"
     ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
-    root = ET.parse(REPO / "config" / "fastdds_large_messages.xml").getroot()
+    root = ET.parse(profile).getroot()
     shm = [d for d in root.iterfind("f:transport_descriptors/f:transport_descriptor", ns)
            if d.findtext("f:type", namespaces=ns) == "SHM"]
     assert len(shm) == 1
@@ -121,4 +123,4 @@ def test_fastdds_profile_holds_the_largest_occupancy_clouds_in_shared_memory():
     _, point_step, _ = pack_points({k: np.zeros(1, np.float32)
                                     for k in ("x", "y", "z", "t", "probability")})
     cap = next(s.default for s in params_mod.PARAMETERS if s.name == "max_occupancy_points")
-    assert int(shm[0].findtext("f:segment_size", namespaces=ns)) >= 2 * cap * point_step
+    assert segment_bytes(profile) >= 2 * cap * point_step

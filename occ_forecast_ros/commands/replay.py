@@ -31,8 +31,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..ros.fastdds import use_large_message_profile
     from ..ros.replay import replay
 
+    use_large_message_profile()  # before rclpy starts; the replay logs the profile in use
     published = replay(args.bag, rate=args.rate, remap_rules=args.remap, loop=args.loop,
                        clock=args.clock, restamp=args.restamp, qos=args.qos,
                        cloud_topic=args.cloud_topic, odom_topic=args.odom_topic,

@@ -62,7 +62,7 @@ from ..estimation.ground import MIN_ROAD_FRACTION
 from ..io import pointcloud2, transforms
 from .. import runtime
 from ..io.transforms import matrix_to_quat
-from . import params as params_mod
+from . import fastdds, params as params_mod
 from .conversions import stamp_to_ns
 from .diagnostics import PipelineStats, Thresholds, diagnostic_array, pipeline_latency_ms
 from .mailbox import LatestMailbox
@@ -142,7 +142,8 @@ class ForecasterNode(LifecycleNode):
                               if self.T_base_lidar is not None
                               else f"tf {self.p.base_frame} -> cloud frame_id"),
             pose_source=(f"tf {self.p.forecast_frame} -> {self.p.base_frame}"
-                         if self.p.odometry_source == "tf" else "topic ~/input/odometry"))
+                         if self.p.odometry_source == "tf" else "topic ~/input/odometry"),
+            fastdds_profile=fastdds.active_profile())
         self.forecaster = None
         self.config_error = ""
         self._active: list = []  # what activate creates and deactivate destroys
@@ -689,10 +690,12 @@ def main(argv: list[str] | None = None) -> int:
     runtime.configure()
 
     _usage_parser().parse_args(remove_ros_args(argv)[1:])  # --help exits 0 here
+    transport = fastdds.use_large_message_profile()  # before the first participant
     rclpy.init(args=with_default_params_file(argv))
     node = None
     try:
         node = ForecasterNode()
+        node.get_logger().info(f"Fast DDS profile: {transport}")
         if node.p.autostart:
             node.start()
         rclpy.spin(node)

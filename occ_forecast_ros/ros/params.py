@@ -25,6 +25,7 @@ import numpy as np
 from ..io import transforms
 from ..choices import (BACKENDS, DEPTH_ESTIMATES, DEVICES, EXTRINSIC_SOURCES, FREE_SPACE_MODES,
                        INPUT_QOS, MOTION_MODELS, ODOMETRY_SOURCES, PRECISIONS)
+from .fastdds import PROFILE_FILE as FASTDDS_PROFILE_FILE
 
 PACKAGE = "occ_forecast_ros"
 DEFAULT_CHECKPOINT_NAME = "cpu-1s.pt"
@@ -315,6 +316,11 @@ def _first_existing(relative: str) -> Path | None:
 def default_params_file() -> Path | None:
     """config/forecaster.param.yaml from the share directory, else the source tree."""
     return _first_existing(f"config/{PARAMS_FILE_NAME}")
+
+
+def default_fastdds_profile() -> Path | None:
+    """config/fastdds_large_messages.xml from the share directory, else the source tree."""
+    return _first_existing(f"config/{FASTDDS_PROFILE_FILE}")
 
 
 def default_checkpoint() -> Path:

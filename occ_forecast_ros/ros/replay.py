@@ -32,6 +32,7 @@ from ..io.bags import TF_STATIC_TOPIC, TF_TOPIC, TF_TYPE, BagError, BagReader
 from ..errors import UsageError
 from ..io.pointcloud2 import jazzy_typestore
 from .conversions import ns_to_stamp, stamp_to_ns
+from .fastdds import active_profile
 
 DEFAULT_CLOCK_HZ = 100.0
 
@@ -275,6 +276,7 @@ def replay(bag: str | Path, *, rate: float = 1.0, remap_rules: Sequence[str] = (
         shown = ", ".join(f"{t} -> {replayer.published_topic(t)}" for t in replayer.topics)
         log(f"replaying {bag} ({shown}) at {rate:g}x{', looping' if loop else ''}"
             f"{', with /clock' if clock else ''}")
+        log(f"Fast DDS profile: {active_profile()}")
         subscribed = (replayer.wait_for_subscribers(wait_subscribers_s)
                       if wait_subscribers_s > 0 else None)
         start, cpu_start = time.monotonic(), time.process_time()
