@@ -30,7 +30,9 @@ Each has:
 * cpu: cores used on average by the node, the replay and the subscriber while the bag
   played (CPU seconds per second), and machine_busy, the busy share of all the machine's
   cores (/proc/stat): near 1 says the cores, not the node's waits, bound the figures.
-* engine: the network's engine as the node chose it, and why.
+* engine: the network's engine as the node chose it, and why; fastdds_profile: the Fast
+  DDS profiles file of the node's process (ros/fastdds.py: the package's 32 MB
+  shared-memory segment unless the environment has a Fast DDS configuration).
 * node_processing_ms_p50 / _p95, stage_ms_p50: the node's own /diagnostics figures
   (stages: medians over its last 100 forecasts), each the median over the rounds.
 Each round runs from an empty int8 cache, as a node's first start on a machine, with the int8
@@ -62,6 +64,12 @@ BEV_OUTPUTS = ("bev", "horizon")
 # Replays of each run with the int8 network beside the checkpoint: one 15 s replay's p95
 # rests on its 7 slowest forecasts, which a moment of the shared host's other work sets.
 ROUNDS = 3
+
+
+def in_repo(path: str | Path) -> str:
+    """Return a path as the results file names it: relative to the repository when inside."""
+    inside = Path(path).is_absolute() and Path(path).is_relative_to(REPO)
+    return str(Path(path).relative_to(REPO) if inside else path)
 
 
 def forecastable_sweeps(bag: Path, checkpoint: Path) -> int:
@@ -162,9 +170,11 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
         # auto) and why
         "engine": {k: last_latency.get(k, "")
                    for k in ("engine", "engine_reason", "engine_times", "cpu")},
-        "checkpoint": str(checkpoint.relative_to(REPO) if checkpoint.is_relative_to(REPO)
-                          else checkpoint),
-        "bag": str(bag.relative_to(REPO) if bag.is_relative_to(REPO) else bag),
+        # the Fast DDS profiles file the node's process loaded (ros/fastdds.py)
+        "fastdds_profile": in_repo(diag[-1].get("forecaster: input", {})
+                                   .get("fastdds_profile", "")),
+        "checkpoint": in_repo(checkpoint),
+        "bag": in_repo(bag),
         "rate": rate,
         "params": dict(extra_params or {}),
         "load_1min_before": load_before,
