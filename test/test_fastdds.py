@@ -87,6 +87,8 @@ def test_the_choice_is_set_in_the_environment_only_when_made():
     fastdds.use_large_message_profile(mine)
     assert mine == {"FASTDDS_BUILTIN_TRANSPORTS": "DEFAULT"}
     assert fastdds.active_profile(mine) == "none (Fast DDS's defaults)"
+    assert fastdds.active_profile({"RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp"}) == \
+        "none (rmw_cyclonedds_cpp)"
 
 
 def shared_memory_segments(pid: int) -> dict[str, int]:

@@ -91,7 +91,13 @@ def use_large_message_profile(environ=None) -> str:
 def active_profile(environ=None) -> str:
     """Return the Fast DDS profiles file that this process's participants load."""
     environ = os.environ if environ is None else environ
+    rmw = environ.get("RMW_IMPLEMENTATION") or FAST_DDS_RMWS[0]
+    if rmw not in FAST_DDS_RMWS:
+        return f"none ({rmw})"
     for name in USER_VARIABLES[:2]:
         if environ.get(name):
             return environ[name]
+    for name in WORKING_DIRECTORY_FILES:
+        if (Path.cwd() / name).is_file():
+            return str(Path.cwd() / name)
     return "none (Fast DDS's defaults)"
