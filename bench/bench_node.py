@@ -95,7 +95,7 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
     takes (recorder.OUTPUTS; default all). The latency percentiles are over the forecasts
     of every round; "rounds" keeps each round's own.
     """
-    from occ_forecast_ros.ros.recorder import latencies_ms, latency_figures
+    from occ_forecast_ros.ros.recorder import latencies_ms
     from occ_forecast_ros.ros.session import run_session
 
     if not checkpoint.exists():
@@ -103,7 +103,11 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
                                 "(train it: make train-demo)")
     eligible = forecastable_sweeps(bag, checkpoint)
     load_before = round(os.getloadavg()[0], 2)
-    results, per_round = [], []
+
+    def percentile(lat: np.ndarray, q: float) -> float:
+        return round(float(np.percentile(lat, q)), 1) if len(lat) else float("nan")
+
+    results, per_round, round_latencies = [], [], []
     for k in range(rounds):
         params = dict(extra_params or {})
         if "int8_cache_dir" in params:
@@ -113,15 +117,15 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
                                  extra_params=params, outputs=outputs,
                                  log=lambda m: print(f"bench_node: {m}", file=sys.stderr,
                                                      flush=True))
-        fig = latency_figures(result.recording)
+        lat = latencies_ms(result.recording)
         results.append(result)
+        round_latencies.append(lat)
         per_round.append({
-            "latency_ms_p50": round(fig["latency_ms_p50"], 1),
-            "latency_ms_p95": round(fig["latency_ms_p95"], 1),
-            "forecasts_per_s": round(fig["forecasts"] / result.replay_wall_s, 2)
+            "latency_ms_p50": percentile(lat, 50), "latency_ms_p95": percentile(lat, 95),
+            "forecasts_per_s": round(len(lat) / result.replay_wall_s, 2)
             if result.replay_wall_s > 0 else 0.0,
-            "forecast_ratio": round(fig["forecasts"] / eligible, 3) if eligible else 0.0})
-    latencies = np.concatenate([latencies_ms(r.recording) for r in results])
+            "forecast_ratio": round(len(lat) / eligible, 3) if eligible else 0.0})
+    latencies = np.concatenate(round_latencies)
     forecasts = len(latencies)
     replay_s = sum(r.replay_wall_s for r in results)
     diag = [r.diagnostics for r in results]
@@ -138,10 +142,8 @@ def measure(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
     last_latency = diag[-1].get("forecaster: latency", {})
     cpu_keys = {k for r in results for k in r.cpu}
     return {
-        "latency_ms_p50": round(float(np.percentile(latencies, 50)), 1)
-        if forecasts else float("nan"),
-        "latency_ms_p95": round(float(np.percentile(latencies, 95)), 1)
-        if forecasts else float("nan"),
+        "latency_ms_p50": percentile(latencies, 50),
+        "latency_ms_p95": percentile(latencies, 95),
         "forecasts_per_s": round(forecasts / replay_s, 2) if replay_s > 0 else 0.0,
         "forecast_ratio": round(forecasts / (eligible * rounds), 3) if eligible else 0.0,
         "dropped_frames": int(sum(diag_values("forecaster: input", "dropped_frames"))),

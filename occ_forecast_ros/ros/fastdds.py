@@ -32,6 +32,14 @@ SHM_DIRECTORY = "/dev/shm"
 _NS = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 
 
+def _rmw(environ) -> str:
+    return environ.get("RMW_IMPLEMENTATION") or FAST_DDS_RMWS[0]
+
+
+def _working_directory_file(cwd: Path) -> Path | None:
+    return next((cwd / n for n in WORKING_DIRECTORY_FILES if (cwd / n).is_file()), None)
+
+
 def segment_bytes(profile: str | Path) -> int:
     """Return the shared-memory segment size that a Fast DDS profiles file sets."""
     root = ET.parse(profile).getroot()
@@ -50,15 +58,14 @@ def choose_profile(environ: dict[str, str], cwd: Path, profile: Path | None,
     in /dev/shm (None: no such folder); the segment must fit twice, to leave the other
     processes' segments room.
     """
-    rmw = environ.get("RMW_IMPLEMENTATION") or FAST_DDS_RMWS[0]
-    if rmw not in FAST_DDS_RMWS:
-        return None, f"RMW_IMPLEMENTATION={rmw} is not Fast DDS"
+    if _rmw(environ) not in FAST_DDS_RMWS:
+        return None, f"RMW_IMPLEMENTATION={_rmw(environ)} is not Fast DDS"
     for name in USER_VARIABLES:
         if name in environ:
             return None, f"{name}={environ[name]} is set: that configuration stays"
-    for name in WORKING_DIRECTORY_FILES:
-        if (cwd / name).is_file():
-            return None, f"{cwd / name} is Fast DDS's own default profiles file: it stays"
+    found = _working_directory_file(cwd)
+    if found is not None:
+        return None, f"{found} is Fast DDS's own default profiles file: it stays"
     if profile is None:
         return None, f"{PROFILE_FILE} was not found (share/occ_forecast_ros/config)"
     size = segment_bytes(profile)
@@ -91,13 +98,10 @@ def use_large_message_profile(environ=None) -> str:
 def active_profile(environ=None) -> str:
     """Return the Fast DDS profiles file that this process's participants load."""
     environ = os.environ if environ is None else environ
-    rmw = environ.get("RMW_IMPLEMENTATION") or FAST_DDS_RMWS[0]
-    if rmw not in FAST_DDS_RMWS:
-        return f"none ({rmw})"
+    if _rmw(environ) not in FAST_DDS_RMWS:
+        return f"none ({_rmw(environ)})"
     for name in USER_VARIABLES[:2]:
         if environ.get(name):
             return environ[name]
-    for name in WORKING_DIRECTORY_FILES:
-        if (Path.cwd() / name).is_file():
-            return str(Path.cwd() / name)
-    return "none (Fast DDS's defaults)"
+    found = _working_directory_file(Path.cwd())
+    return str(found) if found is not None else "none (Fast DDS's defaults)"

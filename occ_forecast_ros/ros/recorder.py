@@ -179,9 +179,9 @@ def delivery_ns(rec: Recording) -> dict[int, int]:
     return last
 
 
-def latencies_ms(rec: Recording) -> np.ndarray:
+def latencies_ms(rec: Recording, delivered: dict[int, int] | None = None) -> np.ndarray:
     """Each forecast's input stamp -> delivery latency in ms (delivery_ns), by stamp."""
-    delivered = delivery_ns(rec)
+    delivered = delivery_ns(rec) if delivered is None else delivered
     stamps = np.array(sorted(delivered), dtype=np.int64)
     arrivals = np.array([delivered[s] for s in stamps], dtype=np.int64)
     return (arrivals - stamps) * 1e-6
@@ -198,7 +198,7 @@ def latency_figures(rec: Recording) -> dict[str, float]:
     if not delivered:
         return {"latency_ms_p50": float("nan"), "latency_ms_p95": float("nan"),
                 "forecasts": 0, "forecasts_per_s": 0.0}
-    lat = latencies_ms(rec)
+    lat = latencies_ms(rec, delivered)
     span = (max(delivered.values()) - min(delivered.values())) * 1e-9
     return {"latency_ms_p50": float(np.percentile(lat, 50)),
             "latency_ms_p95": float(np.percentile(lat, 95)),
