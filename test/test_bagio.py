@@ -359,20 +359,26 @@ def test_garbage_files_give_bag_error_naming_the_file(tmp_path, name):
 
 
 @pytest.mark.parametrize("keep", [0.5, 0.9, 0.999])
-def test_truncated_bags_give_bag_error_naming_the_file(tmp_path, keep):
+def test_truncated_bags_give_their_whole_chunks(tmp_path, keep):
+    # io/bag_recovery reads what survives; test/test_bag_recovery.py has the details.
     bag = write_synthetic(tmp_path / "cut.mcap", n_clouds=20, n_points=20000)
+    whole = [f.stamp_ns for f in BagReader(bag).frames(points=False)]
     data = bag.read_bytes()
     bag.write_bytes(data[: int(len(data) * keep)])
-    with pytest.raises(BagError, match=r"cut.mcap: (not a readable bag|failed reading)"):
-        reader = BagReader(bag)
-        list(reader.frames())
+    reader = BagReader(bag)
+    stamps = [f.stamp_ns for f in reader.frames(points=False)]
+    assert reader.damage is not None and reader.damage.truncated
+    assert reader.damage.describe().startswith(f"{bag}: damaged mcap bag")
+    assert 0 < len(stamps) < len(whole) and stamps == whole[:len(stamps)]
 
 
 def test_truncated_folder_bag(tmp_path):
     bag = write_synthetic(tmp_path / "cutdir", n_clouds=5, n_points=20000)
     storage = bag / "cutdir.mcap"
-    storage.write_bytes(storage.read_bytes()[:100_000])
-    with pytest.raises(BagError, match=r"cutdir: (not a readable bag|failed reading)"):
+    storage.write_bytes(storage.read_bytes()[:100_000])  # inside the first chunk: nothing whole
+    with pytest.raises(BagError, match=r"cutdir: no sensor_msgs/msg/PointCloud2 topic "
+                                       r"\(topics: none; damaged mcap bag, .*truncated at byte "
+                                       r"43 of 100000 .*0 messages recovered\)"):
         list(BagReader(bag).frames())
 
 
@@ -477,8 +483,9 @@ def test_truncated_sqlite3_bag(tmp_path):
     _write_with_storage(tmp_path / "sq", StoragePlugin.SQLITE3)
     db = tmp_path / "sq" / "sq.db3"
     db.write_bytes(db.read_bytes()[: db.stat().st_size // 2])
-    with pytest.raises(BagError, match=r"sq.db3: not a readable bag .*malformed"):
-        BagReader(db)
+    reader = BagReader(db)  # rosbags calls it malformed; the rows that read are kept
+    assert reader.damage is not None and reader.damage.storage == "sqlite3"
+    assert "sq.db3: damaged sqlite3 bag" in reader.damage.describe()
 
 
 def test_info_command(tmp_path, capsys):

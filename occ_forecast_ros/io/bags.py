@@ -5,16 +5,22 @@ Reading Frames from bags and writing bags, with rosbags (no ROS installation nee
 a bag file, a rosbag2 folder, or a folder of bags.
 
 BagReader accepts one bag: a rosbag2 folder (metadata.yaml + mcap/sqlite3 storage), a bare
-``.mcap`` or ``.db3`` file (rosbags' rosbag2 Reader opens raw storage files directly),
-or one or several ROS1 ``.bag`` files of one recording. It reads the odometry once (it is
-small), then streams the clouds one message at a time, so a bag of any length is never held
-in memory.
+``.mcap`` or ``.db3`` file (rosbags' rosbag2 Reader opens raw storage files directly, a
+``.db3`` without metadata.yaml too), or one or several ROS1 ``.bag`` files of one
+recording. It reads the odometry once (it is small), then streams the clouds one message at
+a time, so a bag of any length is never held in memory.
+
+A bag cut short or damaged (an MCAP without its summary and footer, a corrupt chunk, a
+truncated ``.db3``) is read through io/bag_recovery: every whole message that survives, in
+the same order; ``BagReader.damage`` says what was lost and one warning names the file.
 
 BagWriter writes rosbag2 with mcap storage. Its output depends only on what is written
 (no wall-clock time, no random ids), so equal input gives byte-identical files.
 """
 from __future__ import annotations
 
+import functools
+import importlib
 import logging
 import shutil
 import sqlite3
@@ -33,6 +39,7 @@ from rosbags.serde import SerdeError
 from rosbags.typesys import TypesysError
 
 from ..errors import OccForecastError
+from .bag_recovery import BagDamage, RecoveredBag, RecoveryError, open_recovered, recoverable
 from .frames import Frame
 from .pointcloud2 import (PointCloudError, jazzy_typestore, read_points, rosbags_header,
                           stamp_to_ns, to_rosbags_cloud)
@@ -60,14 +67,41 @@ class BagError(OccForecastError, RuntimeError):
     """A bag cannot be read or does not hold what is needed; the message names the file."""
 
 
+class _Undecodable(Exception):
+    """A message whose CDR does not deserialize; the message says where it lies."""
+
+
 def _read_errors() -> tuple[type[BaseException], ...]:
     """Exceptions rosbags (and what it uses) raise on unreadable, truncated or corrupt files."""
     # Truncated files surface as short reads (struct.error, EOFError), bad sqlite files as
-    # sqlite3.DatabaseError, and corrupt records as assorted ValueError/KeyError/IndexError
+    # sqlite3.DatabaseError or apsw.Error (rosbags reads .db3 through apsw), corrupt zstd
+    # chunks as ZstdError (backports.zstd, compression.zstd on Python 3.14, zstandard in
+    # the mcap package), and corrupt records as assorted ValueError/KeyError/IndexError
     # deep inside the storage readers.
     return (AnyReaderError, Reader1Error, Reader2Error, SerdeError, TypesysError, struct.error,
             EOFError, OSError, sqlite3.DatabaseError, ValueError, KeyError, IndexError,
-            AssertionError, UnicodeDecodeError)
+            AssertionError, UnicodeDecodeError, RecoveryError, *_optional_errors())
+
+
+@functools.lru_cache(maxsize=None)
+def _optional_errors() -> tuple[type[BaseException], ...]:
+    """Return the error classes of the storage libraries rosbags uses that are installed."""
+    found: list[type[BaseException]] = []
+    for module, name in (("compression.zstd", "ZstdError"), ("backports.zstd", "ZstdError"),
+                         ("zstandard", "ZstdError"), ("apsw", "Error")):
+        try:
+            found.append(getattr(importlib.import_module(module), name))
+        except (ImportError, AttributeError):
+            continue
+    return tuple(found)
+
+
+def _is_read_error(exc: BaseException) -> bool:
+    """Whether exc comes from an unreadable bag (lz4's corrupt frames: a RuntimeError)."""
+    if isinstance(exc, BagError):
+        return False
+    return isinstance(exc, _read_errors()) or (
+        type(exc) is RuntimeError and str(exc).startswith("LZ4"))
 
 
 def resolve_bags(paths: str | Path | Iterable[str | Path]) -> list[Path]:
@@ -169,6 +203,12 @@ class BagReader:
         interpolated to each cloud stamp (``pose_source`` says which was used).
     require_odometry: False lets a bag without any poses open (a replay needs none);
         frames() still needs them.
+
+    damage: None for a healthy bag; for one cut short or damaged (io/bag_recovery), a
+        BagDamage saying what was lost (``damage.describe()``: one line naming the file),
+        also logged as a warning when found: on opening, or on reading a chunk that turns
+        out corrupt, from which point every read goes through the recovery (topic counts
+        then are the recovered ones).
     """
 
     def __init__(self, paths: str | Path | Sequence[str | Path], cloud_topic: str | None = None,
@@ -189,16 +229,25 @@ class BagReader:
         self._T_base_lidar_arg = None if T_base_lidar is None else \
             np.asarray(T_base_lidar, dtype=np.float64).reshape(4, 4)
         self.stats: dict[str, int] = {"clouds": 0, "frames": 0, "skipped_no_pose": 0}
+        self.damage: BagDamage | None = None
+        self._recovered: RecoveredBag | None = None
+        self.cloud_topic = ""
 
         reader = self._open()
+        failed: BaseException | None = None
         try:
-            self._topics = {name: (info.msgtype or "", int(info.msgcount))
-                            for name, info in reader.topics.items()}
-            self.duration_s = float(reader.duration) * 1e-9  # first to last message
-        except _read_errors() as exc:
-            raise BagError(f"{self.name}: cannot read the bag's topics: {exc}") from None
+            self._read_topics(reader)
+        except Exception as exc:
+            if not _is_read_error(exc):
+                raise
+            if isinstance(reader, RecoveredBag):
+                raise BagError(f"{self.name}: cannot read the bag's topics: {exc}") from None
+            failed = exc
         finally:
             reader.close()
+        if failed is not None:
+            self._recover(failed, f"{self.name}: cannot read the bag's topics")
+            self._read_topics(self._open())
         self.cloud_topic = self._pick_topic(cloud_topic, CLOUD_TYPE, "cloud_topic", "--cloud-topic")
         has_odometry = any(typ == ODOM_TYPE for typ, _ in self._topics.values())
         tf_type, tf_count = self._topics.get(TF_TOPIC, ("", 0))
@@ -220,19 +269,61 @@ class BagReader:
 
     def _no_poses_message(self) -> str:
         return (f"{self.name}: no poses: no {ODOM_TYPE} topic and no /tf (topics: "
-                f"{', '.join(sorted(self._topics)) or 'none'}); add them with LiDAR odometry: "
-                f"occ-forecast odometry {self.paths[0]} --out BAG_WITH_POSES")
+                f"{', '.join(sorted(self._topics)) or 'none'}{self._damage_note()}); add them "
+                f"with LiDAR odometry: occ-forecast odometry {self.paths[0]} --out "
+                "BAG_WITH_POSES")
 
     # --- opening and topics ------------------------------------------------------------
 
     def _open(self):
+        """Open the bag with AnyReader; once it proved damaged, its RecoveredBag instead."""
+        if self._recovered is not None:
+            return self._recovered
         try:
             reader = AnyReader(self.paths, default_typestore=jazzy_typestore())
             reader.open()
-        except _read_errors() as exc:
-            raise BagError(f"{self.name}: not a readable bag (truncated or corrupt?): "
-                           f"{type(exc).__name__}: {exc}") from None
+        except Exception as exc:
+            if not _is_read_error(exc):
+                raise
+            self._recover(exc, f"{self.name}: not a readable bag (truncated or corrupt?)")
+            assert self._recovered is not None
+            return self._recovered
         return reader
+
+    def _recover(self, cause: BaseException, failure: str) -> None:
+        """
+        Read the bag through io/bag_recovery from now on, or raise BagError(failure).
+
+        failure says what rosbags could not do; BagError follows when the bag is not an
+        MCAP or sqlite3 one, nothing can be recovered, or every record reads whole (rosbags
+        refused it for another reason than damage).
+        """
+        failure = f"{failure}: {type(cause).__name__}: {cause}"
+        if not recoverable(self.paths):
+            raise BagError(failure) from None
+        try:
+            recovered = open_recovered(self.paths[0])
+        except RecoveryError as exc:
+            raise BagError(f"{failure} ({exc})") from None
+        if recovered.damage is None:
+            raise BagError(failure) from None
+        self._recovered = recovered
+        self.damage = recovered.damage
+        log.warning("%s", self.damage.describe())
+        if self.cloud_topic:  # found while reading: counts and duration are what survives
+            self._read_topics(recovered)
+            self.frame_count = self._topics.get(self.cloud_topic, ("", 0))[1]
+
+    def _read_topics(self, reader) -> None:
+        self._topics = {name: (info.msgtype or "", int(info.msgcount))
+                        for name, info in reader.topics.items()}
+        self.duration_s = float(reader.duration) * 1e-9  # first to last message
+
+    def _damage_note(self) -> str:
+        """'; the bag is damaged: ...' for error messages, '' for a healthy bag."""
+        if self.damage is None:
+            return ""
+        return f"; {self.damage.describe().partition(': ')[2]}"
 
     def topics(self) -> dict[str, tuple[str, int]]:
         """Map topic -> (message type, message count)."""
@@ -252,26 +343,68 @@ class BagReader:
             return candidates[0]
         if not candidates:
             raise BagError(f"{self.name}: no {msgtype} topic (topics: "
-                           f"{', '.join(sorted(self._topics)) or 'none'})")
+                           f"{', '.join(sorted(self._topics)) or 'none'}{self._damage_note()})")
         raise BagError(f"{self.name}: several {msgtype} topics: {', '.join(candidates)}; "
                        f"choose one with {kwarg}= (command line: {option})")
 
     def messages(self, topic: str) -> Iterator[tuple[int, Any]]:
-        """(bag timestamp ns, deserialized rosbags message) for every message on topic."""
+        """
+        (bag timestamp ns, deserialized rosbags message) for every message on topic.
+
+        A chunk found corrupt part-way (or a message that does not deserialize) turns the
+        reader to io/bag_recovery, which goes on after the messages already given; a
+        message that still does not deserialize is a BagError naming where it lies.
+        """
         if topic not in self._topics:
             raise BagError(f"{self.name}: no topic {topic!r} "
                            f"(topics: {', '.join(sorted(self._topics))})")
-        errors = _read_errors()
-        reader = self._open()
+        last, at_last = None, 0  # the newest stamp given and how many were given at it
+        while True:
+            reader = self._open()
+            recovering = isinstance(reader, RecoveredBag)
+            skip = at_last
+            try:
+                conns = [c for c in reader.connections if c.topic == topic]
+                if not conns:  # every message of the topic was lost
+                    return
+                for conn, timestamp, raw in reader.messages(connections=conns):
+                    if last is not None and timestamp <= last:
+                        if timestamp < last or skip:  # given before the reader was switched
+                            skip -= timestamp == last
+                            continue
+                    msg = self._deserialize(reader, raw, conn.msgtype, topic, timestamp)
+                    at_last = at_last + 1 if timestamp == last else 1
+                    last = timestamp
+                    yield timestamp, msg
+                return
+            except _Undecodable as exc:
+                if recovering or not recoverable(self.paths):
+                    raise BagError(str(exc)) from None
+                try:  # a chunk decompressed to garbage? the recovery checks each chunk
+                    self._recover(exc, str(exc))
+                except BagError:
+                    raise BagError(str(exc)) from None
+            except Exception as exc:
+                if not _is_read_error(exc):
+                    raise
+                failure = f"{self.name}: failed reading {topic!r} (truncated or corrupt?)"
+                if recovering:
+                    raise BagError(f"{failure}: {type(exc).__name__}: {exc}") from None
+                self._recover(exc, failure)
+            finally:
+                reader.close()
+
+    def _deserialize(self, reader, raw: bytes, msgtype: str, topic: str, stamp: int) -> Any:
         try:
-            conns = [c for c in reader.connections if c.topic == topic]
-            for conn, timestamp, raw in reader.messages(connections=conns):
-                yield timestamp, reader.deserialize(raw, conn.msgtype)
-        except errors as exc:
-            raise BagError(f"{self.name}: failed reading {topic!r} (truncated or corrupt?): "
-                           f"{type(exc).__name__}: {exc}") from None
-        finally:
-            reader.close()
+            return reader.deserialize(raw, msgtype)
+        except Exception as exc:
+            if not _is_read_error(exc):
+                raise
+            where = (f" ({reader.location})" if isinstance(reader, RecoveredBag)
+                     and reader.location else "")
+            raise _Undecodable(f"{self.name}: the message at {stamp} ns on {topic!r}{where} "
+                               f"does not deserialize as {msgtype} (corrupt?): "
+                               f"{type(exc).__name__}: {exc}") from None
 
     # --- poses -------------------------------------------------------------------------
 
@@ -289,7 +422,8 @@ class BagReader:
             poses.add(stamp_to_ns(odom.header.stamp), odometry_to_matrix(odom))
             child_frames.add(odom.child_frame_id)
         if not len(poses):
-            raise BagError(f"{self.name}: odometry topic {self.odom_topic!r} has no messages")
+            raise BagError(f"{self.name}: odometry topic {self.odom_topic!r} has no messages"
+                           f"{self._damage_note()}")
         if len(child_frames) > 1:
             raise BagError(f"{self.name}: odometry on {self.odom_topic!r} changes child_frame_id "
                            f"({', '.join(sorted(child_frames))})")
@@ -327,7 +461,8 @@ class BagReader:
     def _first_cloud_frame(self) -> str:
         for _, cloud in self.messages(self.cloud_topic):
             return cloud.header.frame_id
-        raise BagError(f"{self.name}: cloud topic {self.cloud_topic!r} has no messages")
+        raise BagError(f"{self.name}: cloud topic {self.cloud_topic!r} has no messages"
+                       f"{self._damage_note()}")
 
     def _static_edges(self) -> dict[str, tuple[str, np.ndarray]]:
         edges: dict[str, tuple[str, np.ndarray]] = {}
