@@ -9,14 +9,15 @@ folder of scans carries no mount at all. So the height is estimated from the sca
 (core/samples.LogFrames) and online (online/forecaster.Forecaster).
 
 One sweep (``fit_ground``): the points are levelled with the sweep's roll and pitch
-(T_world_sensor without its yaw), the returns 2.5-25 m away are binned into 1 m
+(T_world_sensor without its yaw; again with the fitted plane's normal where it leans more
+than REFINE_DEG from that, so that a leaning odometry frame does not bias it), the returns 2.5-25 m away are binned into 1 m
 bird's-eye cells, and each cell keeps its lowest return: the road where the cell sees
 it, something standing on the road (a car's flank, a bush, a wall's foot) where it does
 not, never much below the road. The fullest 0.1 m layer of those minima seeds a plane
 z = a x + b y + c fitted with a robust loss (scipy's soft-L1 least squares), so curbs,
 parked cars and vegetation weigh little and a slope tilts the plane instead of biasing
 it; the plane is then refitted to every return near it (the minima lie a little below
-the road's surface), and the height is -c, the plane straight below the LiDAR. A sweep
+the road's surface), and the height is the LiDAR's distance to the plane along its normal. A sweep
 whose plane rests on fewer than ``MIN_GROUND_CELLS`` cells, or slopes more than
 ``MAX_SLOPE_DEG``, gives no estimate. Over time (``GroundTracker``,
 ``estimate_sensor_height``) the median of the sweeps' heights is used, and heights
@@ -26,7 +27,7 @@ from __future__ import annotations
 
 import logging
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Iterable
 
 import numpy as np
@@ -44,7 +45,9 @@ INLIER_M = 0.15                # a cell within this of the plane is road
 MAX_FIT_POINTS = 40000         # returns of a sweep fitted (evenly strided)
 REFIT_POINTS = 4000            # returns (evenly strided) in the final plane fit
 MIN_GROUND_CELLS = 30          # fewer road cells than this: no estimate for the sweep
-MAX_SLOPE_DEG = 15.0
+MAX_SLOPE_DEG = 15.0           # a road leaning more than this from the first guess of up
+REFINE_DEG = 1.0               # a plane leaning more than this is refitted levelled on itself
+REFINE_ROUNDS = 2
 HEIGHT_BOUNDS_M = (0.2, 5.0)   # plausible LiDAR heights above the road
 TRACKER_WINDOW = 25            # sweeps in the running median
 #: Where base_link's plane lies within this of the estimated road, the mount from TF is
@@ -63,11 +66,19 @@ SOURCE_TF_UNCHECKED = "tf (no ground estimate)"
 
 @dataclass(frozen=True)
 class GroundFit:
-    """One sweep's road plane: the LiDAR's height above it, its slope, its support."""
+    """
+    One sweep's road plane.
+
+    height_m: the LiDAR's distance to it along its normal; slope_deg: the normal's angle
+    to the first guess of up (the odometry's z); road_cells: its support; normal_sensor:
+    (3,) its unit normal, pointing up, in the sensor frame.
+    """
 
     height_m: float
     slope_deg: float
     road_cells: int
+    normal_sensor: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]),
+                                      compare=False)
 
 
 @dataclass(frozen=True)
@@ -139,19 +150,25 @@ def _cell_minima(points: np.ndarray) -> np.ndarray:
     return points[order[first]]
 
 
-def fit_ground(points_sensor: np.ndarray, T_world_sensor: np.ndarray | None = None
-               ) -> GroundFit | None:
-    """
-    One sweep's road plane below the LiDAR (see the module docstring), or None.
+def up_rotation(up: np.ndarray) -> np.ndarray:
+    """(3, 3) the smallest rotation taking the direction ``up`` to +z (no twist about z)."""
+    u = np.asarray(up, dtype=np.float64)
+    u = u / np.linalg.norm(u)
+    axis = np.array([u[1], -u[0], 0.0])  # u x z
+    s, c = float(np.linalg.norm(axis)), float(u[2])
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                  [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + K + K @ K * ((1.0 - c) / s ** 2)
 
-    points_sensor: (N, >= 3) returns in the sensor frame; T_world_sensor levels them
-    (None: the sensor is taken as level).
+
+def _fit_plane(pts: np.ndarray) -> tuple[np.ndarray, int] | None:
     """
-    pts = np.asarray(points_sensor)[:, :3]
-    pts = pts[::max(1, len(pts) // MAX_FIT_POINTS)].astype(np.float64)  # evenly thinned
-    pts = pts[np.isfinite(pts).all(axis=1)]
-    if T_world_sensor is not None:
-        pts = pts @ level_rotation(T_world_sensor).T
+    Fit the road plane z = a x + b y + c to returns levelled near road-up: (a, b, c), cells.
+
+    None when too few cells look like road (see the module docstring).
+    """
     r = np.hypot(pts[:, 0], pts[:, 1])
     pts = pts[(r >= RANGE_M[0]) & (r <= RANGE_M[1]) & (pts[:, 2] < 0.0)]
     if len(pts) < MIN_GROUND_CELLS:
@@ -175,17 +192,49 @@ def fit_ground(points_sensor: np.ndarray, T_world_sensor: np.ndarray | None = No
 
     fit = least_squares(residual, x0=np.array([0.0, 0.0, seed]), loss="soft_l1",
                         f_scale=INLIER_M / 2)
-    road = np.abs(residual(fit.x)) <= INLIER_M
+    road = int(np.count_nonzero(np.abs(residual(fit.x)) <= INLIER_M))
     # Cell minima sit a little below the road (the lowest of noisy returns): refit the
     # plane to every return near it, so the height is that of the road's surface.
     on_plane = np.abs(pts[:, :2] @ fit.x[:2] + fit.x[2] - pts[:, 2]) <= INLIER_M
     near_road = pts[on_plane][::max(1, int(on_plane.sum()) // REFIT_POINTS)]
     xs, ys, zs = near_road[:, 0], near_road[:, 1], near_road[:, 2]
-    a, b, c = least_squares(residual, x0=fit.x, loss="soft_l1", f_scale=INLIER_M / 2).x
-    slope = float(np.degrees(np.arctan(np.hypot(a, b))))
-    if road.sum() < MIN_GROUND_CELLS or slope > MAX_SLOPE_DEG:
+    if road < MIN_GROUND_CELLS or len(zs) < 3:
         return None
-    return GroundFit(height_m=float(-c), slope_deg=slope, road_cells=int(road.sum()))
+    return least_squares(residual, x0=fit.x, loss="soft_l1", f_scale=INLIER_M / 2).x, road
+
+
+def fit_ground(points_sensor: np.ndarray, T_world_sensor: np.ndarray | None = None
+               ) -> GroundFit | None:
+    """
+    One sweep's road plane below the LiDAR (see the module docstring), or None.
+
+    points_sensor: (N, >= 3) returns in the sensor frame; T_world_sensor gives the first
+    guess of up, the odometry's z (None: the sensor's z). The returns are levelled with
+    that guess and the plane fitted; where the plane's normal leans more than REFINE_DEG
+    from the guess (a tilted odometry frame, a pitched LiDAR), they are levelled again
+    with the normal and refitted, so that the height is the LiDAR's distance to the road
+    along the road's own normal whatever the odometry frame.
+    """
+    pts = np.asarray(points_sensor)[:, :3]
+    pts = pts[::max(1, len(pts) // MAX_FIT_POINTS)].astype(np.float64)  # evenly thinned
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    R = np.eye(3) if T_world_sensor is None else level_rotation(T_world_sensor)
+    guess_up = R[2]  # the first guess of up in the sensor frame
+    for attempt in range(1 + REFINE_ROUNDS):
+        planed = _fit_plane(pts @ R.T)
+        if planed is None:
+            return None
+        (a, b, c), road = planed
+        normal_level = np.array([-a, -b, 1.0]) / np.sqrt(1.0 + a * a + b * b)
+        normal = R.T @ normal_level  # in the sensor frame
+        tilt = float(np.degrees(np.arccos(np.clip(normal @ guess_up, -1.0, 1.0))))
+        if tilt > MAX_SLOPE_DEG:
+            return None
+        if np.degrees(np.arccos(min(1.0, normal_level[2]))) <= REFINE_DEG:
+            break
+        R = up_rotation(normal)  # level the returns with the road itself, and refit
+    return GroundFit(height_m=float(-c / np.sqrt(1.0 + a * a + b * b)), slope_deg=tilt,
+                     road_cells=road, normal_sensor=normal)
 
 
 def _summarise(heights: list[float], seen: int) -> SensorHeight:
@@ -202,6 +251,17 @@ def _bounded(fit: GroundFit | None) -> float | None:
     return fit.height_m if lo <= fit.height_m <= hi else None
 
 
+def summarise_fits(fits: Iterable[GroundFit | None]) -> SensorHeight:
+    """Summarise a log's height from its sweeps' fits: the median of those in HEIGHT_BOUNDS_M."""
+    heights, seen = [], 0
+    for fit in fits:
+        seen += 1
+        h = _bounded(fit)
+        if h is not None:
+            heights.append(h)
+    return _summarise(heights, seen)
+
+
 def estimate_sensor_height(sweeps: Iterable[tuple[np.ndarray, np.ndarray | None]]
                            ) -> SensorHeight:
     """
@@ -210,13 +270,7 @@ def estimate_sensor_height(sweeps: Iterable[tuple[np.ndarray, np.ndarray | None]
     Sweeps without enough road, or whose height falls outside HEIGHT_BOUNDS_M, are left
     out; ``height_m`` is None when none is left.
     """
-    heights, seen = [], 0
-    for points, T_world_sensor in sweeps:
-        seen += 1
-        h = _bounded(fit_ground(points, T_world_sensor))
-        if h is not None:
-            heights.append(h)
-    return _summarise(heights, seen)
+    return summarise_fits(fit_ground(points, T) for points, T in sweeps)
 
 
 class GroundTracker:
@@ -233,11 +287,16 @@ class GroundTracker:
 
     def update(self, points_sensor: np.ndarray, T_world_sensor: np.ndarray | None
                ) -> SensorHeight:
+        self.add_fit(fit_ground(points_sensor, T_world_sensor))
+        return self.estimate
+
+    def add_fit(self, fit: GroundFit | None) -> bool:
+        """Count one sweep's fit; True when it gave a height (within HEIGHT_BOUNDS_M)."""
         self._seen += 1
-        h = _bounded(fit_ground(points_sensor, T_world_sensor))
+        h = _bounded(fit)
         if h is not None:
             self._heights.append(h)
-        return self.estimate
+        return h is not None
 
     @property
     def estimate(self) -> SensorHeight:

@@ -23,6 +23,10 @@ class Frame:
     sensor_height_m: the LiDAR's height above the road under it, which the level_base
         grid counts z from (estimation/ground.choose_sensor_height); None: T_base_sensor's
         z, i.e. base_link taken as the road.
+    up_world: (3,) the level grids' up in the world frame where the odometry's z is not
+        (the road's normal, estimation/orientation.py); None: the world z.
+    heading_offset_rad: the level grids' x is base_link's x turned by this about up (a
+        LiDAR-mounted base_link that does not face the direction of travel); 0: base_link's x.
     """
 
     stamp_ns: int
@@ -32,6 +36,8 @@ class Frame:
     frame_id: str = ""
     T_base_sensor: np.ndarray = field(default_factory=lambda: np.eye(4))
     sensor_height_m: float | None = None
+    up_world: np.ndarray | None = None
+    heading_offset_rad: float = 0.0
 
 
 @dataclass

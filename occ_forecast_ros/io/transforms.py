@@ -298,3 +298,26 @@ def yaw_only(T: np.ndarray) -> np.ndarray:
     out[:2, :2] = [[c, -s], [s, c]]
     out[:3, 3] = T[:3, 3]
     return out
+
+
+def level_pose(T: np.ndarray, up: np.ndarray, yaw_offset_rad: float = 0.0) -> np.ndarray:
+    """
+    Return the pose with the given up direction: z along ``up``, x along T's heading.
+
+    The heading is T's x projected onto the plane normal to ``up`` (a world-frame unit
+    vector), then turned by yaw_offset_rad about ``up``; same translation. With up the
+    world z and no offset this is ``yaw_only``.
+    """
+    T = np.asarray(T, dtype=np.float64)
+    z = np.asarray(up, dtype=np.float64)
+    z = z / np.linalg.norm(z)
+    x = T[:3, 0] - (T[:3, 0] @ z) * z
+    if np.linalg.norm(x) < 1e-9:  # T's x along up: its y gives the heading instead
+        x = np.cross(T[:3, 1], z)
+    x = x / np.linalg.norm(x)
+    y = np.cross(z, x)
+    c, s = np.cos(yaw_offset_rad), np.sin(yaw_offset_rad)
+    out = np.eye(4)
+    out[:3, 0], out[:3, 1], out[:3, 2] = c * x + s * y, c * y - s * x, z
+    out[:3, 3] = T[:3, 3]
+    return out
