@@ -5,7 +5,10 @@ For every bag the paths name (bagio.resolve_bags: bag files, rosbag2 folders, fo
 bags) prints the topics with message types and counts, the cloud and odometry topics it
 would use, T_base_lidar and where it came from, where the poses come from (Odometry or
 /tf), the LiDAR's height above the road the grid counts from and why
-(core/samples.LogFrames), the number of frames with a pose, and
+(core/samples.LogFrames), which way the level grid's up and x point (the angle between
+the odometry's z and the road's normal, base_link's x against the direction of travel:
+estimation/orientation.py; the CPU presets' level grid unless --preset names another),
+the number of frames with a pose, and
 with --preset how many samples that preset's horizon yields and how many windows were
 skipped (planned from stamps and poses only, without decoding the points).
 """
@@ -55,13 +58,14 @@ def bag_info(bag: Path, args: argparse.Namespace, T_arg: np.ndarray | None,
              config=None) -> dict:
     """Describe one bag: what `info` reports about it (samples when config is given)."""
     from ..io.bags import BagReader
+    from ..config import CPU_GRID
     from ..core.samples import LogFrames, SampleBuilder
 
     options = log_options(args)
     reader = BagReader(bag, cloud_topic=args.cloud_topic, odom_topic=args.odom_topic,
                        T_base_lidar=T_arg, max_extrapolation_s=args.max_extrapolation,
                        odom_frame=options.odom_frame, base_frame=options.base_frame)
-    log = LogFrames(bag, options, None if config is None else config.grid, reader)
+    log = LogFrames(bag, options, CPU_GRID if config is None else config.grid, reader)
     info = {
         "bag": reader.name,
         "topics": {t: {"type": typ, "count": n} for t, (typ, n) in sorted(reader.topics().items())},
@@ -73,7 +77,7 @@ def bag_info(bag: Path, args: argparse.Namespace, T_arg: np.ndarray | None,
     info.update(base_frame=reader.base_frame, lidar_frame=reader.lidar_frame,
                 T_base_lidar=np.round(T, 6).tolist(),
                 T_base_lidar_source=reader.T_base_lidar_source, poses=log.pose_source,
-                mount=log.mount.as_dict())
+                mount=log.mount.as_dict(), orientation=log.orientation.as_dict())
     frames = reader.frames(points=False)
     if config is not None:
         builder = SampleBuilder(config, stride=args.stride)
@@ -102,6 +106,7 @@ def _print_text(info: dict) -> None:
         print("  " + "  ".join(f"{v:10.6f}" for v in row))
     print(f"poses: {info['poses']}")
     print(f"LiDAR height: {info['mount']['note']}")
+    print(f"grid orientation: {info['orientation']['note']}")
     print(f"frames: {info['frames']} of {info['clouds']} clouds have a pose "
           f"({info['skipped_no_pose']} skipped: no pose at their stamp)")
     if "samples" in info:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import bisect
 import logging
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
@@ -26,13 +26,15 @@ import numpy as np
 
 from ..config import REFERENCE_FRAMES, Config, GridConfig, SampleConfig
 from ..errors import OccForecastError
+from ..estimation import orientation
 from ..estimation.ground import (MIN_ROAD_FRACTION, SOURCE_TF, MountHeight,
-                                 choose_sensor_height, estimate_sensor_height, level_rotation,
-                                 road_fraction)
+                                 choose_sensor_height, fit_ground, road_fraction, summarise_fits)
+from ..estimation.orientation import Orientation
 from ..io.bags import DEFAULT_BASE_FRAME, DEFAULT_ODOM_FRAME, BagReader
 from ..io.frames import Frame, Sample
 from ..io.labels import CLASS_FIELD, UNLABELLED
-from ..io.transforms import extrapolate_constant_velocity, invert, transform_points, yaw_only
+from ..io.transforms import (extrapolate_constant_velocity, invert, level_pose, transform_points,
+                             yaw_only)
 
 log = logging.getLogger(__name__)
 
@@ -71,13 +73,15 @@ def reference_pose(frame: Frame, kind: str) -> np.ndarray:
     """
     T_world_ref of a sample whose t0 frame is ``frame`` (GridConfig.frame).
 
-    "sensor": the LiDAR frame itself. "level": origin at the LiDAR, rotation about the
-    world z only, by the heading of base_link (T_world_sensor @ inv(T_base_sensor)): the
-    same frame for any mounting yaw, tilt or roll of the LiDAR. "level_base": the level
-    frame moved down by the LiDAR's height above the road (``frame.sensor_height_m``, the
-    mount rule's choice; T_base_sensor's z when unset), so that its z is height above the
-    road for any mounting height and wherever base_link sits: a voxel layer then holds
-    the same slice of the world (the road, say) on every vehicle.
+    "sensor": the LiDAR frame itself. "level": origin at the LiDAR, z along up (the world
+    z, or ``frame.up_world`` where the odometry frame is not level), x along base_link's
+    heading (T_world_sensor @ inv(T_base_sensor)) turned by ``frame.heading_offset_rad``
+    (estimation/orientation.py): the same frame for any mounting yaw, tilt or roll of the
+    LiDAR and any tilt of the odometry frame. "level_base": the level frame moved down
+    along up by the LiDAR's height above the road (``frame.sensor_height_m``, the mount
+    rule's choice; T_base_sensor's z when unset), so that its z is height above the road
+    for any mounting height and wherever base_link sits: a voxel layer then holds the
+    same slice of the world (the road, say) on every vehicle.
     """
     T_world_sensor = np.asarray(frame.T_world_sensor, dtype=np.float64)
     if kind == "sensor":
@@ -85,11 +89,16 @@ def reference_pose(frame: Frame, kind: str) -> np.ndarray:
     if kind not in REFERENCE_FRAMES:
         raise ValueError(f"reference frame {kind!r} is not one of {', '.join(REFERENCE_FRAMES)}")
     T_base_sensor = np.asarray(frame.T_base_sensor, np.float64)
-    T_world_ref = yaw_only(T_world_sensor @ invert(T_base_sensor))
+    T_world_base = T_world_sensor @ invert(T_base_sensor)
+    if frame.up_world is None and frame.heading_offset_rad == 0.0:
+        T_world_ref = yaw_only(T_world_base)  # the odometry's own level frame
+    else:
+        up = np.array([0.0, 0.0, 1.0]) if frame.up_world is None else frame.up_world
+        T_world_ref = level_pose(T_world_base, up, frame.heading_offset_rad)
     T_world_ref[:3, 3] = T_world_sensor[:3, 3]
     if kind == "level_base":
-        T_world_ref[2, 3] -= (T_base_sensor[2, 3] if frame.sensor_height_m is None
-                              else frame.sensor_height_m)
+        T_world_ref[:3, 3] -= T_world_ref[:3, 2] * (
+            T_base_sensor[2, 3] if frame.sensor_height_m is None else frame.sensor_height_m)
     return T_world_ref
 
 
@@ -331,6 +340,8 @@ class LogFrames:
         self.reader = reader or BagReader(bag, odom_frame=self.options.odom_frame,
                                           base_frame=self.options.base_frame)
         self._mount: MountHeight | None = None
+        self._orientation: Orientation | None = None
+        self._up: orientation.RoadUp | None = None  # the fits each frame's up comes from
         self.road_fraction: float | None = None
 
     @property
@@ -343,29 +354,74 @@ class LogFrames:
             self._mount = self._decide_mount()
         return self._mount
 
+    @property
+    def orientation(self) -> Orientation:
+        """Which way the level grid's up and x point (estimation/orientation.py)."""
+        if self._orientation is None:
+            self._mount = self._decide_mount()
+        return self._orientation
+
     def _decide_mount(self) -> MountHeight:
         tf_height = float(self.reader.T_base_lidar[2, 3])
         override = self.options.sensor_height_m
-        level_grid = self.grid is not None and self.grid.frame == "level_base"
-        sweeps = []
+        level_grid = self.grid is not None and self.grid.frame != "sensor"
+        sweeps: list[Frame] = []
         if override is None or level_grid:
             every = max(1, self.reader.frame_count // max(1, self.options.height_sweeps))
-            sweeps = [(f.points, f.T_world_sensor) for f in self.reader.frames(every=every)]
-        estimate = None if override is not None else estimate_sensor_height(sweeps)
+            sweeps = list(self.reader.frames(every=every))
+        fits = [fit_ground(f.points, f.T_world_sensor) for f in sweeps]
+        estimate = None if override is not None else summarise_fits(fits)
         mount = choose_sensor_height(tf_height, estimate, override)
-        if sweeps and level_grid:
+        self._orientation = Orientation()
+        if level_grid:
+            self._orient(sweeps, fits)
+        if sweeps and self.grid is not None and self.grid.frame == "level_base":
             self._check_road(sweeps, mount.height_m)
         if mount.source != SOURCE_TF:
             log.warning("%s: %s", self.bag, mount.note)
+        if self._orientation.warning:
+            log.warning("%s: the level grid's %s", self.bag, self._orientation.note)
         return mount
 
-    def _check_road(self, sweeps: list[tuple[np.ndarray, np.ndarray]], height_m: float) -> None:
+    def _orient(self, sweeps: list[Frame], fits: list) -> None:
+        """
+        Decide the log's up and heading (estimation/orientation.py).
+
+        Up: the road's normal over all the log's ground fits, used where it disagrees with
+        the odometry's z; each frame then takes the median of the fits nearest it, so a
+        drifting odometry frame is followed. Heading: from every frame's pose.
+        """
+        road_up = orientation.RoadUp()
+        for frame, fit in zip(sweeps, fits):
+            if fit is not None:
+                road_up.add(frame.stamp_ns, fit.normal_sensor, frame.T_world_sensor)
+        up, n_fits = road_up.overall()
+        on_road = orientation.decide(up, n_fits, orientation.TravelHeading()).up_world
+        self._up = road_up if on_road is not None else None
+        heading = orientation.TravelHeading(max_sweeps=None)
+        for frame in self.reader.frames(points=False):
+            heading.add(frame.stamp_ns, frame.T_world_sensor, frame.T_base_sensor,
+                        self._up_at(frame.stamp_ns))
+        self._orientation = orientation.decide(up, n_fits, heading)
+
+    def _up_at(self, stamp_ns: int) -> np.ndarray | None:
+        return None if self._up is None else self._up.at(stamp_ns)[0]
+
+    def _oriented(self, frame: Frame, height_m: float) -> Frame:
+        """Give the frame the log's height, its up at the frame's time and the heading."""
+        frame.sensor_height_m = height_m
+        frame.up_world = self._up_at(frame.stamp_ns)
+        frame.heading_offset_rad = self._orientation.heading_offset_rad
+        return frame
+
+    def _check_road(self, sweeps: list[Frame], height_m: float) -> None:
         """Warn when the grid, at the chosen height, holds almost no road returns."""
         fractions = []
-        for points, T_world_sensor in sweeps:
-            level = np.asarray(points, np.float64) @ level_rotation(T_world_sensor).T
-            level[:, 2] += height_m
-            fractions.append(road_fraction(level, self.grid.z_range))
+        for frame in sweeps:
+            frame = self._oriented(replace(frame), height_m)
+            T_ref_sensor = invert(reference_pose(frame, "level_base")) @ frame.T_world_sensor
+            fractions.append(road_fraction(transform_points(T_ref_sensor, frame.points),
+                                           self.grid.z_range))
         self.road_fraction = float(np.median(fractions))
         if self.road_fraction < MIN_ROAD_FRACTION:
             log.warning("%s: only %.1f%% of the returns lie on the road inside the grid "
@@ -376,17 +432,20 @@ class LogFrames:
     def __iter__(self) -> Iterator[Frame]:
         height = self.mount.height_m
         for frame in self.reader.frames():
-            frame.sensor_height_m = height
-            yield frame
+            yield self._oriented(frame, height)
 
     def describe(self) -> str:
-        """One line: where this log's poses and LiDAR height come from."""
-        return f"{self.bag}: poses from {self.pose_source}; {self.mount.note}"
+        """One line: where this log's poses, LiDAR height and grid orientation come from."""
+        text = f"{self.bag}: poses from {self.pose_source}; {self.mount.note}"
+        if self.grid is not None and self.grid.frame != "sensor":
+            text += f"; {self.orientation.note}"
+        return text
 
     def record(self) -> dict:
-        """JSON-ready: the log, its pose source and mount height (metrics.json, info)."""
+        """JSON-ready: the log, its pose source, mount height and grid orientation."""
         return {"bag": str(self.bag), "poses": self.pose_source, "mount": self.mount.as_dict(),
-                "road_fraction": self.road_fraction}
+                "road_fraction": self.road_fraction,
+                "orientation": self.orientation.as_dict()}
 
 
 def frames_from_bag(bag: str | Path, options: LogOptions | None = None,

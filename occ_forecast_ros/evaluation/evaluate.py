@@ -238,8 +238,8 @@ def _write_report(out_dir: Path, report: dict[str, Any], methods: list[str]) -> 
         estimate += (f", past returns kept where the {rule['k']} nearest lie within "
                      f"{rule['max_angle_deg']} deg and a range ratio of "
                      f"{rule['max_range_ratio']}")
-    logs = "".join(f"- {r['bag']}: poses from {r['poses']}; {r['mount']['note']}\n"
-                   for r in report.get("logs", []))
+    logs = "".join(f"- {r['bag']}: poses from {r['poses']}; {r['mount']['note']}; "
+                   f"{r['orientation']['note']}\n" for r in report.get("logs", []))
     logs += "".join(f"- {name}: {r['note']}\n" for name, r in report.get("forecasts", {}).items())
     text = (f"{report['samples']} samples, protocol: {report['protocol']}, "
             f"poses: {report['poses']}{estimate}\n\n{logs}{engine_line(report)}\n{table}\n")

@@ -44,7 +44,9 @@ from ..io import transforms
 from ..choices import MOTION_MODELS, PRECISIONS
 from ..config import Config
 from ..device import resolve_device
-from ..estimation.ground import GroundTracker, MountHeight, choose_sensor_height, road_fraction
+from ..estimation import orientation as orientation_mod
+from ..estimation.ground import (GroundTracker, MountHeight, choose_sensor_height, fit_ground,
+                                 road_fraction)
 from ..io.frames import Frame
 from .self_check import SelfCheck
 from ..core.batch import network_input
@@ -270,6 +272,12 @@ class Forecaster:
         from; None: the mount rule (estimation/ground.choose_sensor_height) on the mount
         from TF and a running ground estimate (GroundTracker) refitted as frames are added,
         every GROUND_REFIT_S of input time; ``mount`` is the current choice.
+
+    A level grid's up and heading (estimation/orientation.py) come from the same ground
+    fits (the road's normal against the odometry's z) and from every frame's motion
+    (base_link's x against the direction of travel); ``orientation`` is the current
+    choice. ``log_orientation``: a log's orientation decided offline (core/samples.LogFrames,
+    whose frames carry their up and heading), used instead of the running one.
     """
 
     def __init__(self, model: torch.nn.Module, config: Config, device: str | torch.device = "cpu",
@@ -328,6 +336,10 @@ class Forecaster:
         self._ground_lock = threading.Lock()  # add_frame fits, forecast reads the estimate
         self._ground_fit_ns: int | None = None  # stamp of the last sweep fitted
         self.mount: MountHeight | None = None
+        self._road_up = orientation_mod.RoadUp(max_fits=orientation_mod.UP_WINDOW)
+        self._heading = orientation_mod.TravelHeading()
+        self.orientation: orientation_mod.Orientation | None = None
+        self.log_orientation: orientation_mod.Orientation | None = None
         # Share of the last forecast's t0 returns on the road inside the grid (level_base).
         self.road_fraction: float | None = None
 
@@ -488,21 +500,28 @@ class Forecaster:
 
     def _fit_ground(self, frame: Frame) -> None:
         """
-        Refit the ground on a new sweep when due (level_base, no sensor_height_m).
+        Follow the road and the motion on a new sweep (level grids).
 
-        Due on every sweep until the estimate holds a few, then every GROUND_REFIT_S of
-        input time. Here rather than in forecast(): a fit costs 7-10 ms, which the first
-        sweeps of a drive, before the history is long enough to forecast, pay off the
-        latency path.
+        The motion on every sweep (a few vector operations); the ground is refitted when
+        due: on every sweep until a few fits are in, then every GROUND_REFIT_S of input
+        time. Here rather than in forecast(): a fit costs 10-30 ms, which the first sweeps
+        of a drive, before the history is long enough to forecast, pay off the latency path.
         """
-        if self.config.grid.frame != "level_base" or self.sensor_height_m is not None:
+        if self.config.grid.frame == "sensor":
             return
         with self._ground_lock:
+            up = None if self.orientation is None else self.orientation.up_world
+            self._heading.add(frame.stamp_ns, frame.T_world_sensor, frame.T_base_sensor, up)
             last = self._ground_fit_ns
-            if (last is None or frame.stamp_ns < last or self._ground.estimate.sweeps_used < 3
+            if not (last is None or frame.stamp_ns < last or len(self._road_up) < 3
                     or frame.stamp_ns - last >= GROUND_REFIT_S * 1e9):
-                self._ground.update(frame.points, frame.T_world_sensor)
-                self._ground_fit_ns = frame.stamp_ns
+                return
+            fit = fit_ground(frame.points, frame.T_world_sensor)
+            self._ground_fit_ns = frame.stamp_ns
+            if self.config.grid.frame == "level_base" and self.sensor_height_m is None:
+                self._ground.add_fit(fit)
+            if fit is not None:
+                self._road_up.add(frame.stamp_ns, fit.normal_sensor, frame.T_world_sensor)
 
     def run_self_check(self):
         """
@@ -674,17 +693,29 @@ class Forecaster:
 
     def _levelled(self, t0: Frame) -> Frame:
         """
-        Return the t0 frame with the LiDAR height the level_base grid counts from (self.mount).
+        Return the t0 frame as the level grid stands: its up, heading and LiDAR height.
 
-        The mount rule on the mount from TF and the ground estimate, which add_frame keeps
-        up to date (t0's sweep is in it when a fit was due); forecast() then measures the
-        sweep's share of returns on the road (self.road_fraction).
+        The orientation rule (estimation/orientation.decide) on the running road normal and
+        motion (self.orientation), and the mount rule on the mount from TF and the ground
+        estimate (self.mount), which add_frame keeps up to date (t0's sweep is in them when
+        a fit was due); forecast() then measures the sweep's share of returns on the road
+        (self.road_fraction).
         """
+        if self.config.grid.frame == "sensor":
+            return t0
+        with self._ground_lock:
+            if self.log_orientation is not None:
+                self.orientation = self.log_orientation
+                up, offset = t0.up_world, self.log_orientation.heading_offset_rad
+            else:
+                road_up, fits = self._road_up.at()
+                self.orientation = orientation_mod.decide(road_up, fits, self._heading)
+                up, offset = self.orientation.up_world, self.orientation.heading_offset_rad
+            estimate = self._ground.estimate if self.sensor_height_m is None else None
+        t0 = replace(t0, up_world=up, heading_offset_rad=offset)
         if self.config.grid.frame != "level_base":
             return t0
         tf_height = float(np.asarray(t0.T_base_sensor)[2, 3])
-        with self._ground_lock:
-            estimate = self._ground.estimate if self.sensor_height_m is None else None
         self.mount = choose_sensor_height(tf_height, estimate, self.sensor_height_m)
         return replace(t0, sensor_height_m=self.mount.height_m)
 

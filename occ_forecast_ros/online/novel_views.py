@@ -114,7 +114,8 @@ def forecast_at(forecaster: Forecaster, bag: str | Path, at: int,
     """
     Return the forecast at sweep ``at`` of ``bag`` (choose_sweep says how ``at`` is read).
 
-    The Forecaster takes the log's LiDAR height (its sensor_height_m is set to it), the
+    The Forecaster takes the log's LiDAR height and grid orientation (its sensor_height_m
+    and log_orientation are set to them), the
     sweeps before t0 as history, and the logged future LiDAR poses where the bag has
     sweeps within tolerance of every future time.
     """
@@ -122,6 +123,7 @@ def forecast_at(forecaster: Forecaster, bag: str | Path, at: int,
     h = forecaster.config.horizon
     frames = frames_from_bag(bag, log, forecaster.config.grid)
     forecaster.sensor_height_m = frames.mount.height_m
+    forecaster.log_orientation = frames.orientation
     posed = list(frames.reader.frames(points=False))
     stamps = [f.stamp_ns for f in posed]
     index = choose_sweep(stamps, at, forecaster, str(bag))

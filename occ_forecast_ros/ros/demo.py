@@ -37,7 +37,8 @@ from ..evaluation.plots import plot_rendered_vs_real
 from .params import default_checkpoint, source_root
 from .session import run_session
 from ..core.samples import SampleBuilder, frames_from_bag
-from ..io.transforms import invert, transform_points, yaw_only
+from ..io.transforms import invert, transform_points
+from .outputs import bev_frame
 
 DEFAULT_BAG = "bags/sim_heldout.mcap"
 
@@ -140,9 +141,9 @@ def latency_summary(result) -> dict:
     }
 
 
-def _grid_frame_points(sample, points_ref: np.ndarray) -> np.ndarray:
-    """Reference-frame points in the BEV grid's frame (the reference frame's yaw only)."""
-    T = invert(yaw_only(sample.T_world_ref)) @ sample.T_world_ref
+def _grid_frame_points(sample, points_ref: np.ndarray, grid) -> np.ndarray:
+    """Reference-frame points in the BEV grid's frame (outputs.bev_frame)."""
+    T = invert(bev_frame(sample.T_world_ref, grid)) @ sample.T_world_ref
     return transform_points(T, points_ref)
 
 
@@ -168,7 +169,7 @@ def plot_bev_per_horizon(out: Path, result, kept, config) -> list[Path]:
         if not grids:
             continue
         data = np.ma.masked_less(grids[0].data.astype(np.float64), 0)
-        pts = _grid_frame_points(sample, real[k])
+        pts = _grid_frame_points(sample, real[k], grid)
         fig, axes = plt.subplots(1, 2, figsize=(10, 5))
         im = axes[0].imshow(data / 100.0, origin="lower", extent=grid.bev_extent, cmap=cmap,
                             vmin=0, vmax=1, interpolation="nearest")

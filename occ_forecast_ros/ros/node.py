@@ -132,6 +132,7 @@ class ForecasterNode(LifecycleNode):
         self.p = declare_parameters(self)
         self.stats = PipelineStats()
         self._mount_source = ""  # the LiDAR height source last logged (_report_mount)
+        self._orientation_sources = ("", "")  # the grid's up and heading sources last logged
         self.thresholds = Thresholds(self.p.latency_warn_ms, self.p.latency_error_ms,
                                      self.p.drop_warn_ratio, self.p.drop_error_ratio,
                                      self.p.stale_input_s)
@@ -528,6 +529,7 @@ class ForecasterNode(LifecycleNode):
                 continue
             self.stats.outputs_unheard(set(FORECAST_OUTPUTS) - listened)
             self._report_mount(forecaster.mount, forecaster.road_fraction)
+            self._report_orientation(forecaster.orientation)
             self._report_engine(forecaster.selection)
             while not mailbox.closed:  # wait while the previous forecast is still going out
                 try:
@@ -575,6 +577,24 @@ class ForecasterNode(LifecycleNode):
             self._mount_source = mount.source
             log = self.get_logger().info if mount.source == "tf" else self.get_logger().warning
             log(mount.note)
+
+    def _report_orientation(self, orientation) -> None:
+        """Put the level grid's up and heading in /diagnostics; warn when they change."""
+        if orientation is None:
+            return
+        tilt = "n/a" if orientation.tilt_deg is None else f"{orientation.tilt_deg:.2f} deg"
+        travel = ("n/a" if orientation.travel_offset_deg is None
+                  else f"{orientation.travel_offset_deg:+.1f} deg")
+        self.stats.set_sources(
+            grid_up=orientation.up_source, odometry_tilt=tilt,
+            grid_heading=orientation.heading_source,
+            heading_offset=f"{np.degrees(orientation.heading_offset_rad):+.1f} deg",
+            travel_vs_base_link=travel)
+        sources = (orientation.up_source, orientation.heading_source)
+        if sources != self._orientation_sources:
+            self._orientation_sources = sources
+            log = self.get_logger().warning if orientation.warning else self.get_logger().info
+            log(f"level grid: {orientation.note}")
 
     def listened_outputs(self) -> set[str]:
         """

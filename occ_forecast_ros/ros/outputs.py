@@ -124,11 +124,21 @@ def future_point_columns(fc: Forecast) -> dict[str, np.ndarray]:
             "z": pts[:, 2].astype(np.float32), "t": t.astype(np.float32)}
 
 
+def bev_frame(T_world_ref: np.ndarray, grid: GridConfig) -> np.ndarray:
+    """
+    (4, 4) world pose of the frame the BEV grids lie in.
+
+    A level grid's own frame (on the road, leaning with a leaning odometry frame); the
+    sensor frame of the paper presets flattened to its yaw, as a planner's grid lies.
+    """
+    return np.asarray(T_world_ref, np.float64) if grid.frame != "sensor" else yaw_only(T_world_ref)
+
+
 def bev_origin(fc: Forecast, grid: GridConfig) -> np.ndarray:
     """(4, 4) world pose of the BEV grid's cell (0, 0) corner."""
     corner = np.eye(4)
     corner[:2, 3] = grid.x_range[0], grid.y_range[0]
-    return yaw_only(fc.T_world_ref) @ corner
+    return bev_frame(fc.T_world_ref, grid) @ corner
 
 
 def occupancy_cloud_msg(fc: Forecast, grid: GridConfig, frame_id: str, threshold: float,
