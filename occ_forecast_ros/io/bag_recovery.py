@@ -311,7 +311,9 @@ def _scan_mcap(path: Path) -> _McapScan:
                     else:
                         footer = True
                         closing = f.read(len(MCAP_MAGIC))
-                        if closing != MCAP_MAGIC:
+                        if closing == MCAP_MAGIC:
+                            length += len(closing)  # the file read to its very end
+                        else:
                             stop = (f"the closing magic after the Footer (byte "
                                     f"{offset + 9 + length} of {size}) is "
                                     f"{'cut short' if len(closing) < 8 else 'damaged'}")
@@ -435,7 +437,7 @@ def _finish_scan(path: Path, size: int, end: int, stop: str, footer: bool,
     lost: int | None = None
     if statistics is not None and footer:
         lost = max(0, statistics.message_count - recovered)
-    elif skipped and all(s.messages is not None for s in skipped):
+    elif skipped and not stop and all(s.messages is not None for s in skipped):
         lost = sum(s.messages or 0 for s in skipped) + bad_loose + unknown
     damage = None
     if stop or not footer or skipped or bad_loose or unknown:

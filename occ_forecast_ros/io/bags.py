@@ -61,6 +61,7 @@ DEFAULT_BASE_FRAME = "base_link"   # the node's base_frame default
 BAG_SUFFIXES = (".mcap", ".db3", ".bag")
 POSE_ERROR_POLICIES = ("skip", "error")
 _LOGGED_SKIPS = 5  # clouds without a pose logged one by one; the rest are summed up
+_WARNED: set[str] = set()  # the damaged bags this process has warned about
 
 
 class BagError(OccForecastError, RuntimeError):
@@ -206,9 +207,9 @@ class BagReader:
 
     damage: None for a healthy bag; for one cut short or damaged (io/bag_recovery), a
         BagDamage saying what was lost (``damage.describe()``: one line naming the file),
-        also logged as a warning when found: on opening, or on reading a chunk that turns
-        out corrupt, from which point every read goes through the recovery (topic counts
-        then are the recovered ones).
+        also logged as a warning (once per process and damage) when found: on opening, or
+        on reading a chunk that turns out corrupt, from which point every read goes
+        through the recovery (topic counts then are the recovered ones).
     """
 
     def __init__(self, paths: str | Path | Sequence[str | Path], cloud_topic: str | None = None,
@@ -309,7 +310,10 @@ class BagReader:
             raise BagError(failure) from None
         self._recovered = recovered
         self.damage = recovered.damage
-        log.warning("%s", self.damage.describe())
+        text = self.damage.describe()
+        if text not in _WARNED:  # once per process: a command opens a bag several times
+            _WARNED.add(text)
+            log.warning("%s", text)
         if self.cloud_topic:  # found while reading: counts and duration are what survives
             self._read_topics(recovered)
             self.frame_count = self._topics.get(self.cloud_topic, ("", 0))[1]
