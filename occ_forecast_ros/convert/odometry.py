@@ -64,9 +64,12 @@ def _refuse_existing_poses(reader: BagReader, odom_topic: str, odom_frame: str,
     topics = reader.topics()
     msgtype, count = topics.get(odom_topic, ("", 0))
     if count:
+        others = sorted(t for t, (typ, n) in topics.items()
+                        if typ == msgtype and n and t != odom_topic)
+        also = f", also on {', '.join(others)}" if others else ""
         raise BagError(f"{reader.name}: {odom_topic!r} already holds {count} {msgtype} "
-                       "messages (the bag has odometry); write the LiDAR odometry to another "
-                       "topic with odom_topic= (command line: --odom-topic)")
+                       f"messages (the bag has odometry{also}); write the LiDAR odometry to "
+                       "another topic with odom_topic= (command line: --odom-topic)")
     if base_frame in edges:
         parent = edges[base_frame][0]
         raise BagError(f"{reader.name}: {base_frame!r} already hangs below {parent!r} on "
@@ -165,7 +168,10 @@ def add_lidar_odometry(in_bag, out_bag, *, cloud_topic: str | None = None,
                        "other than /tf and /tf_static")
     if T_base_lidar is not None:
         T_base_lidar = np.asarray(T_base_lidar, dtype=np.float64).reshape(4, 4)
-    reader = BagReader(in_bag, cloud_topic=cloud_topic, require_odometry=False)
+    # The bag's own odometry is not read (so several Odometry topics do not stop it, nor
+    # lead to a hint about --odom-topic, which names the output here); odom_topic holding
+    # messages already is refused below.
+    reader = BagReader(in_bag, cloud_topic=cloud_topic, read_poses=False)
     out_path = Path(out_bag)
     if any(out_path.resolve() == p.resolve() for p in reader.paths):
         raise BagError(f"{out_path}: the output would replace the bag being read")

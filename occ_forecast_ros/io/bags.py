@@ -204,6 +204,9 @@ class BagReader:
         interpolated to each cloud stamp (``pose_source`` says which was used).
     require_odometry: False lets a bag without any poses open (a replay needs none);
         frames() still needs them.
+    read_poses: False for a reader that writes poses of its own (occ-forecast odometry):
+        no odometry topic is chosen (odom_topic None, pose_source "not read"), so a bag
+        with several Odometry topics opens as one with none does; frames() is refused.
 
     damage: None for a healthy bag; for one cut short or damaged (io/bag_recovery), a
         BagDamage saying what was lost (``damage.describe()``: one line naming the file),
@@ -217,7 +220,7 @@ class BagReader:
                  extra_fields: Sequence[str] = (), max_extrapolation_s: float = 0.1, *,
                  max_gap_s: float = 1.0, pose_errors: str = "skip",
                  require_odometry: bool = True, odom_frame: str = DEFAULT_ODOM_FRAME,
-                 base_frame: str = DEFAULT_BASE_FRAME) -> None:
+                 base_frame: str = DEFAULT_BASE_FRAME, read_poses: bool = True) -> None:
         self.paths = _one_recording(paths)
         self.name = ", ".join(map(str, self.paths))
         if pose_errors not in POSE_ERROR_POLICIES:
@@ -253,12 +256,14 @@ class BagReader:
         has_odometry = any(typ == ODOM_TYPE for typ, _ in self._topics.values())
         tf_type, tf_count = self._topics.get(TF_TOPIC, ("", 0))
         has_tf = tf_type == TF_TYPE and tf_count > 0
+        self._read_poses = bool(read_poses)
         self.odom_topic = (self._pick_topic(odom_topic, ODOM_TYPE, "odom_topic", "--odom-topic")
-                           if odom_topic is not None or has_odometry else None)
-        if self.odom_topic is None and not has_tf and require_odometry:
+                           if read_poses and (odom_topic is not None or has_odometry) else None)
+        if self.odom_topic is None and not has_tf and require_odometry and read_poses:
             raise BagError(self._no_poses_message())
         self.odom_frame, self._tf_base_frame = odom_frame.lstrip("/"), base_frame.lstrip("/")
-        self.pose_source = (f"{self.odom_topic} (nav_msgs/Odometry)" if self.odom_topic
+        self.pose_source = ("not read" if not read_poses
+                            else f"{self.odom_topic} (nav_msgs/Odometry)" if self.odom_topic
                             else f"/tf {self.odom_frame} -> {self._tf_base_frame}" if has_tf
                             else "none")
         self.frame_count = self._topics[self.cloud_topic][1]
@@ -415,6 +420,9 @@ class BagReader:
     def _load_poses(self) -> None:
         if self._poses is not None:
             return
+        if not self._read_poses:
+            raise BagError(f"{self.name}: opened without its poses (read_poses=False): no "
+                           "frames")
         if self.odom_topic is None:
             self._load_tf_poses()
             return
