@@ -524,7 +524,7 @@ class BagReader:
             raise BagError(
                 f"{self.name}: no transform from the odometry child frame {base!r} to the cloud "
                 f"frame {lidar!r}: the bag has no /tf_static chain between them; pass "
-                "T_base_lidar (command line: --T-base-lidar)")
+                f"T_base_lidar (command line: --T-base-lidar){self._damage_note()}")
 
     # --- frames ------------------------------------------------------------------------
 
