@@ -9,15 +9,18 @@ folder of scans carries no mount at all. So the height is estimated from the sca
 (core/samples.LogFrames) and online (online/forecaster.Forecaster).
 
 One sweep (``fit_ground``): the points are levelled with the sweep's roll and pitch
-(T_world_sensor without its yaw; again with the fitted plane's normal where it leans more
-than REFINE_DEG from that, so that a leaning odometry frame does not bias it), the returns 2.5-25 m away are binned into 1 m
+(T_world_sensor without its yaw), the returns 2.5-25 m away are binned into 1 m
 bird's-eye cells, and each cell keeps its lowest return: the road where the cell sees
 it, something standing on the road (a car's flank, a bush, a wall's foot) where it does
 not, never much below the road. The fullest 0.1 m layer of those minima seeds a plane
 z = a x + b y + c fitted with a robust loss (scipy's soft-L1 least squares), so curbs,
 parked cars and vegetation weigh little and a slope tilts the plane instead of biasing
 it; the plane is then refitted to every return near it (the minima lie a little below
-the road's surface), and the height is the LiDAR's distance to the plane along its normal. A sweep
+the road's surface), and the height is the LiDAR's distance to the plane along its normal.
+Where that plane leans more than REFINE_DEG from the levelling (a leaning odometry frame,
+a pitched LiDAR), the returns are levelled again with its normal and refitted, the band
+of minima then following the plane from a RANSAC seed, so the height and the normal
+(``GroundFit.normal_sensor``, estimation/orientation.py) do not depend on the odometry. A sweep
 whose plane rests on fewer than ``MIN_GROUND_CELLS`` cells, or slopes more than
 ``MAX_SLOPE_DEG``, gives no estimate. Over time (``GroundTracker``,
 ``estimate_sensor_height``) the median of the sweeps' heights is used, and heights
@@ -48,6 +51,8 @@ MIN_GROUND_CELLS = 30          # fewer road cells than this: no estimate for the
 MAX_SLOPE_DEG = 15.0           # a road leaning more than this from the first guess of up
 REFINE_DEG = 1.0               # a plane leaning more than this is refitted levelled on itself
 REFINE_ROUNDS = 2
+FOLLOW_ROUNDS = 3              # refits of a leaning road's band about its plane
+SAMPLED_PLANES = 256           # RANSAC draws that seed the fit of a leaning road
 HEIGHT_BOUNDS_M = (0.2, 5.0)   # plausible LiDAR heights above the road
 TRACKER_WINDOW = 25            # sweeps in the running median
 #: Where base_link's plane lies within this of the estimated road, the mount from TF is
@@ -163,11 +168,43 @@ def up_rotation(up: np.ndarray) -> np.ndarray:
     return np.eye(3) + K + K @ K * ((1.0 - c) / s ** 2)
 
 
-def _fit_plane(pts: np.ndarray) -> tuple[np.ndarray, int] | None:
+def _sampled_plane(cells: np.ndarray) -> np.ndarray:
+    """
+    Return the plane (a, b, c) through three cell minima that most cell minima lie on.
+
+    RANSAC (SAMPLED_PLANES draws, a fixed seed: the same sweep gives the same plane),
+    among planes leaning at most MAX_SLOPE_DEG and below the LiDAR: where the returns are
+    levelled with a poor guess of up, the fullest layer of cell minima is only a strip of
+    the road, and a fit seeded there can settle on a plane through the road and the
+    kerbs. No library here offers a plain RANSAC plane (scikit-learn is not installed).
+    """
+    rng = np.random.default_rng(0)
+    tri = cells[rng.integers(0, len(cells), size=(SAMPLED_PLANES, 3))]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    normal *= np.sign(normal[:, 2:3] + 1e-12)
+    length = np.linalg.norm(normal, axis=1)
+    ok = length > 1e-6
+    normal, tri, length = normal[ok], tri[ok], length[ok]
+    a, b = -normal[:, 0] / normal[:, 2], -normal[:, 1] / normal[:, 2]
+    c = tri[:, 0, 2] - a * tri[:, 0, 0] - b * tri[:, 0, 1]
+    plausible = (normal[:, 2] / length >= np.cos(np.radians(MAX_SLOPE_DEG))) & (c < 0.0)
+    if not plausible.any():
+        return np.array([0.0, 0.0, float(np.median(cells[:, 2]))])
+    a, b, c = a[plausible], b[plausible], c[plausible]
+    off = np.abs(cells[None, :, 0] * a[:, None] + cells[None, :, 1] * b[:, None] + c[:, None]
+                 - cells[None, :, 2])
+    best = int(np.argmax((off <= INLIER_M).sum(axis=1)))
+    return np.array([a[best], b[best], c[best]])
+
+
+def _fit_plane(pts: np.ndarray, follow: bool = False) -> tuple[np.ndarray, int] | None:
     """
     Fit the road plane z = a x + b y + c to returns levelled near road-up: (a, b, c), cells.
 
-    None when too few cells look like road (see the module docstring).
+    None when too few cells look like road (see the module docstring). follow: the band
+    of cell minima that enters the fit is taken about the fitted plane again, FOLLOW_ROUNDS
+    times, instead of about the seed layer only: on returns levelled with a poor guess of
+    up (a road leaning 10 degrees), the seed layer holds only a strip of the road.
     """
     r = np.hypot(pts[:, 0], pts[:, 1])
     pts = pts[(r >= RANGE_M[0]) & (r <= RANGE_M[1]) & (pts[:, 2] < 0.0)]
@@ -177,12 +214,17 @@ def _fit_plane(pts: np.ndarray) -> tuple[np.ndarray, int] | None:
     if len(cells) < MIN_GROUND_CELLS:
         return None
     z = cells[:, 2]
-    layer = np.floor(z / SEED_LAYER_M).astype(np.int64)
-    counts = np.bincount(layer - layer.min())
-    # A layer and its two neighbours, so a road that straddles two layers is one mode.
-    smoothed = np.convolve(counts, np.ones(3), mode="same")
-    seed = (layer.min() + int(np.argmax(smoothed)) + 0.5) * SEED_LAYER_M
-    near = np.abs(z - seed) <= SEED_BAND_M
+    if follow:
+        x0 = _sampled_plane(cells)
+        near = np.abs(cells[:, :2] @ x0[:2] + x0[2] - z) <= SEED_BAND_M
+    else:
+        layer = np.floor(z / SEED_LAYER_M).astype(np.int64)
+        counts = np.bincount(layer - layer.min())
+        # A layer and its two neighbours, so a road that straddles two layers is one mode.
+        smoothed = np.convolve(counts, np.ones(3), mode="same")
+        seed = (layer.min() + int(np.argmax(smoothed)) + 0.5) * SEED_LAYER_M
+        x0 = np.array([0.0, 0.0, seed])
+        near = np.abs(z - seed) <= SEED_BAND_M
     if near.sum() < MIN_GROUND_CELLS:
         return None
     xs, ys, zs = cells[near, 0], cells[near, 1], z[near]
@@ -190,8 +232,13 @@ def _fit_plane(pts: np.ndarray) -> tuple[np.ndarray, int] | None:
     def residual(p: np.ndarray) -> np.ndarray:
         return p[0] * xs + p[1] * ys + p[2] - zs
 
-    fit = least_squares(residual, x0=np.array([0.0, 0.0, seed]), loss="soft_l1",
-                        f_scale=INLIER_M / 2)
+    fit = least_squares(residual, x0=x0, loss="soft_l1", f_scale=INLIER_M / 2)
+    for _ in range(FOLLOW_ROUNDS if follow else 0):
+        near = np.abs(cells[:, :2] @ fit.x[:2] + fit.x[2] - z) <= SEED_BAND_M
+        if near.sum() < MIN_GROUND_CELLS:
+            return None
+        xs, ys, zs = cells[near, 0], cells[near, 1], z[near]
+        fit = least_squares(residual, x0=fit.x, loss="soft_l1", f_scale=INLIER_M / 2)
     road = int(np.count_nonzero(np.abs(residual(fit.x)) <= INLIER_M))
     # Cell minima sit a little below the road (the lowest of noisy returns): refit the
     # plane to every return near it, so the height is that of the road's surface.
@@ -221,7 +268,10 @@ def fit_ground(points_sensor: np.ndarray, T_world_sensor: np.ndarray | None = No
     R = np.eye(3) if T_world_sensor is None else level_rotation(T_world_sensor)
     guess_up = R[2]  # the first guess of up in the sensor frame
     for attempt in range(1 + REFINE_ROUNDS):
-        planed = _fit_plane(pts @ R.T)
+        # The first pass as on a level sweep; later ones (a leaning road) follow the plane.
+        planed = _fit_plane(pts @ R.T, follow=attempt > 0)
+        if planed is None and attempt == 0:
+            planed = _fit_plane(pts @ R.T, follow=True)
         if planed is None:
             return None
         (a, b, c), road = planed
