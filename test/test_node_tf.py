@@ -176,6 +176,35 @@ def test_base_link_at_the_lidar_puts_the_grid_on_the_estimated_road(tmp_path: Pa
                        road_below_lidar=LIDAR_HEIGHT, atol=0.05)
 
 
+def test_base_link_facing_backwards_turns_the_grid_to_the_travel(tmp_path: Path):
+    """SLAM-style TF with the LiDAR's x backwards: the grids face the direction of travel."""
+    config = node_config()
+    config = config.replace(grid=replace(config.grid, frame="level_base"))
+    ckpt = make_checkpoint(tmp_path / "tiny.pt", config)
+    bag = tmp_path / "backwards"
+    stamps = write_street_bag(bag, n_frames=20, speed=-SPEED, base_z=LIDAR_HEIGHT,
+                              mount=[("base_link", "lidar", np.eye(4))])
+    rec, _, node_log = replay_through_node(tmp_path, ckpt, bag, len(stamps),
+                                           config.horizon.n_output)
+    inp = rec.diagnostics[-1]["forecaster: input"]
+    assert (inp["grid_up"], inp["grid_heading"]) == ("odometry", "travel")
+    assert abs(float(inp["heading_offset"].split()[0])) == pytest.approx(180.0)
+    assert abs(float(inp["travel_vs_base_link"].split()[0])) == pytest.approx(180.0, abs=0.5)
+    assert float(inp["odometry_tilt"].split()[0]) < 0.25
+    assert "base_link's x does not point forward" in node_log.read_text()
+    # Once the motion is known, each grid is turned half a turn from base_link, on the road.
+    late = [g for g in rec.horizon if g.stamp_ns >= stamps[10]]
+    assert late
+    for g in late:
+        T_ref = make_transform(rotation_exp([0.0, 0.0, np.pi]),
+                               (-SPEED * (g.stamp_ns - START_NS) * 1e-9, 0.0, 0.0))
+        expected = T_ref @ make_transform(t=(config.grid.x_range[0], config.grid.y_range[0], 0.0))
+        np.testing.assert_allclose(g.origin_xyz, expected[:3, 3], atol=0.05)
+        q = matrix_to_quat(expected[:3, :3])
+        assert (np.allclose(g.origin_quat_xyzw, q, atol=1e-4)
+                or np.allclose(g.origin_quat_xyzw, -q, atol=1e-4))
+
+
 def test_pose_from_tf_only_and_a_mount_that_never_comes(tmp_path: Path):
     config = node_config()
     ckpt = make_checkpoint(tmp_path / "tiny.pt", config)

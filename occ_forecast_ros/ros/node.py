@@ -575,8 +575,10 @@ class ForecasterNode(LifecycleNode):
                     "sensor_height", throttle_duration_sec=THROTTLE_S)
         if mount.source != self._mount_source:
             self._mount_source = mount.source
-            log = self.get_logger().info if mount.source == "tf" else self.get_logger().warning
-            log(mount.note)
+            if mount.source == "tf":  # one call site per severity (see _report_orientation)
+                self.get_logger().info(mount.note)
+            else:
+                self.get_logger().warning(mount.note)
 
     def _report_orientation(self, orientation) -> None:
         """Put the level grid's up and heading in /diagnostics; warn when they change."""
@@ -593,8 +595,11 @@ class ForecasterNode(LifecycleNode):
         sources = (orientation.up_source, orientation.heading_source)
         if sources != self._orientation_sources:
             self._orientation_sources = sources
-            log = self.get_logger().warning if orientation.warning else self.get_logger().info
-            log(f"level grid: {orientation.note}")
+            # One call site per severity: rclpy refuses a site that changes its severity.
+            if orientation.warning:
+                self.get_logger().warning(f"level grid: {orientation.note}")
+            else:
+                self.get_logger().info(f"level grid: {orientation.note}")
 
     def listened_outputs(self) -> set[str]:
         """
