@@ -237,7 +237,8 @@ def test_the_ground_is_fitted_as_frames_come_in_not_in_the_forecast(monkeypatch)
     for f in frames[:-1]:
         fc.add_frame(f)
     assert fc._ground.estimate.sweeps_used == 3  # every sweep until 3 fits, then every 2 s
-    monkeypatch.setattr(fc._ground, "update", lambda *a: pytest.fail("fitted in forecast()"))
+    monkeypatch.setattr("occ_forecast_ros.online.forecaster.fit_ground",
+                        lambda *a: pytest.fail("fitted in forecast()"))
     fc.forecast(render_future=False, visibility=False)
     assert fc.mount.height_m == pytest.approx(1.6, abs=0.03)
     fc.add_frame(frames[-1])  # 0.1 s later: no fit due
