@@ -159,5 +159,5 @@ def test_errors_name_the_bag_and_the_stamp(sim_bag, tmp_path):
                                                 "z": np.zeros(1, np.float32)})
     with pytest.raises(GroundTruthMissing, match="plain.mcap: no /ground_truth/objects topic"):
         GroundTruth.from_bag(plain)
-    from occ_forecast_ros.evaluation.evaluate import ground_truth_of
+    from occ_forecast_ros.evaluation.groundtruth import ground_truth_of
     assert ground_truth_of(plain) is None  # evaluate then scores without occupancy

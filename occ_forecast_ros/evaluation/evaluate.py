@@ -54,7 +54,7 @@ from ..config import Config, ConfigError
 from ..core.samples import (DatasetError, LogFrames, LogOptions, frames_from_bag,
                             samples_from_frames)
 from ..io.frames import Frame, Sample
-from .groundtruth import GroundTruth, GroundTruthMissing
+from .groundtruth import ground_truth_of
 from .metrics import METRIC_NAMES, PROTOCOLS, format_table, json_safe
 from .occupancy_metrics import format_occupancy_table
 from .classes import format_class_tables
@@ -98,14 +98,6 @@ def bag_samples(frames: LogFrames, config: Config, poses: str, stride: int) -> I
                 sample, np.stack([pose_by_stamp[int(s)] for s in sample.input_stamps_ns]))
         if len(sample.output_points):
             yield sample
-
-
-def ground_truth_of(bag: Path):
-    """Return the GroundTruth of a simulated bag, or None when the bag has none (real logs)."""
-    try:
-        return GroundTruth.from_bag(bag)
-    except GroundTruthMissing:
-        return None
 
 
 def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,

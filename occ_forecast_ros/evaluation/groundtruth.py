@@ -17,6 +17,7 @@ lying exactly on a voxel boundary occupies the voxel that a return on it falls i
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Iterable
 
 import numpy as np
@@ -232,3 +233,11 @@ def _rasterise_cylinder(occ: np.ndarray, T: np.ndarray, size: np.ndarray, grid: 
     cols = np.where(zmask)[0] + z0
     occ[cols[:, None, None], np.arange(y0, y1)[None, :, None],
         np.arange(x0, x1)[None, None, :]] |= ok[None]
+
+
+def ground_truth_of(bag: Path):
+    """Return the GroundTruth of a simulated bag, or None when the bag has none (real logs)."""
+    try:
+        return GroundTruth.from_bag(bag)
+    except GroundTruthMissing:
+        return None

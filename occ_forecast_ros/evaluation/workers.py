@@ -200,7 +200,7 @@ def _start_worker(setup: WorkerSetup) -> None:
 
 def _score_one(bag: Path, index: int, sample: Any):
     """Score one sample in a worker; returns its Scores."""
-    from .evaluate import ground_truth_of
+    from .groundtruth import ground_truth_of
     from .scoring import Scores, score_sample
 
     setup: WorkerSetup = _WORKER["setup"]

@@ -18,6 +18,8 @@ import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from .params import installed_file
+
 PROFILE_FILE = "fastdds_large_messages.xml"
 # Fast DDS 2.x (Jazzy's) reads this one; FASTDDS_DEFAULT_PROFILES_FILE is Fast DDS 3's.
 PROFILE_VARIABLE = "FASTRTPS_DEFAULT_PROFILES_FILE"
@@ -76,14 +78,17 @@ def choose_profile(environ: dict[str, str], cwd: Path, profile: Path | None,
     return str(profile), f"{profile}: a {size / 2**20:.0f} MB shared-memory segment"
 
 
+def default_fastdds_profile() -> Path | None:
+    """config/fastdds_large_messages.xml from the share directory, else the source tree."""
+    return installed_file(f"config/{PROFILE_FILE}")
+
+
 def use_large_message_profile(environ=None) -> str:
     """
     Set the package's profiles file for Fast DDS when choose_profile says so; return why.
 
     Call it before rclpy.init: Fast DDS reads the variable once, at its first participant.
     """
-    from .params import default_fastdds_profile
-
     environ = os.environ if environ is None else environ
     try:
         free = shutil.disk_usage(SHM_DIRECTORY).free

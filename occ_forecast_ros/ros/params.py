@@ -25,7 +25,6 @@ import numpy as np
 from ..io import transforms
 from ..choices import (BACKENDS, DEPTH_ESTIMATES, DEVICES, EXTRINSIC_SOURCES, FREE_SPACE_MODES,
                        INPUT_QOS, MOTION_MODELS, ODOMETRY_SOURCES, PRECISIONS)
-from .fastdds import PROFILE_FILE as FASTDDS_PROFILE_FILE
 
 PACKAGE = "occ_forecast_ros"
 DEFAULT_CHECKPOINT_NAME = "cpu-1s.pt"
@@ -305,7 +304,8 @@ def share_dir() -> Path | None:
         return None
 
 
-def _first_existing(relative: str) -> Path | None:
+def installed_file(relative: str) -> Path | None:
+    """Return a file of the package (path under share/), installed, else in the source tree."""
     roots = [r for r in (share_dir(), source_root()) if r is not None]
     for root in roots:
         if (root / relative).is_file():
@@ -315,17 +315,12 @@ def _first_existing(relative: str) -> Path | None:
 
 def default_params_file() -> Path | None:
     """config/forecaster.param.yaml from the share directory, else the source tree."""
-    return _first_existing(f"config/{PARAMS_FILE_NAME}")
-
-
-def default_fastdds_profile() -> Path | None:
-    """config/fastdds_large_messages.xml from the share directory, else the source tree."""
-    return _first_existing(f"config/{FASTDDS_PROFILE_FILE}")
+    return installed_file(f"config/{PARAMS_FILE_NAME}")
 
 
 def default_checkpoint() -> Path:
     """models/cpu-1s.pt from the share directory, else the source tree (may not exist)."""
-    found = _first_existing(f"models/{DEFAULT_CHECKPOINT_NAME}")
+    found = installed_file(f"models/{DEFAULT_CHECKPOINT_NAME}")
     return found if found is not None else source_root() / "models" / DEFAULT_CHECKPOINT_NAME
 
 

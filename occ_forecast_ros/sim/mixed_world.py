@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .world import (BLOCK, BUILDING, CANOPY, CURB, CURB_STONE, HEDGE, PARKED_CAR, PARKING_OFFSET,
+from .scene import (BLOCK, BUILDING, CANOPY, CURB, CURB_STONE, HEDGE, PARKED_CAR, PARKING_OFFSET,
                     POLE, SIDEWALK, SLOPE, Primitives)
 
 LAND_USES = ("buildings", "field", "car_park", "park", "plaza", "hill", "pond")
