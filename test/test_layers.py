@@ -105,3 +105,59 @@ def test_the_checker_sees_an_upward_import(tmp_path):
         PACKAGE = saved
     assert found == [(1, "occ_forecast_ros.online"), (2, "occ_forecast_ros.io.frames")]
     assert LAYERS[_part(found[0][1])] > LAYERS["io"]
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(rel[:-1] if rel[-1] == "__init__" else rel)
+
+
+def import_circles() -> list[list[str]]:
+    """Every circle of imports (function-level ones included) among the package's modules."""
+    modules = {_module_name(p): p for p in package_files()}
+    graph = {}
+    for name, path in modules.items():
+        targets = set()
+        for _, target in imports_of(path):
+            while target and target not in modules:  # "pkg.mod.Name" -> "pkg.mod"
+                target = target.rpartition(".")[0]
+            if target and target != name and not name.startswith(target + "."):
+                targets.add(target)
+        graph[name] = targets
+    circles, done = [], set()
+
+    def walk(node: str, trail: list[str]) -> None:
+        if node in trail:
+            circles.append(trail[trail.index(node):] + [node])
+            return
+        if node in done:
+            return
+        for nxt in sorted(graph.get(node, ())):
+            walk(nxt, trail + [node])
+        done.add(node)
+
+    for name in sorted(graph):
+        walk(name, [])
+    return circles
+
+
+def test_no_import_circles():
+    circles = import_circles()
+    assert not circles, "import circles:\n" + "\n".join(" -> ".join(c) for c in circles)
+
+
+def test_the_checker_sees_a_circle(tmp_path):
+    """A lazy import back into a module that imports it is a circle too."""
+    global PACKAGE
+    fake = tmp_path / "occ_forecast_ros"
+    (fake / "sim").mkdir(parents=True)
+    (fake / "__init__.py").write_text("")
+    (fake / "sim" / "__init__.py").write_text("")
+    (fake / "sim" / "world.py").write_text("from .scene import BLOCK\n")
+    (fake / "sim" / "scene.py").write_text("def f():\n    from .world import World\n")
+    saved, PACKAGE = PACKAGE, fake
+    try:
+        assert import_circles() == [["occ_forecast_ros.sim.scene", "occ_forecast_ros.sim.world",
+                                     "occ_forecast_ros.sim.scene"]]
+    finally:
+        PACKAGE = saved
