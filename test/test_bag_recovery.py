@@ -453,6 +453,7 @@ def test_info_on_a_cut_bag(cut_bag, layout):
     assert proc.stderr.splitlines().count(warning) == 1, proc.stderr
     n = expected[CLOUDS]
     assert f"frames: {n} of {n} clouds have a pose" in proc.stdout
+    assert f"damaged: {warning}" in proc.stdout.splitlines()  # info names it in its report
 
 
 def test_info_on_damaged_bags(tmp_path, layout):

@@ -8,7 +8,8 @@ would use, T_base_lidar and where it came from, where the poses come from (Odome
 (core/samples.LogFrames), which way the level grid's up and x point (the angle between
 the odometry's z and the road's normal, base_link's x against the direction of travel:
 estimation/orientation.py; the CPU presets' level grid unless --preset names another),
-the number of frames with a pose, and
+the number of frames with a pose, what a bag cut short or damaged lost (io/bag_recovery),
+and
 with --preset how many samples that preset's horizon yields and how many windows were
 skipped (planned from stamps and poses only, without decoding the points).
 """
@@ -90,11 +91,15 @@ def bag_info(bag: Path, args: argparse.Namespace, T_arg: np.ndarray | None,
             pass
     info["frames"] = reader.stats["frames"]
     info["skipped_no_pose"] = reader.stats["skipped_no_pose"]
+    # After every read: a damaged chunk may only show when its messages are decoded.
+    info["damage"] = None if reader.damage is None else reader.damage.describe()
     return info
 
 
 def _print_text(info: dict) -> None:
     print(f"bag: {info['bag']}")
+    if info.get("damage"):
+        print(f"damaged: {info['damage']}")
     width = max(len(t) for t in info["topics"]) if info["topics"] else 5
     print("topics:")
     for topic, t in info["topics"].items():
