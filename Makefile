@@ -8,7 +8,7 @@ TF2_STAMP := $(VENV)/.tf2_msgs
 TF2_SRC := interfaces/tf2_msgs
 TF2_BUILD := $(VENV)/build/tf2_msgs
 
-.PHONY: venv test demo bench gpu-check train-demo int8 train-drives heldout-drives sample-bags real-drive clean
+.PHONY: venv test demo bench gpu-check train-demo int8 train-drives heldout-drives sample-bags real-drive real-forms clean
 
 venv: $(TF2_STAMP)
 
@@ -118,3 +118,11 @@ clean:
 REAL_DRIVE_SCANS ?= ../shared/data/kitti_raw_drive_pcd
 real-drive: venv
 	$(PY) tools/real_drive.py --scans $(REAL_DRIVE_SCANS) --out runs/real-drive
+
+# The shipped checkpoints on the real drive's test sweeps in every form real logs come in
+# (tools/real_forms.py): 10 Hz as recorded and 2 Hz keyframes, each as they are, thinned to
+# about 13k returns and with base_link at the LiDAR facing backwards. AGAINST=report.json
+# of an earlier run gates on it: a checkpoint worse there by more than 2 % fails.
+real-forms: venv
+	$(PY) tools/real_forms.py --scans $(REAL_DRIVE_SCANS) --out runs/real-forms \
+		$(if $(AGAINST),--against $(AGAINST))
