@@ -486,7 +486,7 @@ PRESETS: dict[str, Config] = {
     # Measured choice: +/-40 m at 0.4 m, z from 0.55 m below the road to 4.25 m above it
     # for a LiDAR 1.85 m up (12 levels: the skip conv costs (T*Z)^2), in the level frame
     # (one checkpoint for any LiDAR mounting).
-    # CPU network (bench/bench_layers.py, docs/learning.md "The CPU network"): 1x1 skip
+    # CPU network (bench/bench_layers.py, docs/network.md "The CPU network"): 1x1 skip
     # and head, blocks 4 and 5 of 3 and 2 layers, 3/4 of every width of the paper network
     # halved (encoder 12-24-48-96-96, decoder 48-24), and the newest sweep's free space as
     # input (model.free_space_input): 2.15 GMAC for cpu-1s instead of 6.9, more accurate

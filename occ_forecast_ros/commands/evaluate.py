@@ -30,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("bags", nargs="+", help="bags or folders of bags")
     parser.add_argument("--protocol", choices=PROTOCOLS, default="paper",
                         help="paper: the authors' per-frame averaging (default); pooled: "
-                             "rays pooled per horizon (docs/learning.md 'Evaluation protocols')")
+                             "rays pooled per horizon (docs/evaluation.md 'Evaluation protocols')")
     parser.add_argument("--poses", choices=POSE_MODES, default="gt",
                         help="future ego poses, for every method: from the log (gt) or "
                              "extrapolated at constant velocity")
@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-past-returns", action="store_true",
                         help="leave out the 'model + past returns' row: the model's depth "
                              "where the past returns around a ray disagree, their range where "
-                             "they lie on one surface (docs/learning.md 'The past returns as "
+                             "they lie on one surface (docs/evaluation.md 'The past returns as "
                              "a prior')")
     parser.add_argument("--stride", type=int, default=1, help="use every N-th sample window")
     parser.add_argument("--max-samples", type=int, default=0, help="stop after N samples")

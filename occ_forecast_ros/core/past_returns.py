@@ -13,7 +13,7 @@ or where no past return lies near the ray at all.
 ``k`` nearest past returns all lie within ``max_angle_deg`` of it, with ranges within a
 factor ``max_range_ratio`` of each other, takes the nearest one's range (the baseline's
 depth); every other ray takes the network's rendered depth. This goes beyond the paper,
-whose model starts from nothing; docs/learning.md "The past returns as a prior" gives
+whose model starts from nothing; docs/evaluation.md "The past returns as a prior" gives
 what it is worth on a real drive and on the simulated held-out sets.
 """
 from __future__ import annotations
