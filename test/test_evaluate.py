@@ -164,3 +164,25 @@ def test_bag_whose_frame_rate_does_not_fit_the_horizon(small_bag, tmp_path, caps
     err = capsys.readouterr().err
     assert rc == 2
     assert "frames come every 0.100 s (median), which does not fit those periods" in err
+
+
+@pytest.mark.parametrize("by_class", [False, True])
+def test_each_bag_is_opened_once(small_bag, tmp_path, monkeypatch, by_class):
+    """One BagReader a bag gives its ground truth, labels, frames and the worker plan."""
+    from occ_forecast_ros.config import load_config
+    from occ_forecast_ros.evaluation.evaluate import evaluate
+    from occ_forecast_ros.io import bags
+
+    opened: list[str] = []
+    real_init = bags.BagReader.__init__
+
+    def counting(self, paths, *args, **kwargs):
+        opened.append(str(paths))
+        real_init(self, paths, *args, **kwargs)
+
+    monkeypatch.setattr(bags.BagReader, "__init__", counting)
+    config = load_config("cpu-1s")
+    report = evaluate([small_bag, small_bag], config, tmp_path / "eval", None, n_plots=0,
+                      progress=False, max_samples=3, by_class=by_class, workers=0)
+    assert report["samples"] == 3
+    assert opened == [str(small_bag)] * 2  # once for each time the bag is named

@@ -124,7 +124,8 @@ def test_auto_starts_workers_for_many_large_samples_only(bag, tmp_path):
 
 
 def test_expected_samples_is_near_the_count(bag):
-    samples = list(bag_samples(frames_from_bag(bag, None, SMALL.grid), SMALL, "gt", 1))
-    estimate = expected_samples(samples[0], [bag], 1, 0)
+    frames = frames_from_bag(bag, None, SMALL.grid)
+    samples = list(bag_samples(frames, SMALL, "gt", 1))
+    estimate = expected_samples(samples[0], [frames.reader], 1, 0)
     assert abs(estimate - len(samples)) <= 2, (estimate, len(samples))
-    assert expected_samples(samples[0], [bag], 1, 3) == 3  # --max-samples caps it
+    assert expected_samples(samples[0], [frames.reader], 1, 3) == 3  # --max-samples caps it

@@ -38,7 +38,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..config import GridConfig
-from ..core.samples import LogFrames, LogOptions, frames_from_bag
+from ..core.samples import LogFrames, LogOptions
 from ..io.bags import BagReader
 from ..io.frames import Sample
 from ..io.labels import (BACKGROUND, CLASS_FIELD, CLASSES, SIMULATOR, LabelError, class_mask)
@@ -93,22 +93,24 @@ def _cloud_has_field(reader: BagReader, name: str) -> bool:
 
 
 def label_source(bag: str | Path, truth: GroundTruth | None, log: LogOptions | None,
-                 grid: GridConfig) -> LabelSource:
+                 grid: GridConfig, reader: BagReader | None = None) -> LabelSource:
     """
     Return the labelled frames of one bag (see the module docstring); refuse a bag without.
 
     ``truth``: the bag's ground truth (None for real logs); ``log``, ``grid``: as
-    core/samples.frames_from_bag.
+    core/samples.frames_from_bag; ``reader``: the bag's BagReader, opened already by the
+    caller (None: one is opened), which then keeps the class field of every cloud.
     """
     bag = Path(bag)
     log = log or LogOptions()
-    reader = BagReader(bag, odom_frame=log.odom_frame, base_frame=log.base_frame)
+    reader = reader or BagReader(bag, odom_frame=log.odom_frame, base_frame=log.base_frame)
     if _cloud_has_field(reader, CLASS_FIELD):
-        labelled = BagReader(bag, odom_frame=log.odom_frame, base_frame=log.base_frame,
-                             extra_fields=(CLASS_FIELD,))
-        return LabelSource(bag, SOURCE_FIELD, LogFrames(bag, log, grid, reader=labelled))
+        if CLASS_FIELD not in reader.extra_fields:  # before its frames are read
+            reader.extra_fields = (*reader.extra_fields, CLASS_FIELD)
+        return LabelSource(bag, SOURCE_FIELD, LogFrames(bag, log, grid, reader=reader))
     if truth is not None:
-        return LabelSource(bag, SOURCE_SIMULATOR, frames_from_bag(bag, log, grid), truth)
+        return LabelSource(bag, SOURCE_SIMULATOR, LogFrames(bag, log, grid, reader=reader),
+                           truth)
     raise LabelError(f"{bag}: --by-class needs labels, and its clouds on "
                      f"{reader.cloud_topic!r} have no {CLASS_FIELD!r} field and it has no "
                      "simulator ground truth (/ground_truth/objects); convert KITTI with "
@@ -179,9 +181,9 @@ class ClassScores:
         self.sources: list[LabelSource] = []
 
     def frames_of(self, bag: str | Path, truth: GroundTruth | None, log: LogOptions | None,
-                  grid: GridConfig) -> LogFrames:
+                  grid: GridConfig, reader: BagReader | None = None) -> LogFrames:
         """Return one bag's frames, labelled (``label_source``); remembers the source."""
-        self.sources.append(label_source(bag, truth, log, grid))
+        self.sources.append(label_source(bag, truth, log, grid, reader))
         return self.sources[-1].frames
 
     def add(self, sample: Sample, depths: Mapping[str, np.ndarray], grid: Any) -> None:

@@ -49,9 +49,9 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from ..io.bags import resolve_bags
+from ..io.bags import BagReader, resolve_bags
 from ..config import Config, ConfigError
-from ..core.samples import (DatasetError, LogFrames, LogOptions, frames_from_bag,
+from ..core.samples import (DatasetError, LogFrames, LogOptions,
                             samples_from_frames)
 from ..io.frames import Frame, Sample
 from .groundtruth import ground_truth_of
@@ -143,16 +143,21 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     names = [m.name for m in methods]
     scores = Scores.new(config, names, protocol, breakdown, by_class)
     bag_paths = resolve_bags(bags)
+    options = log or LogOptions()
+    # One reader per bag, opened once here: its ground truth, labels, frames and the
+    # worker plan's counts all read through it.
+    readers = [BagReader(bag, odom_frame=options.odom_frame, base_frame=options.base_frame)
+               for bag in bag_paths]
     bar = _progress_bar(progress, max_samples)
     logs: list[dict[str, Any]] = []
 
     def log_samples() -> Iterator[tuple[Path, Any, Sample]]:
         """Every bag's samples in order, with the bag and its ground truth (None: real)."""
         n = 0
-        for bag in bag_paths:
-            truth = ground_truth_of(bag)
-            frames = (frames_from_bag(bag, log, config.grid) if scores.classes is None
-                      else scores.classes.frames_of(bag, truth, log, config.grid))
+        for bag, reader in zip(bag_paths, readers):
+            truth = ground_truth_of(bag, reader)
+            frames = (LogFrames(bag, log, config.grid, reader) if scores.classes is None
+                      else scores.classes.frames_of(bag, truth, log, config.grid, reader))
             if progress:
                 print(frames.describe(), file=sys.stderr, flush=True)
             for sample in bag_samples(frames, config, poses, stride):
@@ -166,7 +171,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
     first = next(samples, None)
     plan = plan_workers(workers, first[2] if first else None, given_methods, device, engine,
                         by_class, max_samples,
-                        expected_samples(first[2], bag_paths, stride, max_samples)
+                        expected_samples(first[2], readers, stride, max_samples)
                         if first and workers == 0 else math.inf)
     if progress and plan.processes > 1:
         print(f"scoring in {plan.processes} worker processes", file=sys.stderr, flush=True)

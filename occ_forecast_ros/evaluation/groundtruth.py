@@ -82,9 +82,13 @@ class GroundTruth:
         self.name = name
 
     @classmethod
-    def from_bag(cls, path) -> "GroundTruth":
-        """Read the ground-truth topics of a simulated bag (folder or .mcap file)."""
-        reader = BagReader(path)
+    def from_bag(cls, path, reader: BagReader | None = None) -> "GroundTruth":
+        """
+        Read the ground-truth topics of a simulated bag (folder or .mcap file).
+
+        reader: the bag's BagReader, opened already by the caller (None: one is opened).
+        """
+        reader = reader or BagReader(path)
         topics = reader.topics()
         if GROUND_TRUTH_TOPIC not in topics:
             raise GroundTruthMissing(f"{path}: no {GROUND_TRUTH_TOPIC} topic: not a simulated bag "
@@ -235,9 +239,9 @@ def _rasterise_cylinder(occ: np.ndarray, T: np.ndarray, size: np.ndarray, grid: 
         np.arange(x0, x1)[None, None, :]] |= ok[None]
 
 
-def ground_truth_of(bag: Path):
+def ground_truth_of(bag: Path, reader: BagReader | None = None):
     """Return the GroundTruth of a simulated bag, or None when the bag has none (real logs)."""
     try:
-        return GroundTruth.from_bag(bag)
+        return GroundTruth.from_bag(bag, reader)
     except GroundTruthMissing:
         return None

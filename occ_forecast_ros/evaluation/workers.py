@@ -77,19 +77,17 @@ class WorkerPlan:
         return {"processes": self.processes, "threads_each": threads, "note": self.note}
 
 
-def expected_samples(first: Any, bags: Iterable[Path], stride: int, max_samples: int) -> float:
+def expected_samples(first: Any, readers: Iterable[Any], stride: int, max_samples: int) -> float:
     """
     Estimate how many samples the logs give, from the first sample's time span.
 
-    A log of N clouds over D seconds gives about N (1 - span / D) / stride sample windows
-    of span seconds (the first sample's oldest input to its last future scan).
+    readers: the logs' io/bags.BagReader objects. A log of N clouds over D seconds gives
+    about N (1 - span / D) / stride sample windows of span seconds (the first sample's
+    oldest input to its last future scan).
     """
-    from ..io.bags import BagReader
-
     span_s = (int(first.output_stamps_ns[-1]) - int(first.input_stamps_ns[0])) * 1e-9
     total = 0.0
-    for bag in bags:
-        reader = BagReader(bag, require_odometry=False)
+    for reader in readers:
         if reader.duration_s > 0:
             total += reader.frame_count * max(0.0, 1.0 - span_s / reader.duration_s) / stride
     return min(total, max_samples) if max_samples else total
