@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from numba import njit
 
 from ..choices import FREE_SPACE_MODES
 from ..config import GridConfig
@@ -58,6 +59,27 @@ def check_free_space(mode: str) -> str:
     return mode
 
 
+@njit(cache=True)
+def _mark_returns(returns, lower, voxel_size, hit, columns):
+    """
+    Mark the voxel of each return (hit) and its column (columns, any height).
+
+    GridConfig.index_of's arithmetic (float64 floor((p - lower) / voxel_size)) in one pass:
+    its temporaries took 11 ms for a 120k-return sweep.
+    """
+    nz, ny, nx = hit.shape
+    for i in range(returns.shape[0]):
+        fx = np.floor((np.float64(returns[i, 0]) - lower[0]) / voxel_size)
+        fy = np.floor((np.float64(returns[i, 1]) - lower[1]) / voxel_size)
+        fz = np.floor((np.float64(returns[i, 2]) - lower[2]) / voxel_size)
+        # Written so that NaN compares False: outside.
+        if not (fx >= 0 and fx < nx and fy >= 0 and fy < ny):
+            continue
+        columns[int(fy), int(fx)] = True
+        if fz >= 0 and fz < nz:
+            hit[int(fz), int(fy), int(fx)] = True
+
+
 def seen_by_newest_sweep(sample: Sample, grid: GridConfig, max_rays: int = MAX_RAYS
                          ) -> SeenSpace:
     """
@@ -70,10 +92,8 @@ def seen_by_newest_sweep(sample: Sample, grid: GridConfig, max_rays: int = MAX_R
     nz, ny, nx = grid.shape_zyx
     hit = np.zeros((nz, ny, nx), dtype=bool)
     columns = np.zeros((ny, nx), dtype=bool)
-    idx, inside = grid.index_of(returns)
-    hit[idx[inside, 2], idx[inside, 1], idx[inside, 0]] = True
-    in_column = (idx[:, 0] >= 0) & (idx[:, 0] < nx) & (idx[:, 1] >= 0) & (idx[:, 1] < ny)
-    columns[idx[in_column, 1], idx[in_column, 0]] = True
+    _mark_returns(returns, np.asarray(grid.lower, np.float64), float(grid.voxel_size), hit,
+                  columns)
     if max_rays and len(returns) > max_rays:
         returns = returns[np.linspace(0, len(returns) - 1, max_rays).astype(np.int64)]
     origins = np.broadcast_to(np.asarray(sample.input_origins[-1], np.float32), returns.shape)

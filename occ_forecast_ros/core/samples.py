@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
 import numpy as np
+from numba import njit
 
 from ..config import REFERENCE_FRAMES, Config, GridConfig, SampleConfig
 from ..errors import OccForecastError
@@ -52,21 +53,54 @@ def remove_ego(points: np.ndarray, samples_cfg: SampleConfig) -> np.ndarray:
     return outside
 
 
-def _points_in_ref(frame: Frame, T_ref_world: np.ndarray, index: int,
-                   samples_cfg: SampleConfig) -> tuple[np.ndarray, np.ndarray]:
+def outside_ego(frame: Frame, samples_cfg: SampleConfig) -> np.ndarray:
     """
-    Return frame's ego-removed points in the reference frame, and its T_ref_sensor.
+    Return the frame's returns outside the ego box, (M, 3) float32, computed once per sweep.
 
-    (M, 4) float32 ego-removed points of frame in the reference frame + time index;
-    and T_ref_sensor of the frame.
+    Kept in ``frame.derived``: online a sweep enters n_input forecasts, and each would
+    otherwise mask its (for a 64-beam LiDAR) 120k returns again.
     """
-    T_ref_sensor = T_ref_world @ np.asarray(frame.T_world_sensor, dtype=np.float64)
-    pts = np.asarray(frame.points, dtype=np.float32).reshape(-1, 3)
-    pts = pts[remove_ego(pts, samples_cfg)]
-    out = np.empty((len(pts), 4), dtype=np.float32)
-    out[:, :3] = transform_points(T_ref_sensor, pts)
-    out[:, 3] = index
-    return out, T_ref_sensor
+    key = ("outside_ego", samples_cfg.ego_box_min, samples_cfg.ego_box_max)
+    pts = frame.derived.get(key)
+    if pts is None:
+        pts = np.asarray(frame.points, dtype=np.float32).reshape(-1, 3)
+        pts = np.ascontiguousarray(pts[remove_ego(pts, samples_cfg)])
+        frame.derived[key] = pts
+    return pts
+
+
+@njit(cache=True)
+def _into_reference(points, T, index, out):
+    """
+    Write T @ point and the time index into out's rows, in one pass (float64, stored float32).
+
+    transform_points' arithmetic without its temporaries: 5 sweeps of 120k returns took
+    36 ms a sample that way, the mask and the copies as much again.
+    """
+    for i in range(points.shape[0]):
+        x, y, z = np.float64(points[i, 0]), np.float64(points[i, 1]), np.float64(points[i, 2])
+        for r in range(3):
+            out[i, r] = T[r, 0] * x + T[r, 1] * y + T[r, 2] * z + T[r, 3]
+        out[i, 3] = index
+
+
+def _points_in_ref(frames: Sequence[Frame], T_ref_world: np.ndarray, samples_cfg: SampleConfig
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Return the frames' ego-removed points in the reference frame, and their T_ref_sensor.
+
+    (M, 4) float32: the points of frame k (in order) in the reference frame, time index k;
+    (K, 4, 4) float64: T_ref_sensor of each frame.
+    """
+    kept = [outside_ego(f, samples_cfg) for f in frames]
+    T_ref = np.stack([T_ref_world @ np.asarray(f.T_world_sensor, dtype=np.float64)
+                      for f in frames]) if frames else np.zeros((0, 4, 4))
+    out = np.empty((sum(len(p) for p in kept), 4), dtype=np.float32)
+    start = 0
+    for k, pts in enumerate(kept):
+        _into_reference(pts, T_ref[k], np.float32(k), out[start:start + len(pts)])
+        start += len(pts)
+    return out, T_ref
 
 
 def reference_pose(frame: Frame, kind: str) -> np.ndarray:
@@ -122,22 +156,15 @@ def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, co
     T_world_ref = reference_pose(ref, config.grid.frame)
     T_ref_world = invert(T_world_ref)
 
-    inputs, origins_in = [], np.empty((h.n_input, 3), dtype=np.float32)
-    for k, frame in enumerate(input_frames):
-        pts, T_ref_sensor = _points_in_ref(frame, T_ref_world, k, config.samples)
-        inputs.append(pts)
-        origins_in[k] = T_ref_sensor[:3, 3]
+    input_points, T_ref_input = _points_in_ref(input_frames, T_ref_world, config.samples)
+    origins_in = T_ref_input[:, :3, 3].astype(np.float32)
 
     if output_frames is not None:
         if len(output_frames) != h.n_output:
             raise ValueError(f"{len(output_frames)} output frames given; horizon.n_output = "
                              f"{h.n_output}")
         stamps_out = np.array([f.stamp_ns for f in output_frames], dtype=np.int64)
-        outputs, T_ref_output = [], np.empty((h.n_output, 4, 4))
-        for k, frame in enumerate(output_frames):
-            pts, T_ref_output[k] = _points_in_ref(frame, T_ref_world, k, config.samples)
-            outputs.append(pts)
-        output_points = np.concatenate(outputs) if outputs else np.zeros((0, 4), np.float32)
+        output_points, T_ref_output = _points_in_ref(output_frames, T_ref_world, config.samples)
         output_labels = _output_labels(output_frames, config.samples)
     else:
         stamps_out = ref.stamp_ns + np.asarray(h.output_offsets_ns, dtype=np.int64)
@@ -154,7 +181,7 @@ def make_sample(input_frames: list[Frame], output_frames: list[Frame] | None, co
 
     return Sample(
         stamp_ns=int(ref.stamp_ns),
-        input_points=np.concatenate(inputs),
+        input_points=input_points,
         input_origins=origins_in,
         output_points=output_points,
         output_origins=T_ref_output[:, :3, 3].astype(np.float32),

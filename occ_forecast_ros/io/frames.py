@@ -27,6 +27,8 @@ class Frame:
         (the road's normal, estimation/orientation.py); None: the world z.
     heading_offset_rad: the level grids' x is base_link's x turned by this about up (a
         LiDAR-mounted base_link that does not face the direction of travel); 0: base_link's x.
+    derived: what is computed from the sweep once and reused by every sample it enters
+        (core/samples: its returns outside the ego box); shared by copies of the frame.
     """
 
     stamp_ns: int
@@ -38,6 +40,7 @@ class Frame:
     sensor_height_m: float | None = None
     up_world: np.ndarray | None = None
     heading_offset_rad: float = 0.0
+    derived: dict = field(default_factory=dict, repr=False, compare=False)
 
 
 @dataclass

@@ -321,6 +321,7 @@ class Forecaster:
         self.fixed_sensor = sensors.get_sensor(sensor) if isinstance(sensor, str) else sensor
         self._observed_sensor = None
         self._observed_sensor_frame_id: str | None = None
+        self._pattern = None  # (sensor, max_rays, origins, directions) of _ray_pattern
         h = config.horizon
         # Time span the oldest input needs, plus one period of slack for the selection.
         self.history_span_ns = int((h.input_span_s + h.tolerance_s + h.input_period_s) * 1e9)
@@ -721,6 +722,14 @@ class Forecaster:
 
     def _ray_pattern(self, sensor: "sensors.SensorModel") -> tuple[np.ndarray, np.ndarray]:
         """Ray origins and unit directions (Q, 3) in the sensor frame, thinned to max_rays."""
+        cached = self._pattern
+        if cached is not None and cached[0] is sensor and cached[1] == self.max_rays:
+            return cached[2], cached[3]  # one pattern for many forecasts: made once
+        origins, dirs = self._thinned_pattern(sensor)
+        self._pattern = (sensor, self.max_rays, origins, dirs)
+        return origins, dirs
+
+    def _thinned_pattern(self, sensor: "sensors.SensorModel") -> tuple[np.ndarray, np.ndarray]:
         origins = np.asarray(sensor.origins(), dtype=np.float64)
         dirs = np.asarray(sensor.directions(), dtype=np.float64)
         if self.max_rays and len(dirs) > self.max_rays:
