@@ -35,6 +35,9 @@ Each has:
   shared-memory segment unless the environment has a Fast DDS configuration).
 * node_processing_ms_p50 / _p95, stage_ms_p50: the node's own /diagnostics figures
   (stages: medians over its last 100 forecasts), each the median over the rounds.
+* node.dense: the same two runs (ROUNDS each, the int8 network beside the checkpoint) on
+  dense LiDARs (dense_bags): the real HDL-64E drive of ../shared/data and a simulated
+  VLS-128 drive.
 Each round runs from an empty int8 cache, as a node's first start on a machine, with the int8
 network beside the checkpoint; bev_only and all_outputs run once more (one round) on a
 copy without it, where the node calibrates int8 on its first sweeps (measure_both).
@@ -217,10 +220,52 @@ def measure_both(checkpoint: Path, bag: Path = DEFAULT_BAG, rate: float = 1.0,
     return {"node": {**node["all_outputs"], **node}}
 
 
+# Dense LiDARs beside the simulated VLP-16 (about 9k returns a sweep): the real KITTI
+# drive's sweeps 60-99 (HDL-64E, about 123k) and a simulated 128-beam drive (about 200k).
+SHARED_SCANS = REPO.parent / "shared" / "data" / "kitti_raw_drive_pcd"
+DENSE_DIR = REPO / "runs" / "bench"
+
+
+def dense_bags(folder: Path = DENSE_DIR) -> dict[str, Path]:
+    """
+    Write (once; kept under runs/, which git ignores) the dense bags the node is timed on.
+
+    "hdl64e_real": `convert pcd` of the real drive's sweeps 60-99 (KISS-ICP poses);
+    "vls128_sim": 4 s of the street world seen by a Velodyne VLS-128 (seed 1). Either is
+    left out when it cannot be made (no ../shared/data here, say).
+    """
+    from occ_forecast_ros.cli import main as cli_main
+    from occ_forecast_ros.sim.simulate import simulate
+
+    folder.mkdir(parents=True, exist_ok=True)
+    bags = {}
+    real = folder / "kitti_raw_60-99.mcap"
+    if not real.exists() and SHARED_SCANS.is_dir():
+        scans = folder / "kitti_raw_60-99"
+        shutil.rmtree(scans, ignore_errors=True)
+        scans.mkdir()
+        for f in sorted(SHARED_SCANS.glob("*.pcd"))[60:100]:
+            (scans / f.name).symlink_to(f.resolve())
+        cli_main(["convert", "pcd", str(scans), "--out", str(real), "--rate", "10", "--quiet"])
+    if real.exists():
+        bags["hdl64e_real"] = real
+    sim = folder / "sim_vls128.mcap"
+    if not sim.exists():
+        simulate(sim, seed=1, duration_s=4.0, sensor="vls128", progress=False)
+    bags["vls128_sim"] = sim
+    return bags
+
+
 def run() -> dict:
     from occ_forecast_ros.ros.params import default_checkpoint
 
-    return measure_both(default_checkpoint())
+    result = measure_both(default_checkpoint())
+    dense = {}
+    for name, bag in dense_bags().items():
+        both = measure_both(default_checkpoint(), bag, live_int8=False)["node"]
+        dense[name] = {"bev_only": both["bev_only"], "all_outputs": both["all_outputs"]}
+    result["node"]["dense"] = dense
+    return result
 
 
 def main() -> int:

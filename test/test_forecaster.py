@@ -583,6 +583,23 @@ def test_self_check_scores_each_forecast_at_its_horizon_and_spaces_them():
     assert kept == [True, False, True, False, True]
 
 
+def test_self_check_searches_a_dense_lidars_past_returns_thinned_evenly():
+    """5 sweeps of a 128-beam LiDAR: the baseline's past returns kept at MAX_PAST_POINTS."""
+    from occ_forecast_ros.online.self_check import MAX_PAST_POINTS
+
+    config = tiny_config(n_in=2, n_out=2)
+    check = SelfCheck(config, max_rays=10)
+    past = np.arange(3 * 5 * 200_000, dtype=np.float32).reshape(-1, 3)
+    sparse = past[:1000]
+    sigma = np.zeros((2, *config.grid.shape_zyx), np.float32)
+    assert check.remember(10**8, sigma, np.eye(4), past)
+    assert check.remember(10**9, sigma, np.eye(4), sparse)
+    dense_kept, sparse_kept = (w.past_points for w in check._waiting)
+    assert len(dense_kept) == MAX_PAST_POINTS
+    np.testing.assert_array_equal(dense_kept[[0, -1]], past[[0, -1]])  # spread over all
+    np.testing.assert_array_equal(sparse_kept, sparse)  # a sparse LiDAR's as they are
+
+
 def test_from_checkpoint_prepares_warms_up_and_names_what_is_wrong(tmp_path, config):
     from occ_forecast_ros.learning.checkpoint import CheckpointError, save_checkpoint
     from occ_forecast_ros.online.forecaster import ForecasterOptions

@@ -14,8 +14,9 @@ worse than the past scans would (ratio > 1).
 Cost is bounded: at most ``max_waiting`` forecasts wait at a time, spread evenly over
 the horizon (a faster forecaster has some of its forecasts skipped), each keeping only
 its density for T; a check thins the sweep evenly to ``max_rays`` query rays, renders one
-time slice (early stop) and builds one k-d tree over the forecast's past returns (about
-15 ms with 1024 rays on the 2-core CPU, BENCHMARKS.md "Node").
+time slice (early stop) and builds one k-d tree over the forecast's past returns, thinned
+evenly to at most ``MAX_PAST_POINTS`` (about 15 ms with 1024 rays on the 2-core CPU for a
+VLP-16, BENCHMARKS.md "Node"; 24 ms for an HDL-64E instead of 72 unthinned).
 """
 from __future__ import annotations
 
@@ -36,7 +37,12 @@ from ..core.render import render
 from ..core.samples import remove_ego
 from ..io.transforms import invert, transform_points
 
-__all__ = ["SelfCheck", "CheckResult"]
+__all__ = ["SelfCheck", "CheckResult", "MAX_PAST_POINTS"]
+
+#: The past returns a check's baseline searches, evenly thinned to at most this many: on
+#: the real HDL-64E drive (5 sweeps, 600k returns) 200k move its near-field L1 by 0.005 m
+#: (0.4 %; the checks scatter by 0.13 m) and cost 24 ms a check instead of 72.
+MAX_PAST_POINTS = 200_000
 
 
 @dataclass
@@ -111,10 +117,13 @@ class SelfCheck:
             if self._waiting and stamp_ns - self._waiting[-1].stamp_ns < self.spacing_ns \
                     and stamp_ns >= self._waiting[-1].stamp_ns:
                 return False
+        past = np.asarray(past_points, dtype=np.float32).reshape(-1, 3)
+        if len(past) > MAX_PAST_POINTS:
+            past = past[np.linspace(0, len(past) - 1, MAX_PAST_POINTS).astype(np.int64)]
         item = _Waiting(stamp_ns, stamp_ns + self.horizon_ns,
                         np.array(sigma[-1], dtype=np.float32),  # a copy: the rest can go
                         invert(np.asarray(T_world_ref, np.float64)),
-                        np.array(past_points, dtype=np.float32).reshape(-1, 3))
+                        np.array(past, dtype=np.float32))
         with self._lock:
             self._waiting.append(item)
         return True
