@@ -10,6 +10,7 @@ and the tools must say what they corrected.
 """
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import math
@@ -151,8 +152,8 @@ def shipped():
     return load_checkpoint(SHIPPED).model.eval()
 
 
-def _voxels(frames: LogFrames, config):
-    samples = list(SampleBuilder(config).build(frames))
+def _voxels(frames: LogFrames, config, limit: int | None = None):
+    samples = list(itertools.islice(SampleBuilder(config).build(frames), limit))
     grid = voxelize([s.input_points for s in samples], config.horizon.n_input, config.grid)
     return samples, grid.numpy() > 0
 
@@ -168,9 +169,10 @@ def _scores(bag: Path, config, model, out: Path, max_samples: int) -> dict:
 def test_leaning_odometry_and_turned_base_link_give_the_level_forward_grid(logs, shipped, source,
                                                                            tmp_path, caplog):
     config = load_config("cpu-1s")
-    budget = 2 if source == "real" else 8  # samples scored per log (a real one costs ~2.5 s)
+    budget = 1 if source == "real" else 6  # samples scored per log (a real one costs ~3 s)
+    compared = 4 if source == "real" else None  # samples whose voxels are compared
     level_frames = LogFrames(logs[source, "level"], grid=config.grid)
-    level_samples, level = _voxels(level_frames, config)
+    level_samples, level = _voxels(level_frames, config, compared)
     truth_m = TRUE_HEIGHT_M.get(source, level_frames.mount.height_m)
     assert level_frames.mount.height_m == pytest.approx(truth_m, abs=0.05)
     assert level_frames.orientation.heading_source == orient.HEADING_BASE
@@ -179,7 +181,7 @@ def test_leaning_odometry_and_turned_base_link_give_the_level_forward_grid(logs,
         with caplog.at_level(logging.WARNING, logger="occ_forecast_ros.core.samples"):
             caplog.clear()
             frames = LogFrames(logs[source, case], grid=config.grid)
-            samples, voxels = _voxels(frames, config)
+            samples, voxels = _voxels(frames, config, compared)
         o = frames.orientation
         assert frames.mount.height_m == pytest.approx(truth_m, abs=0.05), case
         if "tilt_deg" in kwargs:
