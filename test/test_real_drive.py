@@ -8,26 +8,18 @@ scans in every test run; `make real-drive` runs the same code on the whole drive
 """
 from __future__ import annotations
 
-import importlib.util
 import json
 
 import pytest
 
-from helpers.processes import REPO
+from helpers.processes import load_tool
 
 STEPS = ["convert train", "convert test", "score shipped", "fine-tune", "score fine-tuned"]
 
 
-def load_tool():
-    spec = importlib.util.spec_from_file_location("real_drive", REPO / "tools" / "real_drive.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_recipe_on_a_few_real_sweeps(shared_data, tmp_path, capsys):
     out = tmp_path / "real-drive"
-    tool = load_tool()
+    tool = load_tool("real_drive")
     assert tool.main(["--scans", str(shared_data / "kitti_raw_drive_pcd"), "--out", str(out),
                       "--train", "0:22", "--test", "22:42", "--epochs", "1", "--max-steps", "1",
                       "--max-samples", "1", "--plots", "0"]) == 0

@@ -8,7 +8,6 @@ gates a candidate on an earlier report.
 """
 from __future__ import annotations
 
-import importlib.util
 import json
 
 import numpy as np
@@ -17,7 +16,7 @@ import pytest
 from occ_forecast_ros.convert.forms import rewrite_bag, voxel_thin
 from occ_forecast_ros.io.bags import BagReader
 
-from helpers.processes import REPO
+from helpers.processes import REPO, load_tool
 
 HELDOUT = REPO / "bags" / "sim_heldout.mcap"
 
@@ -48,15 +47,8 @@ def test_keyframes_thinned_and_base_link_at_the_lidar(tmp_path):
         rewrite_bag(HELDOUT, tmp_path / "none.mcap", cloud_every=0)
 
 
-def load_tool():
-    spec = importlib.util.spec_from_file_location("real_forms", REPO / "tools" / "real_forms.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_every_form_scored_and_a_worse_candidate_stopped(shared_data, tmp_path, capsys):
-    tool = load_tool()
+    tool = load_tool("real_forms")
     out = tmp_path / "forms"
     # The 2 Hz checkpoint only (its forms cost a third of the 10 Hz ones); `make real-forms`
     # scores both.

@@ -70,3 +70,13 @@ def rss_mb(pid: int) -> float:
 
 def read_json(path: Path) -> dict:
     return json.loads(path.read_text())
+
+
+def load_tool(name: str):
+    """Import tools/<name>.py (a script, not a package module) as a module."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, REPO / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
