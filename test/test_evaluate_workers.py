@@ -129,3 +129,25 @@ def test_expected_samples_is_near_the_count(bag):
     estimate = expected_samples(samples[0], [frames.reader], 1, 0)
     assert abs(estimate - len(samples)) <= 2, (estimate, len(samples))
     assert expected_samples(samples[0], [frames.reader], 1, 3) == 3  # --max-samples caps it
+
+
+def test_workers_read_no_bag(bag, model, tmp_path):
+    """A worker gets each sample with its ground truth: the bag may be gone by then."""
+    import shutil
+
+    from occ_forecast_ros.evaluation.groundtruth import ground_truth_of
+    from occ_forecast_ros.evaluation.workers import WorkerSetup, score_in_workers
+
+    copy = tmp_path / "copy.mcap"
+    shutil.copy(bag, copy)
+    truth = ground_truth_of(copy)
+    samples = list(bag_samples(frames_from_bag(copy, grid=SMALL.grid), SMALL, "gt", 1))[:2]
+    window = truth.window(samples[0].output_stamps_ns)
+    assert sorted(window.frames) == sorted(int(s) for s in samples[0].output_stamps_ns)
+    assert np.array_equal(window.future_occupancy(samples[0], SMALL.grid),
+                          truth.future_occupancy(samples[0], SMALL.grid))
+    copy.unlink()
+    setup = WorkerSetup(SMALL, WorkerSetup.pack_model(model), "fp32", "median", "carve", True,
+                        "paper", False, tmp_path / "out", 0)
+    scores = list(score_in_workers(((s, truth) for s in samples), setup, 2))
+    assert [s.occupancy.samples for s in scores] == [1, 1]  # scored against the truth

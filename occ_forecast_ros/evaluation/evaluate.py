@@ -186,7 +186,7 @@ def evaluate(bags: Sequence[str | Path], config: Config, out_dir: str | Path,
         setup = WorkerSetup(config, WorkerSetup.pack_model(model),
                             engine.precision if engine is not None else "fp32", depth_estimate,
                             free_space, past_returns, protocol, breakdown, out_dir, n_plots)
-        for sample_scores in score_in_workers(((bag, sample) for bag, _, sample in samples),
+        for sample_scores in score_in_workers(((sample, truth) for _, truth, sample in samples),
                                               setup, plan.processes):
             scores.merge(sample_scores)
             n_done += 1

@@ -124,6 +124,22 @@ class GroundTruth:
                                    f"{int(stamp_ns)} (nearest {int(self._stamps[i])})")
         return self.static + self.frames[int(self._stamps[i])]
 
+    def window(self, stamps_ns: Iterable[int]) -> "GroundTruth":
+        """
+        The static solids and the moving ones of the frames nearest ``stamps_ns``.
+
+        What one sample's scoring reads, and all an evaluation worker is sent with the
+        sample (evaluation/workers.py), so that no worker opens the bag again.
+        """
+        frames: dict[int, list[Solid]] = {}
+        for stamp in stamps_ns:
+            if len(self._stamps) == 0:
+                break
+            nearest = int(self._stamps[int(np.argmin(np.abs(self._stamps - int(stamp))))])
+            if abs(nearest - int(stamp)) <= self.tolerance_ns:  # else solids_at raises there
+                frames[nearest] = self.frames[nearest]
+        return GroundTruth(self.static, frames, self.tolerance_ns, self.name)
+
     def occupancy(self, stamp_ns: int, T_world_ref: np.ndarray, grid: GridConfig) -> np.ndarray:
         """
         Return bool [Z, Y, X]: the voxels of `grid` overlapping a solid.

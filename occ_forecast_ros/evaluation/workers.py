@@ -170,7 +170,7 @@ class WorkerSetup:
         return buffer.getvalue()
 
 
-_WORKER: dict[str, Any] = {}  # in a worker: its setup, methods, method names, truth per bag
+_WORKER: dict[str, Any] = {}  # in a worker: its setup and methods
 
 
 def _start_worker(setup: WorkerSetup) -> None:
@@ -193,31 +193,34 @@ def _start_worker(setup: WorkerSetup) -> None:
     engine = TorchEngine(model, setup.precision) if model is not None else None
     methods = predictors_for(setup.config, model, "cpu", setup.depth_estimate,
                              setup.free_space, setup.past_returns, engine)
-    _WORKER.update(setup=setup, methods=methods, truth={})
+    _WORKER.update(setup=setup, methods=methods)
 
 
-def _score_one(bag: Path, index: int, sample: Any):
-    """Score one sample in a worker; returns its Scores."""
-    from .groundtruth import ground_truth_of
+def _score_one(index: int, sample: Any, truth: Any):
+    """
+    Score one sample in a worker; returns its Scores.
+
+    ``truth``: the part of the bag's GroundTruth the sample reads (GroundTruth.window),
+    or None for a real log: the worker never opens the bag itself.
+    """
     from .scoring import Scores, score_sample
 
     setup: WorkerSetup = _WORKER["setup"]
     methods = _WORKER["methods"]
-    truth = _WORKER["truth"]
-    if bag not in truth:
-        truth.clear()  # one bag's at a time: the samples come bag by bag
-        truth[bag] = ground_truth_of(bag)
     scores = Scores.new(setup.config, [m.name for m in methods], setup.protocol,
                         setup.breakdown)
-    score_sample(sample, index, methods, scores, truth[bag], setup.config, setup.out_dir,
+    score_sample(sample, index, methods, scores, truth, setup.config, setup.out_dir,
                  setup.n_plots)
     return scores
 
 
-def score_in_workers(samples: Iterable[tuple[Path, Any]], setup: WorkerSetup,
+def score_in_workers(samples: Iterable[tuple[Any, Any]], setup: WorkerSetup,
                      workers: int) -> Iterator[Any]:
     """
-    Score ``samples`` ((bag, Sample) pairs, in order) in ``workers`` processes.
+    Score ``samples`` ((Sample, GroundTruth or None) pairs, in order) in ``workers`` processes.
+
+    Each sample goes with the ground truth of its own stamps (GroundTruth.window), so a
+    worker reads nothing from the bags.
 
     Yields each sample's Scores in the samples' order. At most two samples per worker
     are in flight, so a long log is never held in memory. A worker's error is raised
@@ -227,8 +230,9 @@ def score_in_workers(samples: Iterable[tuple[Path, Any]], setup: WorkerSetup,
     with ProcessPoolExecutor(workers, mp_context=get_context("spawn"),
                              initializer=_start_worker, initargs=(setup,)) as pool:
         try:
-            for index, (bag, sample) in enumerate(samples):
-                pending.append(pool.submit(_score_one, bag, index, sample))
+            for index, (sample, truth) in enumerate(samples):
+                window = None if truth is None else truth.window(sample.output_stamps_ns)
+                pending.append(pool.submit(_score_one, index, sample, window))
                 while len(pending) >= 2 * workers:
                     yield pending.popleft().result()
             while pending:
