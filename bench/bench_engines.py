@@ -41,7 +41,7 @@ import torch  # noqa: E402
 
 from occ_forecast_ros.core import engines, int8_cache  # noqa: E402
 from occ_forecast_ros.core.samples import frames_from_bag, samples_from_frames  # noqa: E402
-from occ_forecast_ros.evaluation.metrics import MetricAccumulator  # noqa: E402
+from occ_forecast_ros.evaluation.accumulator import MetricAccumulator  # noqa: E402
 from occ_forecast_ros.evaluation.predictors import ModelPredictor, score_depths  # noqa: E402
 from occ_forecast_ros.learning.checkpoint import load_checkpoint  # noqa: E402
 from occ_forecast_ros.learning.model import prepare_for_inference  # noqa: E402

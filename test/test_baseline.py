@@ -14,7 +14,8 @@ from occ_forecast_ros.config import PRESETS, Config, GridConfig, HorizonConfig
 from occ_forecast_ros.convert.kitti import (convert_kitti, lidar_poses, read_calib_tr, read_poses,
                                             read_scan, read_times)
 from occ_forecast_ros.io.frames import Frame, Sample
-from occ_forecast_ros.evaluation.metrics import MetricAccumulator, near_field_errors
+from occ_forecast_ros.evaluation.accumulator import MetricAccumulator
+from occ_forecast_ros.evaluation.metrics import near_field_errors
 from occ_forecast_ros.core.rays import points_along_rays
 from occ_forecast_ros.core.render import OCCUPIED_SIGMA, render
 from occ_forecast_ros.core.render.reference import render_reference

@@ -30,7 +30,7 @@ import pytest
 from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.config import preset
 from occ_forecast_ros.evaluation.breakdown import GROUPINGS, Breakdown
-from occ_forecast_ros.evaluation.metrics import MetricAccumulator
+from occ_forecast_ros.evaluation.accumulator import MetricAccumulator
 from occ_forecast_ros.core.rays import points_along_rays
 
 REPO = Path(__file__).resolve().parents[1]

@@ -19,7 +19,7 @@ from helpers.configs import tiny_config
 from occ_forecast_ros.cli import main as cli_main
 from occ_forecast_ros.core import engines, int8_cache
 from occ_forecast_ros.core.samples import frames_from_bag, samples_from_frames
-from occ_forecast_ros.evaluation.metrics import MetricAccumulator
+from occ_forecast_ros.evaluation.accumulator import MetricAccumulator
 from occ_forecast_ros.evaluation.predictors import ModelPredictor, score_depths
 from occ_forecast_ros.learning.checkpoint import load_checkpoint
 from occ_forecast_ros.learning.model import OccupancyNet, prepare_for_inference

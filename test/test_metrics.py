@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from occ_forecast_ros.config import GridConfig
-from occ_forecast_ros.evaluation.metrics import (MetricAccumulator, chamfer_distance,
-                                                 chamfer_near_field, clamp_rays, escaped_rays,
-                                                 format_table, inside_volume, near_field_errors,
-                                                 paper_clamp, time_key, volume_bounds)
+from occ_forecast_ros.evaluation.accumulator import MetricAccumulator, format_table, time_key
+from occ_forecast_ros.evaluation.metrics import (chamfer_distance, chamfer_near_field, clamp_rays,
+                                                 escaped_rays, inside_volume, near_field_errors,
+                                                 paper_clamp, volume_bounds)
 
 LO = np.array([0.0, 0.0, 0.0])
 HI = np.array([10.0, 10.0, 10.0])

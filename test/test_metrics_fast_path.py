@@ -13,10 +13,10 @@ from scipy.spatial import cKDTree
 
 from occ_forecast_ros.evaluation import metrics
 from occ_forecast_ros.evaluation.baseline import nearest_angle_ranges
+from occ_forecast_ros.evaluation.accumulator import MetricAccumulator, json_safe
 from occ_forecast_ros.evaluation.metrics import (NEAR_FIELD_MARGIN_M, PAPER_BOX_TOLERANCE_M,
-                                                 MetricAccumulator, chamfer_distance,
-                                                 chamfer_near_field, clamp_rays, inside_volume,
-                                                 json_safe, paper_clamp)
+                                                 chamfer_distance, chamfer_near_field, clamp_rays,
+                                                 inside_volume, paper_clamp)
 
 LO = np.array([-10.0, -8.0, -2.0])
 HI = np.array([10.0, 8.0, 3.0])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from occ_forecast_ros.config import GridConfig
-from occ_forecast_ros.evaluation.metrics import MetricAccumulator
+from occ_forecast_ros.evaluation.accumulator import MetricAccumulator
 from occ_forecast_ros.core.rays import points_along_rays
 from occ_forecast_ros.evaluation.surface_fit import default_resolution, depths_from_points
 

@@ -3,7 +3,7 @@
 
 A query ray belongs to the class of what its real return hit (io/labels.py: pedestrian,
 vehicle, all movable foreground, background; unlabelled rays counted apart, never
-dropped). For every class and method, one ``metrics.MetricAccumulator`` (the same
+dropped). For every class and method, one ``accumulator.MetricAccumulator`` (the same
 protocol as the main table) is fed through ``predictors.score_depths`` with only that
 class's rays of the sample: under the paper protocol a frame's figure is the sum over
 its rays of the class divided by their number, and a frame without a ray of the class
@@ -44,7 +44,7 @@ from ..io.frames import Sample
 from ..io.labels import (BACKGROUND, CLASS_FIELD, CLASSES, SIMULATOR, LabelError, class_mask)
 from ..io.transforms import transform_points
 from .groundtruth import CUBE, GroundTruth, Solid
-from .metrics import MetricAccumulator, format_table
+from .accumulator import MetricAccumulator, format_table
 from .predictors import score_depths
 
 __all__ = ["ClassScores", "LabelSource", "label_source", "labels_from_solids",

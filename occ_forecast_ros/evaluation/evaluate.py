@@ -10,7 +10,7 @@ For every sample of the bags, each method (predictors.py: the model, the model k
 sharp by the past returns, the paper's nearest-angle ray tracing, the voxel ray
 tracing) gives a depth along every future
 query ray (origin = the sensor at the future time, end = the real return), and one
-``metrics.MetricAccumulator`` per method scores P = O + depth * direction: near-field
+``accumulator.MetricAccumulator`` per method scores P = O + depth * direction: near-field
 L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
 ``--protocol paper`` (default: the authors' averaging) or ``pooled``. Outputs:
 
@@ -19,7 +19,7 @@ L1, AbsRel, near-field and vanilla Chamfer, escaped rays, per horizon, under
   "voxel_ray_tracing": {...}, plus "occupancy" (IoU/AP per horizon) when the bag carries
   ground truth, and the run's settings ("protocol", "poses", ...) with, under "logs",
   each bag's pose source and LiDAR height above the road (core/samples.LogFrames);
-* DIR/metrics.md: the Markdown table (metrics.format_table), also printed;
+* DIR/metrics.md: the Markdown table (accumulator.format_table), also printed;
 * DIR/bev_<i>.png (forecast occupancy per horizon beside the real future scan) and
   DIR/cloud_<i>.png (rendered future cloud beside the real one) for a few samples;
 * with ``--forecasts`` (forecasts.py): each forecast's figures under its name, beside
@@ -55,7 +55,8 @@ from ..core.samples import (DatasetError, LogFrames, LogOptions,
                             samples_from_frames)
 from ..io.frames import Frame, Sample
 from .groundtruth import ground_truth_of
-from .metrics import METRIC_NAMES, PROTOCOLS, format_table, json_safe
+from .accumulator import format_table, json_safe
+from .metrics import METRIC_NAMES, PROTOCOLS
 from .occupancy_metrics import format_occupancy_table
 from .classes import format_class_tables
 from .scoring import Scores, score_sample

@@ -27,7 +27,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .metrics import time_key
+from .accumulator import time_key
 
 __all__ = ["average_precision", "iou_counts", "OccupancyAccumulator", "REGIONS",
            "format_occupancy_table"]

@@ -3,7 +3,7 @@ Predictors: every method that `evaluate`, training validation and `make demo` sc
 
 A predictor turns a Sample into a depth along each of its future query rays (origin =
 the future sensor origin, direction = towards the real return); ``score_depths`` turns
-the depths into predicted points and feeds them to ``metrics.MetricAccumulator``, the
+the depths into predicted points and feeds them to ``accumulator.MetricAccumulator``, the
 one accumulator of every figure. Grid methods also give an occupancy probability grid,
 which the occupancy metrics and the BEV pictures use.
 
@@ -32,7 +32,7 @@ from ..core.batch import collate_samples
 from ..core.engines import Engine, TorchEngine
 from ..core.free_space import carve, check_free_space, seen_by_newest_sweep
 from ..io.frames import Sample
-from .metrics import MetricAccumulator
+from .accumulator import MetricAccumulator
 from ..core.past_returns import PastReturnRule, consistent_past_surface, nearest_angle_returns
 from ..core.rays import as_points, frame_rows, point_at_depth, unit_rows
 from ..core.render import (MEDIAN_EARLY_STOP_EPS, check_depth_estimate, occupancy_probability,
@@ -299,5 +299,5 @@ def predictors_for(config: Config, model: torch.nn.Module | None = None,
 
 
 def labelled(summaries: Mapping[str, dict]) -> dict[str, dict]:
-    """{table label: summary} of {method name: summary}, for metrics.format_table."""
+    """{table label: summary} of {method name: summary}, for accumulator.format_table."""
     return {METHOD_LABELS.get(name, name): s for name, s in summaries.items()}

@@ -21,7 +21,7 @@ from ..core.render import ray_visibility
 from ..io.frames import Sample
 from .breakdown import Breakdown, plot_breakdown
 from .classes import ClassScores
-from .metrics import MetricAccumulator
+from .accumulator import MetricAccumulator
 from .occupancy_metrics import OccupancyAccumulator
 from .plots import plot_bev_forecast, plot_rendered_vs_real
 from .predictors import (METHOD_LABELS, PastReturnsPredictor, Prediction, Predictor,

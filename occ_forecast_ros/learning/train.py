@@ -52,7 +52,7 @@ from ..core.samples import DatasetError, LogOptions
 from .dataset import BagSampleStream, ConcatSamples, load_samples, ray_rng, split_by_time
 from ..device import resolve_device
 from ..io.frames import Sample
-from ..evaluation.metrics import MetricAccumulator, time_key
+from ..evaluation.accumulator import MetricAccumulator, time_key
 from .model import OccupancyNet
 from ..evaluation.plots import plot_training_curves
 from ..evaluation.predictors import score_depths
@@ -179,7 +179,7 @@ def validate(model: torch.nn.Module, samples: Sequence[Sample], config: Config,
     """
     Return the validation loss and near-field L1/AbsRel per horizon over all rays of `samples`.
 
-    Under the paper protocol (metrics.MetricAccumulator without the Chamfer distances:
+    Under the paper protocol (accumulator.MetricAccumulator without the Chamfer distances:
     a k-d tree per frame would make every epoch's validation several times slower).
     """
     was_training = model.training

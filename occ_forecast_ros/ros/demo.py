@@ -13,7 +13,7 @@
    future ray, the depth of the surface through the published points seen from the
    real future sensor origin (surface_fit.depths_from_points, the paper's way of
    scoring point-cloud forecasts), then near-field L1 / AbsRel and Chamfer
-   (metrics.MetricAccumulator). The node renders from its own constant-velocity pose
+   (accumulator.MetricAccumulator). The node renders from its own constant-velocity pose
    extrapolation; the real rays start at the true future poses.
 3. Writes <out>/report.md (metrics, latency p50/p95 input stamp -> delivery, forecasts/s,
    dropped frames, memory), metrics.json, and PNGs: per horizon the published BEV grid
@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import OccForecastError
 from ..config import Config
-from ..evaluation.metrics import MetricAccumulator, format_table
+from ..evaluation.accumulator import MetricAccumulator, format_table
 from ..evaluation.plots import plot_rendered_vs_real
 from .params import default_checkpoint, source_root
 from .session import run_session
