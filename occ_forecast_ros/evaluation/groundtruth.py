@@ -126,7 +126,7 @@ class GroundTruth:
 
     def window(self, stamps_ns: Iterable[int]) -> "GroundTruth":
         """
-        The static solids and the moving ones of the frames nearest ``stamps_ns``.
+        Return the static solids and the moving ones of the frames nearest ``stamps_ns``.
 
         What one sample's scoring reads, and all an evaluation worker is sent with the
         sample (evaluation/workers.py), so that no worker opens the bag again.

@@ -84,7 +84,6 @@ NEAR_FIELD_MARGIN_M = 1e-3
 METRIC_NAMES = ("l1", "absrel", "chamfer_near_field", "chamfer")
 
 
-
 def volume_bounds(grid: Any) -> tuple[np.ndarray, np.ndarray]:
     """
     (lower (3,), upper (3,)) float64 of the evaluation volume, x, y, z in metres.
@@ -628,7 +627,7 @@ def _finite_points(name: str, pts: np.ndarray) -> np.ndarray:
 def real_rays(t_index: np.ndarray, origins: np.ndarray, gt_ends: np.ndarray, grid: Any,
               protocol: str) -> _RealRays:
     """
-    The real rays' side of every score of a sample's query rays (clamped, per frame).
+    Return the real rays' side of every score of a sample's query rays (clamped, per frame).
 
     The same for each method scored on the same rays: the last set is kept and shared.
     """
@@ -637,11 +636,10 @@ def real_rays(t_index: np.ndarray, origins: np.ndarray, gt_ends: np.ndarray, gri
 
 def frame_chamfer(pred_k: np.ndarray, gt_k: np.ndarray, grid: Any) -> tuple[float, float]:
     """
-    Both Chamfer distances of one frame, (all points, near field), NaN where undefined.
+    Return both Chamfer distances of one frame (all points, near field); NaN: undefined.
 
     The figures of chamfer_distance and chamfer_near_field, with the real cloud's k-d tree
     kept for the next method scored on the same frame and the near field from the same
     queries.
     """
     return _REAL_CLOUDS.chamfer(pred_k, gt_k, grid)
-
