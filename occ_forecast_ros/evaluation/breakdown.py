@@ -49,8 +49,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .accumulator import json_safe
 from .metrics import (NEAR_FIELD_MARGIN_M, MIN_RAY_LENGTH_M, clamp_rays, escaped_rays,
-                      inside_volume, json_safe, paper_ray_errors, volume_bounds)
+                      inside_volume, paper_ray_errors, volume_bounds)
 from .plots import plot_ray_errors_bev, plot_scanline
 from ..core.rays import points_along_rays, unit_rows
 
