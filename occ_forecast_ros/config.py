@@ -324,6 +324,11 @@ class TrainConfig:
     weight_decay: float = 0.0
     num_workers: int = 0
     seed: int = 0
+    # Density augmentation (core/thinning.thin_inputs): this share of the training samples
+    # has every input sweep voxel-filtered, at a cube edge drawn log-uniformly from
+    # thin_edge_m, as SLAM keyframes are; 0 = off (the paper's training).
+    thin_inputs: float = 0.0
+    thin_edge_m: tuple[float, float] = (0.2, 0.8)
 
     @property
     def final_learning_rate(self) -> float:
@@ -341,6 +346,13 @@ class TrainConfig:
         _check_range("train.weight_decay", self.weight_decay, 0.0, 1.0)
         _check_int("train.num_workers", self.num_workers, 0, 64)
         _check_int("train.seed", self.seed, 0, 2**31 - 1)
+        _check_range("train.thin_inputs", self.thin_inputs, 0.0, 1.0)
+        if len(self.thin_edge_m) != 2:
+            raise ConfigError(f"train.thin_edge_m = {self.thin_edge_m!r} must be [min, max]")
+        lo, hi = (float(v) for v in self.thin_edge_m)
+        _check_range("train.thin_edge_m[0]", lo, 0.0, 10.0, low_open=True)
+        _check_range("train.thin_edge_m[1]", hi, lo, 10.0)
+        object.__setattr__(self, "thin_edge_m", (lo, hi))
 
 
 @dataclass(frozen=True)

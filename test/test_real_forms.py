@@ -13,7 +13,8 @@ import json
 import numpy as np
 import pytest
 
-from occ_forecast_ros.convert.forms import rewrite_bag, voxel_thin
+from occ_forecast_ros.convert.forms import rewrite_bag
+from occ_forecast_ros.core.thinning import voxel_thin
 from occ_forecast_ros.io.bags import BagReader
 
 from helpers.processes import REPO, load_tool

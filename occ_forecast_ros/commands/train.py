@@ -28,6 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rays-per-sample", type=int, default=None,
                         help="override train.rays_per_sample (0 = all future rays)")
     parser.add_argument("--seed", type=int, default=None, help="override train.seed")
+    parser.add_argument("--thin-inputs", type=float, default=None, metavar="SHARE",
+                        help="override train.thin_inputs: this share of the training samples "
+                             "has its input sweeps voxel-filtered (density augmentation)")
     parser.add_argument("--stride", type=int, default=1, help="use every N-th sample window")
     parser.add_argument("--stream", action="store_true",
                         help="decode bags while training (bounded memory) instead of caching "
@@ -74,6 +77,7 @@ def config_from_args(args: argparse.Namespace):
     overrides = {k: v for k, v in {
         "loss": args.loss, "epochs": args.epochs, "batch_size": args.batch_size,
         "learning_rate": args.lr, "rays_per_sample": args.rays_per_sample, "seed": args.seed,
+        "thin_inputs": args.thin_inputs,
     }.items() if v is not None}
     if overrides:
         train_dict = {**config.to_dict()["train"], **overrides}

@@ -30,6 +30,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
+from ..core.thinning import voxel_thin
 from ..io.bags import (CLOUD_TYPE, ODOM_TYPE, TF_STATIC_TOPIC, TF_TOPIC, TF_TYPE, BagReader,
                        BagWriter, odometry_msg, tf_msg)
 from ..io.pointcloud2 import read_points, stamp_to_ns, to_rosbags_cloud
@@ -40,40 +41,6 @@ def rotation_z(yaw_rad: float) -> np.ndarray:
     """(4, 4) a rotation by yaw_rad about z."""
     c, s = np.cos(yaw_rad), np.sin(yaw_rad)
     return make_transform(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
-
-
-def voxel_thin(points: np.ndarray, target: int) -> np.ndarray:
-    """
-    Return the indices of about ``target`` returns, one per occupied cube (a voxel filter).
-
-    The cube's edge is searched per cloud (bisection on its logarithm) so that the number
-    of occupied cubes comes within 5 % of target; the first return of each cube is kept,
-    in the cloud's order. A cloud of no more than target returns is kept whole.
-    """
-    pts = np.asarray(points, np.float64).reshape(-1, 3)
-    if len(pts) <= target:
-        return np.arange(len(pts))
-
-    def firsts(edge: float) -> np.ndarray:
-        ijk = np.floor(pts / edge).astype(np.int64)
-        ijk -= ijk.min(axis=0)
-        span = ijk.max(axis=0) + 1
-        key = (ijk[:, 0] * span[1] + ijk[:, 1]) * span[2] + ijk[:, 2]  # one integer per cube
-        _, first = np.unique(key, return_index=True)
-        return np.sort(first)
-
-    lo, hi = np.log(0.01), np.log(10.0)
-    best = firsts(np.exp(hi))
-    for _ in range(30):
-        mid = 0.5 * (lo + hi)
-        kept = firsts(np.exp(mid))
-        if abs(len(kept) - target) <= 0.05 * target:
-            return kept
-        if len(kept) > target:
-            lo = mid
-        else:
-            hi, best = mid, kept
-    return best
 
 
 def rewrite_bag(src: str | Path, dst: str | Path, *, cloud_every: int = 1,

@@ -49,6 +49,7 @@ from ..choices import AMP_MODES
 from ..config import Config, ConfigError, TrainConfig
 from ..core.batch import Batch, collate_samples
 from ..core.samples import DatasetError, LogOptions
+from ..core.thinning import thin_inputs
 from .dataset import BagSampleStream, ConcatSamples, load_samples, ray_rng, split_by_time
 from ..device import resolve_device
 from ..io.frames import Sample
@@ -345,7 +346,7 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
                         opts.progress and info.is_main)
         for chunk in bar:
             t0 = time.perf_counter()
-            samples = [s for _, s in chunk]
+            samples = [thinned(s, tc, epoch, index) for index, s in chunk]
             # One generator per (epoch, sample): the ray subset never depends on order.
             rng = ray_rng(tc.seed, epoch, chunk[0][0])
             batch = collate_samples(samples, config, device, tc.rays_per_sample, rng)
@@ -405,6 +406,23 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
             dist.barrier()
     return TrainResult(model=model, history=history, val_history=val_history,
                        step=step, epoch=epoch)
+
+
+def thinned(sample: Sample, tc: TrainConfig, epoch: int, index: int) -> Sample:
+    """
+    Return the training sample, its input sweeps voxel-filtered for ``tc.thin_inputs`` of them.
+
+    The density augmentation (core/thinning.thin_inputs): whether a sample is thinned,
+    and at which cube edge (log-uniform in ``tc.thin_edge_m``), is drawn from its own
+    generator of (seed, epoch, sample), so a resumed run thins the same samples.
+    """
+    if tc.thin_inputs <= 0:
+        return sample
+    rng = np.random.default_rng([tc.seed, epoch, index, 1])
+    if rng.random() >= tc.thin_inputs:
+        return sample
+    lo, hi = np.log(tc.thin_edge_m[0]), np.log(tc.thin_edge_m[1])
+    return thin_inputs(sample, float(np.exp(rng.uniform(lo, hi))))
 
 
 def initial_weights(path: str | Path, config: Config) -> dict[str, torch.Tensor]:
