@@ -539,6 +539,30 @@ def test_self_check_scores_past_forecasts_against_the_arriving_sweep(model_wall)
     assert s["ratio"] > 5.0 and s["last_check_ms"] > 0
 
 
+def test_self_check_yields_to_a_busy_forecaster_once_a_second():
+    """
+    While the next forecast computes or waits, one check per second of sensor time runs.
+
+    Every 0.1 s sweep has a forecast due (horizon 0.1 s); with ``busy`` the first is
+    scored, the next nine are dropped and counted, the one a second later is scored and
+    the one after it dropped; not busy, every one is scored.
+    """
+    config = tiny_config(n_in=2, n_out=1)
+    busy = Forecaster(WallModel(config, 6.0), config, self_check_rays=200, free_space="keep")
+    idle = Forecaster(WallModel(config, 6.0), config, self_check_rays=200, free_space="keep")
+    for k in range(14):
+        x = 0.2 * k
+        for fc, loaded in ((busy, True), (idle, False)):
+            fc.add_frame(frame(0.1 * k, x=x, points=wall_scan(x, seed=k, n=600)))
+            fc.run_self_check(busy=loaded)
+            if k >= 1:
+                fc.forecast()
+    assert idle.self_check.summary()["checks"] == 12
+    assert idle.self_check.summary()["skipped"] == 0
+    s = busy.self_check.summary()
+    assert (s["checks"], s["skipped"]) == (2, 10), s
+
+
 def test_self_check_has_nothing_to_say_before_a_forecast_comes_due():
     config = tiny_config(n_in=2, n_out=2)
     fc = Forecaster(WallModel(config, 6.0), config, self_check_rays=100, free_space="keep")

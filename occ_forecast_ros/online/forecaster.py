@@ -524,18 +524,19 @@ class Forecaster:
             if fit is not None:
                 self._road_up.add(frame.stamp_ns, fit.normal_sensor, frame.T_world_sensor)
 
-    def run_self_check(self):
+    def run_self_check(self, busy: bool = False):
         """
         Score the waiting forecast whose horizon is the newest frame's stamp.
 
-        See self_check.SelfCheck.check; None when off or nothing matches. Call it after a
-        forecast is out, so that its cost stays off the forecast's latency.
+        See self_check.SelfCheck.check (``busy``: the next forecast is computing or waits);
+        None when off or nothing matches. Call it after a forecast is out, so that its cost
+        stays off the forecast's latency.
         """
         if self.self_check is None:
             return None
         with self._lock:
             newest = self._history[-1] if self._history else None
-        return None if newest is None else self.self_check.check(newest)
+        return None if newest is None else self.self_check.check(newest, busy)
 
     def due(self, stamp_ns: int) -> bool:
         """Whether a forecast at this stamp keeps to the cadence (forecast_period_s)."""

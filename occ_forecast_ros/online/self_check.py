@@ -37,12 +37,16 @@ from ..core.render import render
 from ..core.samples import remove_ego
 from ..io.transforms import invert, transform_points
 
-__all__ = ["SelfCheck", "CheckResult", "MAX_PAST_POINTS"]
+__all__ = ["SelfCheck", "CheckResult", "MAX_PAST_POINTS", "BUSY_PERIOD_S"]
 
 #: The past returns a check's baseline searches, evenly thinned to at most this many: on
 #: the real HDL-64E drive (5 sweeps, 600k returns) 200k move its near-field L1 by 0.005 m
 #: (0.4 %; the checks scatter by 0.13 m) and cost 24 ms a check instead of 72.
 MAX_PAST_POINTS = 200_000
+#: Under load (the next forecast computing or waiting), at most one check per this much
+#: sensor time: on a dense LiDAR the checks, up to 6 a second at 24 ms each, took the cores
+#: the forecasts needed (BENCHMARKS.md "Dense LiDARs").
+BUSY_PERIOD_S = 1.0
 
 
 @dataclass
@@ -101,6 +105,8 @@ class SelfCheck:
         self._waiting: deque[_Waiting] = deque(maxlen=max_waiting)
         self._results: deque[CheckResult] = deque(maxlen=window)
         self._checks = 0
+        self._skipped = 0
+        self._last_checked_ns: int | None = None  # the sweep stamp of the newest check
         self._last_ms = float("nan")
         self._lock = threading.Lock()
 
@@ -133,11 +139,15 @@ class SelfCheck:
         with self._lock:
             self._waiting.clear()
 
-    def check(self, frame: Frame) -> CheckResult | None:
+    def check(self, frame: Frame, busy: bool = False) -> CheckResult | None:
         """
         Score the waiting forecast whose horizon is ``frame``'s stamp, once.
 
-        The stamp matches within the horizon's tolerance; None when none is.
+        The stamp matches within the horizon's tolerance; None when none is. ``busy``: the
+        next forecast is being computed or waits, so this check would take cores from it;
+        then a check runs only when the last one is ``BUSY_PERIOD_S`` of sensor time old,
+        and the matching forecast is dropped otherwise (counted as skipped): under load
+        the diagnostic yields to the forecasts, and still reports once a second.
         """
         stamp = int(frame.stamp_ns)
         with self._lock:
@@ -148,6 +158,10 @@ class SelfCheck:
                          if abs(w.horizon_stamp_ns - stamp) <= self.tolerance_ns), None)
             if item is not None:
                 self._waiting.remove(item)  # scored once
+                last = self._last_checked_ns
+                if busy and last is not None and 0 <= stamp - last < BUSY_PERIOD_S * 1e9:
+                    self._skipped += 1
+                    item = None
         if item is None:
             return None
         t_start = time.perf_counter()
@@ -156,6 +170,7 @@ class SelfCheck:
             with self._lock:
                 self._results.append(result)
                 self._checks += 1
+                self._last_checked_ns = stamp
                 self._last_ms = (time.perf_counter() - t_start) * 1e3
         return result
 
@@ -193,19 +208,21 @@ class SelfCheck:
         """
         Return the running means over the window.
 
-        The keys: checks (in all), window, horizon_s (mean), model_l1, baseline_l1 (metres),
+        The keys: checks (in all), skipped (forecasts left unchecked while the forecaster
+        was busy, ``check``), window, horizon_s (mean), model_l1, baseline_l1 (metres),
         ratio = model_l1 / baseline_l1 (NaN before the first check) and last_check_ms (the
         newest check's cost).
         """
         with self._lock:
             results = list(self._results)
-            checks, last_ms = self._checks, self._last_ms
+            checks, skipped, last_ms = self._checks, self._skipped, self._last_ms
         if not results:
-            return {"checks": checks, "window": 0, "horizon_s": np.nan, "model_l1": np.nan,
-                    "baseline_l1": np.nan, "ratio": np.nan, "last_check_ms": last_ms}
+            return {"checks": checks, "skipped": skipped, "window": 0, "horizon_s": np.nan,
+                    "model_l1": np.nan, "baseline_l1": np.nan, "ratio": np.nan,
+                    "last_check_ms": last_ms}
         model = float(np.mean([r.model_l1 for r in results]))
         baseline = float(np.mean([r.baseline_l1 for r in results]))
-        return {"checks": checks, "window": len(results),
+        return {"checks": checks, "skipped": skipped, "window": len(results),
                 "horizon_s": float(np.mean([r.horizon_s for r in results])),
                 "model_l1": model, "baseline_l1": baseline,
                 "ratio": model / baseline if baseline > 0 else np.nan, "last_check_ms": last_ms}

@@ -48,3 +48,8 @@ class LatestMailbox(Generic[T]):
     @property
     def closed(self) -> bool:
         return self._closed
+
+    @property
+    def pending(self) -> bool:
+        """Whether an item waits to be taken."""
+        return self._full

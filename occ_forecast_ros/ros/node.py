@@ -150,6 +150,7 @@ class ForecasterNode(LifecycleNode):
         self._active: list = []  # what activate creates and deactivate destroys
         self._worker: threading.Thread | None = None
         self._publisher: threading.Thread | None = None
+        self._forecasting = threading.Event()  # the worker is inside Forecaster.forecast
         # Forecasts from the inference worker to the publishing one: one waits at most
         # while one is published (put blocks beyond that), so none is lost or reordered.
         self._outbox: queue.Queue = queue.Queue(maxsize=1)
@@ -514,6 +515,7 @@ class ForecasterNode(LifecycleNode):
                 self.stats.outputs_unheard(["all"])
                 self.stats.waiting("no subscriber to any forecast output")
                 continue
+            self._forecasting.set()
             try:
                 fc = forecaster.forecast(stamp, render_future="future_points" in listened,
                                          visibility=bool(listened & {"bev", "horizon"}))
@@ -527,6 +529,8 @@ class ForecasterNode(LifecycleNode):
                     f"forecast at {stamp} ns failed: {type(exc).__name__}: {exc}",
                     throttle_duration_sec=THROTTLE_S)
                 continue
+            finally:
+                self._forecasting.clear()
             self.stats.outputs_unheard(set(FORECAST_OUTPUTS) - listened)
             self._report_mount(forecaster.mount, forecaster.road_fraction)
             self._report_orientation(forecaster.orientation)
@@ -554,7 +558,9 @@ class ForecasterNode(LifecycleNode):
                 self.get_logger().error(f"publishing the forecast at {fc.stamp_ns} ns failed: "
                                         f"{exc}", throttle_duration_sec=THROTTLE_S)
             try:  # after publishing: the self-check's cost stays off the latency
-                self.forecaster.run_self_check()
+                # and, while the next forecast computes or waits, it yields to it
+                busy = self._forecasting.is_set() or self.mailbox.pending
+                self.forecaster.run_self_check(busy=busy)
             except Exception as exc:  # a diagnostic must never stop the forecasts
                 self.get_logger().error(f"self-check at {fc.stamp_ns} ns failed: {exc}",
                                         throttle_duration_sec=THROTTLE_S)
