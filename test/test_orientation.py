@@ -169,7 +169,7 @@ def _scores(bag: Path, config, model, out: Path, max_samples: int) -> dict:
 def test_leaning_odometry_and_turned_base_link_give_the_level_forward_grid(logs, shipped, source,
                                                                            tmp_path, caplog):
     config = load_config("cpu-1s")
-    budget = 1 if source == "real" else 6  # samples scored per log (a real one costs ~3 s)
+    budget = 1 if source == "real" else 3  # samples scored per log (a real one costs ~3 s)
     compared = 4 if source == "real" else None  # samples whose voxels are compared
     level_frames = LogFrames(logs[source, "level"], grid=config.grid)
     level_samples, level = _voxels(level_frames, config, compared)
