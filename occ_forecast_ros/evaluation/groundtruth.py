@@ -109,34 +109,39 @@ class GroundTruth:
     def stamps_ns(self) -> np.ndarray:
         return self._stamps
 
+    def _nearest(self, stamp_ns: int) -> int | None:
+        """The frame stamp nearest ``stamp_ns`` (None: no frames)."""
+        if len(self._stamps) == 0:
+            return None
+        return int(self._stamps[int(np.argmin(np.abs(self._stamps - int(stamp_ns))))])
+
     def solids_at(self, stamp_ns: int) -> list[Solid]:
         """
         Return the static solids and the moving solids of the frame nearest to stamp_ns.
 
         The frame must lie within tolerance.
         """
-        if len(self._stamps) == 0:
+        nearest = self._nearest(stamp_ns)
+        if nearest is None:
             raise GroundTruthError(f"{self.name}: no ground-truth frames")
-        i = int(np.argmin(np.abs(self._stamps - int(stamp_ns))))
-        if abs(int(self._stamps[i]) - int(stamp_ns)) > self.tolerance_ns:
+        if abs(nearest - int(stamp_ns)) > self.tolerance_ns:
             raise GroundTruthError(f"{self.name}: no ground truth within "
                                    f"{self.tolerance_ns / 1e6:g} ms of stamp "
-                                   f"{int(stamp_ns)} (nearest {int(self._stamps[i])})")
-        return self.static + self.frames[int(self._stamps[i])]
+                                   f"{int(stamp_ns)} (nearest {nearest})")
+        return self.static + self.frames[nearest]
 
     def window(self, stamps_ns: Iterable[int]) -> "GroundTruth":
         """
         Return the static solids and the moving ones of the frames nearest ``stamps_ns``.
 
         What one sample's scoring reads, and all an evaluation worker is sent with the
-        sample (evaluation/workers.py), so that no worker opens the bag again.
+        sample (evaluation/workers.py), so that no worker opens the bag again. A stamp
+        with no frame within tolerance adds none: solids_at raises there, as on the whole.
         """
         frames: dict[int, list[Solid]] = {}
         for stamp in stamps_ns:
-            if len(self._stamps) == 0:
-                break
-            nearest = int(self._stamps[int(np.argmin(np.abs(self._stamps - int(stamp))))])
-            if abs(nearest - int(stamp)) <= self.tolerance_ns:  # else solids_at raises there
+            nearest = self._nearest(stamp)
+            if nearest is not None and abs(nearest - int(stamp)) <= self.tolerance_ns:
                 frames[nearest] = self.frames[nearest]
         return GroundTruth(self.static, frames, self.tolerance_ns, self.name)
 

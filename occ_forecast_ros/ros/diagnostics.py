@@ -267,7 +267,7 @@ def diagnostic_array(snap: dict, th: Thresholds, stamp, hardware_id: str):
         statuses.append("self-check")
         lv["self-check"] = self_check_level(check)
         values["self-check"] = kv(checks=check["checks"],
-                                  skipped_busy=check.get("skipped", 0), window=check["window"],
+                                  skipped_busy=check["skipped"], window=check["window"],
                                   horizon_s=check["horizon_s"], model_l1_m=check["model_l1"],
                                   ray_tracing_l1_m=check["baseline_l1"], ratio=check["ratio"],
                                   last_check_ms=check["last_check_ms"])
