@@ -55,7 +55,7 @@ class MetricAccumulator:
 
     ``protocol="paper"`` averages per frame (one future step of one sample), then over
     frames, with the authors' clamp and AbsRel denominator; ``"pooled"`` pools the rays
-    of each step (evaluation/metrics.py's docstring). The two Chamfer distances are computed per frame
+    of each step (metrics.py's docstring). The two Chamfer distances are computed per frame
     and averaged over frames in both; ``chamfer=False`` skips them (training validation,
     where a k-d tree per frame would dominate). ``"mean"`` is the paper's figure for the
     whole horizon: the mean over all frames (paper) or over the step rows (pooled).

@@ -110,7 +110,7 @@ class GroundTruth:
         return self._stamps
 
     def _nearest(self, stamp_ns: int) -> int | None:
-        """The frame stamp nearest ``stamp_ns`` (None: no frames)."""
+        """Return the frame stamp nearest ``stamp_ns`` (None: no frames)."""
         if len(self._stamps) == 0:
             return None
         return int(self._stamps[int(np.argmin(np.abs(self._stamps - int(stamp_ns))))])
