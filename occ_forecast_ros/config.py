@@ -65,8 +65,8 @@ class GridConfig:
         height above the road (``Frame.sensor_height_m``: base_link's plane where the
         mount puts base_link on the road, else the road estimated from the sweeps;
         estimation/ground.py), so z is height above the road whatever the mounting height
-        and wherever base_link sits: the road lies in the same layer for every LiDAR (the
-        CPU presets; ``base_height_m``).
+        and wherever base_link sits: the road lies at the same place in the layers for
+        every LiDAR (the CPU presets; ``base_height_m``).
     The voxel size is the same along x, y and z, so renderer distances in voxel units
     convert to metres by one factor. Tensors index it as [..., Z, Y, X].
     """
@@ -473,7 +473,11 @@ _SECTIONS = {"grid": GridConfig, "horizon": HorizonConfig, "model": ModelConfig,
 # presets. CPU presets are chosen by measurement (BENCHMARKS.md).
 
 PAPER_GRID = GridConfig()
-CPU_GRID = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-0.6, 4.2), 0.4, frame="level_base")
+CPU_GRID = GridConfig((-40.0, 40.0), (-40.0, 40.0), (-0.4, 4.4), 0.4, frame="level_base")
+# cpu-2hz-1s keeps the road inside a layer: retrained with the road on a face it scored
+# better on the real drive's 2 Hz keyframes but 3.4 % worse on them thinned to ~13k
+# returns, which fails the real-forms gate (docs/network.md "The road on a layer's face").
+CPU_GRID_ROAD_IN_LAYER = dataclasses.replace(CPU_GRID, z_range=(-0.6, 4.2))
 CPU_MODEL = ModelConfig(variant="dynamic", encoder_widths=(12, 24, 48, 96, 96),
                         encoder_layers=(2, 2, 3, 3, 2), decoder_widths=(48, 24),
                         free_space_input=True, skip_kernel=1, head_kernel=1)
@@ -495,9 +499,12 @@ PRESETS: dict[str, Config] = {
     "av2-1s": _paper("av2-1s", 5, 5, 0.2, 0.03),
     "av2-3s": _paper("av2-3s", 5, 5, 0.6, 0.03),
     # CPU presets: fit the online step into the 2-core budget (see BENCHMARKS.md).
-    # Measured choice: +/-40 m at 0.4 m, z from 0.55 m below the road to 4.25 m above it
-    # for a LiDAR 1.85 m up (12 levels: the skip conv costs (T*Z)^2), in the level frame
-    # (one checkpoint for any LiDAR mounting).
+    # Measured choice: +/-40 m at 0.4 m, z from 0.4 m below the road to 4.4 m above it
+    # (12 levels: the skip conv costs (T*Z)^2; cpu-2hz-1s: 0.6 m below to 4.2 m above, see
+    # CPU_GRID_ROAD_IN_LAYER), in the level frame (one checkpoint for any
+    # LiDAR mounting). The road lies on the face between the first two layers, not inside
+    # one: a ray stops where it enters the solid layer under the road, at any grazing
+    # angle, where inside a layer it stopped metres early (docs/network.md).
     # CPU network (bench/bench_layers.py, docs/network.md "The CPU network"): 1x1 skip
     # and head, blocks 4 and 5 of 3 and 2 layers, 3/4 of every width of the paper network
     # halved (encoder 12-24-48-96-96, decoder 48-24), and the newest sweep's free space as
@@ -510,7 +517,7 @@ PRESETS: dict[str, Config] = {
                      model=CPU_MODEL, train=CPU_TRAIN),
     # 2 Hz logs (nuScenes keyframes, slow-rate LiDARs): 2 in / 2 out at 0.5 s, with the
     # nuScenes presets' 0.1 s tolerance for irregular keyframe spacing.
-    "cpu-2hz-1s": Config(name="cpu-2hz-1s", grid=CPU_GRID,
+    "cpu-2hz-1s": Config(name="cpu-2hz-1s", grid=CPU_GRID_ROAD_IN_LAYER,
                          horizon=HorizonConfig(2, 2, 0.5, 0.5, 0.1), model=CPU_MODEL,
                          train=CPU_TRAIN),
 }

@@ -198,10 +198,13 @@ def test_leaning_odometry_and_turned_base_link_give_the_level_forward_grid(logs,
                 @ theirs.T_world_ref[:3, :3]
             assert np.degrees(np.arccos(min(1.0, (np.trace(R) - 1) / 2))) < 0.35, case
         # Within one layer: an occupied voxel of the level log has one in its column one
-        # layer up or down at most, and nearly all are exactly where they were.
+        # layer up or down at most, and above the road nearly all are exactly where they
+        # were. (The road lies on the face between the two lowest layers, so its returns
+        # change layer under the sub-degree tilt that levelling leaves.)
         near = voxels | np.roll(voxels, 1, axis=-3) | np.roll(voxels, -1, axis=-3)
         assert near[level].mean() > 0.998, case
-        assert (level & voxels).sum() > 0.98 * level.sum(), case
+        above = config.grid.z_centres > config.grid.voxel_size
+        assert (level & voxels)[..., above, :, :].sum() > 0.98 * level[..., above, :, :].sum(), case
         got = _scores(logs[source, case], config, shipped, tmp_path / case.replace(" ", ""),
                       budget)
         for method in ("model", "ray_tracing"):
