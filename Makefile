@@ -37,7 +37,7 @@ $(TF2_STAMP): $(STAMP) $(TF2_SRC)/CMakeLists.txt $(TF2_SRC)/package.xml $(TF2_SR
 	@touch $(TF2_STAMP)
 
 test: venv
-	$(PY) -m pytest -q test
+	$(PY) -m pytest -q --durations=25 test
 
 demo: venv
 	$(PY) -m occ_forecast_ros.cli demo --out demo_out
