@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,6 +28,7 @@ from occ_forecast_ros.evaluation.evaluate import evaluate
 from occ_forecast_ros.io.frames import Frame
 from occ_forecast_ros.io.scans import read_scan, scan_files
 from occ_forecast_ros.io.transforms import make_transform
+from occ_forecast_ros.learning.checkpoint import load_checkpoint
 from occ_forecast_ros.learning.model import OccupancyNet
 from occ_forecast_ros.online.forecaster import Forecaster
 from occ_forecast_ros.sim.simulate import simulate
@@ -36,6 +38,7 @@ from helpers.poses import rot_x
 KITTI_MOUNT_M = 1.73  # Geiger et al., 2013
 PLACEMENTS = (0.0, 0.5, "sensor")  # base_link on the road, 0.5 m above it, at the LiDAR
 HEIGHTS = (1.0, 2.5)
+SHIPPED = Path(__file__).resolve().parents[1] / "models" / "cpu-1s.pt"
 
 
 def test_rule_keeps_a_base_link_on_the_road_and_replaces_one_that_is_not():
@@ -139,6 +142,7 @@ def _input_voxels(bag, config):
 
 def test_same_drive_same_voxels_and_scores_wherever_base_link_sits(drives, tmp_path):
     config = load_config("cpu-1s")
+    shipped = load_checkpoint(SHIPPED).model.eval()
     for height in HEIGHTS:
         voxels, scores = {}, {}
         for base in PLACEMENTS:
@@ -147,7 +151,7 @@ def test_same_drive_same_voxels_and_scores_wherever_base_link_sits(drives, tmp_p
             assert frames.mount.source == (SOURCE_TF if base == 0.0 else SOURCE_ESTIMATE)
             assert frames.road_fraction > 0.05
             report = evaluate([drives[height, base]], config, tmp_path / f"{height}_{base}",
-                              None, n_plots=0, progress=False)
+                              shipped, n_plots=0, progress=False, past_returns=False)
             assert report["logs"][0]["mount"]["source"] == frames.mount.source
             scores[base] = report
         road = voxels[0.0]
@@ -155,11 +159,17 @@ def test_same_drive_same_voxels_and_scores_wherever_base_link_sits(drives, tmp_p
         for base in PLACEMENTS[1:]:
             other = voxels[base]
             # Within one layer: every occupied voxel has one in the same column one layer
-            # up or down at most, and most are exactly where they were.
+            # up or down at most, and above the road most are exactly where they were.
+            # (The road lies on the face between the two lowest layers, so a centimetre
+            # of height estimate moves its returns from one to the other.)
             near = other | np.roll(other, 1, axis=-3) | np.roll(other, -1, axis=-3)
             assert near[road].all(), (height, base)
-            assert (road & other).sum() >= 0.9 * road.sum(), (height, base)
-            for method in ("ray_tracing", "voxel_ray_tracing"):
+            above = config.grid.z_centres > config.grid.voxel_size
+            kept = (road & other)[:, above].sum()
+            assert kept >= 0.9 * road[:, above].sum(), (height, base)
+            # The forecast and the paper's baseline. (Not the voxel ray tracing: its opaque
+            # road layer is the one the road's returns fall in, 0.4 m up or down.)
+            for method in ("model", "ray_tracing"):
                 for metric in ("l1", "absrel"):
                     ref = scores[0.0][method]["mean"][metric]
                     got = scores[base][method]["mean"][metric]
