@@ -500,11 +500,11 @@ PRESETS: dict[str, Config] = {
     "av2-3s": _paper("av2-3s", 5, 5, 0.6, 0.03),
     # CPU presets: fit the online step into the 2-core budget (see BENCHMARKS.md).
     # Measured choice: +/-40 m at 0.4 m, z from 0.4 m below the road to 4.4 m above it
-    # (12 levels: the skip conv costs (T*Z)^2; cpu-2hz-1s: 0.6 m below to 4.2 m above, see
-    # CPU_GRID_ROAD_IN_LAYER), in the level frame (one checkpoint for any
+    # (12 levels: the skip conv costs (T*Z)^2), in the level frame (one checkpoint for any
     # LiDAR mounting). The road lies on the face between the first two layers, not inside
     # one: a ray stops where it enters the solid layer under the road, at any grazing
-    # angle, where inside a layer it stopped metres early (docs/network.md).
+    # angle, where inside a layer it stopped metres early (docs/network.md). cpu-2hz-1s
+    # keeps the grid before (CPU_GRID_ROAD_IN_LAYER).
     # CPU network (bench/bench_layers.py, docs/network.md "The CPU network"): 1x1 skip
     # and head, blocks 4 and 5 of 3 and 2 layers, 3/4 of every width of the paper network
     # halved (encoder 12-24-48-96-96, decoder 48-24), and the newest sweep's free space as

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import logging
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,12 +32,12 @@ from occ_forecast_ros.learning.model import OccupancyNet
 from occ_forecast_ros.online.forecaster import Forecaster
 from occ_forecast_ros.sim.simulate import simulate
 
+from helpers.checkpoints import SHIPPED_CPU_1S
 from helpers.poses import rot_x
 
 KITTI_MOUNT_M = 1.73  # Geiger et al., 2013
 PLACEMENTS = (0.0, 0.5, "sensor")  # base_link on the road, 0.5 m above it, at the LiDAR
 HEIGHTS = (1.0, 2.5)
-SHIPPED = Path(__file__).resolve().parents[1] / "models" / "cpu-1s.pt"
 
 
 def test_rule_keeps_a_base_link_on_the_road_and_replaces_one_that_is_not():
@@ -142,7 +141,7 @@ def _input_voxels(bag, config):
 
 def test_same_drive_same_voxels_and_scores_wherever_base_link_sits(drives, tmp_path):
     config = load_config("cpu-1s")
-    shipped = load_checkpoint(SHIPPED).model.eval()
+    shipped = load_checkpoint(SHIPPED_CPU_1S).model.eval()
     for height in HEIGHTS:
         voxels, scores = {}, {}
         for base in PLACEMENTS:

@@ -35,12 +35,12 @@ from occ_forecast_ros.learning.model import OccupancyNet
 from occ_forecast_ros.online.forecaster import Forecaster
 from occ_forecast_ros.sim.simulate import simulate
 
+from helpers.checkpoints import SHIPPED_CPU_1S
 from helpers.poses import rot_x, rot_z
 from helpers.processes import REPO
 from helpers.repose import repose_bag, tilt
 
 HELDOUT = REPO / "bags" / "sim_heldout.mcap"
-SHIPPED = REPO / "models" / "cpu-1s.pt"
 GROUND_TRUTH = ("/ground_truth/objects", "/ground_truth/static")
 CASES = {"tilt 3": {"tilt_deg": 3.0}, "tilt 6": {"tilt_deg": 6.0},
          "yaw 90": {"base_yaw_deg": 90.0}, "yaw 180": {"base_yaw_deg": 180.0}}
@@ -149,7 +149,7 @@ def logs(tmp_path_factory, shared_data):
 
 @pytest.fixture(scope="module")
 def shipped():
-    return load_checkpoint(SHIPPED).model.eval()
+    return load_checkpoint(SHIPPED_CPU_1S).model.eval()
 
 
 def _voxels(frames: LogFrames, config, limit: int | None = None):

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 import torch
 
+from helpers.checkpoints import SHIPPED_CPU_1S
 from helpers.processes import with_test_path
 from helpers.training import synthetic_samples, training_config
 from occ_forecast_ros.learning.checkpoint import load_checkpoint, read_checkpoint
@@ -115,8 +116,6 @@ def test_resume_after_sigkill_continues_steps_and_loss(tmp_path):
 
 # --- fine-tuning (--init) ------------------------------------------------------------
 
-SHIPPED = Path(__file__).resolve().parents[1] / "models" / "cpu-1s.pt"
-
 
 def test_fine_tuning_the_shipped_checkpoint_lowers_an_unseen_bags_validation_l1(tmp_path, capsys):
     """
@@ -135,11 +134,11 @@ def test_fine_tuning_the_shipped_checkpoint_lowers_an_unseen_bags_validation_l1(
     simulate(bag, seed=11, duration_s=10.0, sensor="hdl32e", azimuth_count=600, progress=False)
     simulate(val, seed=12, duration_s=5.0, sensor="hdl32e", azimuth_count=600, progress=False)
     out = tmp_path / "ft"
-    rc = cli_main(["train", "--init", str(SHIPPED), "--epochs", "1", "--val-bags", str(val),
+    rc = cli_main(["train", "--init", str(SHIPPED_CPU_1S), "--epochs", "1", "--val-bags", str(val),
                    "--threads", "2", "--no-progress", "--out", str(out), str(bag)])
     printed = capsys.readouterr().out
     assert rc == 0, printed
-    assert f"initialised the weights from {SHIPPED}" in printed
+    assert f"initialised the weights from {SHIPPED_CPU_1S}" in printed
     log = [json.loads(line) for line in (out / "train_log.jsonl").read_text().splitlines()]
     vals = [r["validation"] for r in log if "validation" in r]
     before, after = vals[0], vals[-1]
@@ -153,11 +152,11 @@ def test_fine_tuning_the_shipped_checkpoint_lowers_an_unseen_bags_validation_l1(
 
 
 def test_init_refuses_a_checkpoint_of_another_config(tmp_path, capsys):
-    rc = cli_main(["train", "--init", str(SHIPPED), "--preset", "kitti-1s", "--out",
+    rc = cli_main(["train", "--init", str(SHIPPED_CPU_1S), "--preset", "kitti-1s", "--out",
                    str(tmp_path / "o"), str(tmp_path)])
     err = capsys.readouterr().err
     assert rc == 2
-    assert f"{SHIPPED}: --init needs a checkpoint of the same grid" in err
+    assert f"{SHIPPED_CPU_1S}: --init needs a checkpoint of the same grid" in err
     assert "grid.x_range: [-40.0, 40.0] != [-70.0, 70.0]" in err
     missing = tmp_path / "none.pt"
     assert cli_main(["train", "--init", str(missing), "--out", str(tmp_path / "o"),

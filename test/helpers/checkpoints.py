@@ -10,6 +10,10 @@ from occ_forecast_ros.config import Config
 from occ_forecast_ros.learning.model import OccupancyNet
 
 from .configs import node_config
+from .processes import REPO
+
+#: The shipped 10 Hz checkpoint, which tests score real and simulated drives with.
+SHIPPED_CPU_1S = REPO / "models" / "cpu-1s.pt"
 
 
 def make_checkpoint(path: Path, config: Config | None = None,
