@@ -36,8 +36,12 @@ $(TF2_STAMP): $(STAMP) $(TF2_SRC)/CMakeLists.txt $(TF2_SRC)/package.xml $(TF2_SR
 	fi
 	@touch $(TF2_STAMP)
 
+# Two workers (pytest-xdist): the suite waits on DDS and child processes about half its
+# time, so two at once take 10 minutes instead of 16 here. Whole files per worker keep a
+# module's fixtures (converted bags) made once; conftest.py gives each worker its own ROS
+# domains. The 25 slowest tests close the log.
 test: venv
-	$(PY) -m pytest -q --durations=25 test
+	$(PY) -m pytest -q -n 2 --dist loadfile --durations=25 test
 
 demo: venv
 	$(PY) -m occ_forecast_ros.cli demo --out demo_out

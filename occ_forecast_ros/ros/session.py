@@ -26,6 +26,11 @@ from ..io.bags import BagReader
 from ..config import Config
 
 
+def random_domain_id() -> int:
+    """Return a random ROS domain id, 1-101: their DDS ports stay below the ephemeral ones."""
+    return random.SystemRandom().randint(1, 101)
+
+
 def isolated_ros_env(base: dict[str, str] | None = None) -> dict[str, str]:
     """
     Return an environment for ROS processes.
@@ -35,7 +40,7 @@ def isolated_ros_env(base: dict[str, str] | None = None) -> dict[str, str]:
     """
     env = dict(os.environ if base is None else base)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 101))
+    env["ROS_DOMAIN_ID"] = str(random_domain_id())
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
     env["PYTHONUNBUFFERED"] = "1"
     return env
