@@ -273,11 +273,6 @@ class ModelConfig:
     # channels, core/free_space.py): binary occupancy alone cannot tell space seen empty
     # from space never observed. False = the paper's input.
     free_space_input: bool = False
-    # Also feed the network where the newest sweep's returns lie within their voxels in
-    # height (one more slice, core/voxelize.mean_heights): in binary occupancy a voxel
-    # holding the road's returns a few centimetres above a layer's face looks like one
-    # holding a kerb, and a ray grazing it stops metres early.
-    height_input: bool = False
     # Kernel sizes of the two convolutions at full resolution into the output channels:
     # the skip from the input and the decoder's last conv. 3 = the paper's; 1 costs a
     # ninth of the multiply-adds (the two were a third of the CPU network's time).
@@ -289,10 +284,9 @@ class ModelConfig:
         for name in ("skip_kernel", "head_kernel"):
             if getattr(self, name) not in (1, 3):
                 raise ConfigError(f"model.{name} = {getattr(self, name)!r} must be 1 or 3")
-        for name in ("free_space_input", "height_input"):
-            if not isinstance(getattr(self, name), bool):
-                raise ConfigError(f"model.{name} = {getattr(self, name)!r} must be "
-                                  f"true or false")
+        if not isinstance(self.free_space_input, bool):
+            raise ConfigError(f"model.free_space_input = {self.free_space_input!r} must be "
+                              f"true or false")
         if len(self.encoder_widths) != 5:
             raise ConfigError(f"model.encoder_widths = {list(self.encoder_widths)} "
                               f"must have 5 entries")
@@ -311,11 +305,6 @@ class ModelConfig:
         object.__setattr__(self, "encoder_widths", tuple(self.encoder_widths))
         object.__setattr__(self, "encoder_layers", tuple(self.encoder_layers))
         object.__setattr__(self, "decoder_widths", tuple(self.decoder_widths))
-
-    @property
-    def extra_slices(self) -> int:
-        """Input slices beside the past sweeps' occupancy: free space, then heights."""
-        return int(self.free_space_input) + int(self.height_input)
 
 
 LOSSES = ("l1", "l2", "absrel")

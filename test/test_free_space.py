@@ -136,25 +136,3 @@ def test_network_input_appends_the_newest_sweeps_free_space_when_asked():
     batch = collate_samples([s, s], with_free)
     assert net(batch.occupancy).shape == (2, 1) + config.grid.shape_zyx
     assert np.isfinite(ModelPredictor(net, with_free).predict(s).depth).all()
-
-
-def test_network_input_puts_the_newest_sweeps_heights_after_its_free_space():
-    config = configs.tiny_config(half_width=8.0, z_range=(-1.0, 1.0), voxel_size=0.5,
-                                 n_in=2, n_out=1)
-    model = replace(config.model, free_space_input=True, height_input=True)
-    with_heights = config.replace(model=model)
-    # Newest sweep: a return 0.1 m above the floor of layer 2 ([0, 0.5)); older: one
-    # 0.4 m above it, which the slice leaves out.
-    s = sample_with([(6.2, 0.1, 0.1)], older=[(-3.0, 0.1, 0.4)], origin=(0.0, 0.1, 0.1))
-    grid = network_input([s], with_heights)
-    assert grid.shape == (1, 4) + config.grid.shape_zyx
-    free_only = network_input([s], config.replace(model=replace(model, height_input=False)))
-    torch.testing.assert_close(grid[:, :3], free_only)
-    heights = grid[0, 3].numpy()
-    z, y, x = (int(i) for i in np.argwhere(heights != 0)[0])
-    assert np.count_nonzero(heights) == 1 and (z, x) == (2, 28)  # x: (6.2 + 8) / 0.5
-    assert heights[z, y, x] == pytest.approx(2 * 0.1 / 0.5 - 1)
-    net = OccupancyNet(with_heights).eval()
-    assert net(grid).shape == (1, 1) + config.grid.shape_zyx
-    with pytest.raises(ValueError, match=r"T_in=2 \+ 1 free-space slice \+ 1 height slice"):
-        net(free_only)

@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from occ_forecast_ros.config import GridConfig
-from occ_forecast_ros.core.voxelize import mean_heights, voxelize
+from occ_forecast_ros.core.voxelize import voxelize
 
 GRID = GridConfig((-2.0, 2.0), (-1.0, 1.0), (-0.5, 0.5), 0.5)  # X=8, Y=4, Z=2
 
@@ -85,17 +85,3 @@ def test_bad_shapes_are_rejected():
         voxelize([np.zeros((1, 4)), np.zeros((5, 3))], 1, GRID)
     with pytest.raises(ValueError, match="n_time"):
         voxelize([np.zeros((1, 4))], 0, GRID)
-
-
-def test_mean_heights_of_a_voxels_returns_from_its_centre_in_half_voxels():
-    # Z layers [-0.5, 0) and [0, 0.5) of 0.5 m; x voxel 4 is [0, 0.5), y voxel 2 is [0, 0.5).
-    pts = np.array([[0.1, 0.1, 0.05], [0.2, 0.2, 0.15],  # layer 1, 0.1 m above its floor
-                    [0.1, 0.1, -0.5],                    # layer 0 on its floor
-                    [1.6, 0.6, 0.499],                   # layer 1 just under its top
-                    [9.0, 0.0, 0.0], [0.1, 0.1, np.nan]], np.float32)  # outside; NaN
-    h = mean_heights(pts, GRID)
-    assert h.shape == GRID.shape_zyx and h.dtype == np.float32
-    assert h[1, 2, 4] == pytest.approx(2 * 0.1 / 0.5 - 1)  # -0.6
-    assert h[0, 2, 4] == pytest.approx(-1.0)
-    assert h[1, 3, 7] == pytest.approx(2 * 0.499 / 0.5 - 1, abs=1e-5)  # 0.996
-    assert np.count_nonzero(h) == 3  # 0 where a voxel holds no return

@@ -15,7 +15,7 @@ import torch
 from ..config import Config
 from ..io.frames import Sample
 from .free_space import SeenSpace, seen_by_newest_sweep
-from .voxelize import mean_heights, voxelize
+from .voxelize import voxelize
 
 
 @dataclass
@@ -23,9 +23,8 @@ class Batch:
     """
     A batch on one device. Rays are padded to the longest sample; `valid` marks real ones.
 
-    occupancy: [B, T_in, Z, Y, X] float32 binary input occupancy (network_input; the newest
-        sweep's free space and its returns' heights in their voxels after it, with
-        config.model.free_space_input and height_input).
+    occupancy: [B, T_in, Z, Y, X] float32 binary input occupancy (network_input; one more
+        slice, the newest sweep's free space, with config.model.free_space_input).
     origins / ends: [B, R, 3] float32 future ray origins and real returns (reference frame).
     t_index: [B, R] int64 output time index of every ray.
     valid: [B, R] bool.
@@ -58,29 +57,22 @@ def select_rays(sample: Sample, rays_per_sample: int, rng: np.random.Generator |
 def network_input(samples: Sequence[Sample], config: Config, device: torch.device | str = "cpu",
                   seen: Sequence[SeenSpace] | None = None) -> torch.Tensor:
     """
-    Return the network's input for ``samples``: [B, T_in (+ extra slices), Z, Y, X] float32.
+    Return the network's input for ``samples``: [B, T_in, Z, Y, X] float32.
 
     The binary occupancy of every past sweep; with config.model.free_space_input one more
-    slice, 1 where a ray of the newest sweep crossed the voxel; with height_input then one
-    more, where the newest sweep's returns lie in height within their voxels
-    (voxelize.mean_heights). ``seen``: each sample's seen_by_newest_sweep, when the caller
-    has it already.
+    slice, 1 where a ray of the newest sweep crossed the voxel. ``seen``: each sample's
+    seen_by_newest_sweep, when the caller has it already.
     """
     device = torch.device(device)
-    mc, n_input = config.model, config.horizon.n_input
+    n_input, free_space = config.horizon.n_input, config.model.free_space_input
     occupancy = voxelize([s.input_points for s in samples], n_input, config.grid,
-                         device=device, slices=n_input + mc.extra_slices)
-    # The extra slices, left zero by voxelize, filled in place.
-    if mc.free_space_input:
-        if seen is None:
-            seen = [seen_by_newest_sweep(s, config.grid) for s in samples]
-        for b, v in enumerate(seen):
-            occupancy[b, n_input] = torch.from_numpy(v.free).to(device)
-    if mc.height_input:
-        for b, s in enumerate(samples):
-            newest = s.input_points[:, 3] == n_input - 1
-            occupancy[b, -1] = torch.from_numpy(mean_heights(s.input_points[newest],
-                                                             config.grid)).to(device)
+                         device=device, slices=n_input + int(free_space))
+    if not free_space:
+        return occupancy
+    if seen is None:
+        seen = [seen_by_newest_sweep(s, config.grid) for s in samples]
+    for b, v in enumerate(seen):  # the last slice, left zero by voxelize
+        occupancy[b, n_input] = torch.from_numpy(v.free).to(device)
     return occupancy
 
 

@@ -491,7 +491,7 @@ def example_input(config, device: torch.device | str = "cpu", seed: int = 0) -> 
 
     What the engines are exported with and timed on: every real input has this shape.
     """
-    n_slices = config.horizon.n_input + config.model.extra_slices
+    n_slices = config.horizon.n_input + int(config.model.free_space_input)
     gen = torch.Generator().manual_seed(seed)
     grid = torch.rand((1, n_slices, *config.grid.shape_zyx), generator=gen) < 0.02
     return grid.float().to(device)

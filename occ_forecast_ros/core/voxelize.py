@@ -92,36 +92,3 @@ def voxelize(points_list: Sequence[np.ndarray | torch.Tensor], n_time: int, grid
                + idx[:, 1]) * nx + idx[:, 0]
         out[lin] = 1.0
     return out.view(batch, slices, nz, ny, nx)
-
-
-@njit(cache=True)
-def _height_sums(points, lower, voxel_size, sums, counts):
-    """Add each return's height above its voxel's floor to that voxel (index_of's arithmetic)."""
-    nz, ny, nx = sums.shape
-    for i in range(points.shape[0]):
-        fx = np.floor((np.float64(points[i, 0]) - lower[0]) / voxel_size)
-        fy = np.floor((np.float64(points[i, 1]) - lower[1]) / voxel_size)
-        hz = (np.float64(points[i, 2]) - lower[2]) / voxel_size
-        fz = np.floor(hz)
-        if not (fx >= 0 and fx < nx and fy >= 0 and fy < ny and fz >= 0 and fz < nz):
-            continue
-        sums[int(fz), int(fy), int(fx)] += hz - fz
-        counts[int(fz), int(fy), int(fx)] += 1
-
-
-def mean_heights(points: np.ndarray, grid: GridConfig) -> np.ndarray:
-    """
-    Where the returns lie in height within their voxels: [Z, Y, X] float32 in [-1, 1).
-
-    The mean height of a voxel's returns from its centre, in half voxels (-1: on its floor,
-    just under 1: at its top); 0 where it holds none, so that binary occupancy beside it
-    tells the two zeros apart. points: (M, >= 3), x, y, z in the grid frame.
-    """
-    pts = np.ascontiguousarray(np.asarray(points)[:, :3], dtype=np.float32)
-    sums = np.zeros(grid.shape_zyx, np.float64)
-    counts = np.zeros(grid.shape_zyx, np.int64)
-    _height_sums(pts, np.asarray(grid.lower, np.float64), float(grid.voxel_size), sums, counts)
-    out = np.zeros(grid.shape_zyx, np.float32)
-    held = counts > 0
-    out[held] = 2.0 * sums[held] / counts[held] - 1.0
-    return out

@@ -116,8 +116,7 @@ class OccupancyNet(nn.Module):
     Binary past occupancy [B, T_in, Z, Y, X] -> future density sigma >= 0 [B, T_out, Z, Y, X].
 
     With ``model.free_space_input`` the input has one more slice, [B, T_in + 1, Z, Y, X]:
-    the voxels the newest sweep's rays crossed; with ``height_input`` one more again, the
-    heights of its returns within their voxels (core/batch.network_input builds both).
+    the voxels the newest sweep's rays crossed (core/batch.network_input builds it).
 
     The static variant predicts one grid and expands it over T_out (a view, no copy).
     Y and X need not be multiples of 4: the input is zero-padded up to one and the output
@@ -131,11 +130,8 @@ class OccupancyNet(nn.Module):
         self.n_input = config.horizon.n_input
         self.n_output = config.horizon.n_output
         self.shape_zyx = config.grid.shape_zyx
-        # Input slices: one per past sweep, plus the newest sweep's free space and its
-        # returns' heights within their voxels if asked (core/batch.network_input).
-        self.n_slices = self.n_input + mc.extra_slices
-        self.extra_slice_names = [name for name, on in (("free-space", mc.free_space_input),
-                                                        ("height", mc.height_input)) if on]
+        # Input slices: one per past sweep, plus the newest sweep's free space if asked.
+        self.n_slices = self.n_input + int(mc.free_space_input)
         n_z = self.shape_zyx[0]
         c_in = self.n_slices * n_z
         c_out = output_channels(mc.variant, self.n_output, n_z)
@@ -148,10 +144,10 @@ class OccupancyNet(nn.Module):
         """Pre-activation output [B, C_out, Y, X] (C_out as in output_channels)."""
         b, t, z, y, x = occupancy.shape
         if (t, z) != (self.n_slices, self.shape_zyx[0]):
-            more = "".join(f" + 1 {name} slice" for name in self.extra_slice_names)
+            free = " + 1 free-space slice" if self.n_slices > self.n_input else ""
             raise ValueError(
                 f"input occupancy has {t} slices, Z={z}; the model expects "
-                f"T_in={self.n_input}{more}, Z={self.shape_zyx[0]}")
+                f"T_in={self.n_input}{free}, Z={self.shape_zyx[0]}")
         image = occupancy.reshape(b, t * z, y, x)
         pad_y, pad_x = (-y) % 4, (-x) % 4
         if pad_y or pad_x:
