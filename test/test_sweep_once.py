@@ -5,7 +5,8 @@ make_sample keeps each sweep's returns outside the ego box (Frame.derived) and w
 them into the reference frame in one kernel; seen_by_newest_sweep marks the returns'
 voxels and columns in one kernel. On a real 124k-return KITTI scan, under a pose that
 puts points on every side of voxel faces, both must give exactly what
-samples.remove_ego + transforms.transform_points and GridConfig.index_of give.
+samples.remove_ego + transforms.transform_points and GridConfig.index_of give (and the
+ego box's faces and NaN coordinates the rows remove_ego keeps).
 """
 from __future__ import annotations
 
@@ -48,6 +49,22 @@ def test_points_in_the_reference_frame_are_the_plain_definition_bit_for_bit(shar
     assert outside_ego(replace(frames[-1]), config.samples) is kept
     again = make_sample(frames, None, config)
     np.testing.assert_array_equal(again.input_points, sample.input_points)
+
+
+def test_the_returns_outside_the_ego_box_are_remove_egos_rows(shared_data):
+    config = load_config("cpu-1s")
+    pts = _frames(shared_data, 1)[0].points
+    lo, hi = config.samples.ego_box_min, config.samples.ego_box_max
+    # On each face of the box, just inside and outside it, and NaN coordinates.
+    edge = np.array([[lo[0], 0, 0], [hi[0], 0, 0], [np.nextafter(np.float32(hi[0]), 9), 0, 0],
+                     [0, lo[1], 0], [0, np.nextafter(np.float32(lo[1]), -9), 0], [0, 0, hi[2]],
+                     [np.nan, 0, 0], [np.nan, 9, 0], [np.nan] * 3], np.float32)
+    for cloud in (pts, edge, np.concatenate([edge, pts, edge])):
+        frame = Frame(stamp_ns=1, points=cloud, T_world_sensor=np.eye(4), frame_id="velodyne")
+        np.testing.assert_array_equal(outside_ego(frame, config.samples),
+                                      cloud[remove_ego(cloud, config.samples)])
+    kept = cloud[remove_ego(cloud, config.samples)]
+    assert len(kept) == len(pts[remove_ego(pts, config.samples)]) + 2 * 3  # 3 edge rows kept
 
 
 def test_the_newest_sweeps_voxels_and_columns_are_index_of(shared_data):
