@@ -11,7 +11,7 @@ from occ_forecast_ros.io.bags import BagReader
 from occ_forecast_ros.config import Config, ConfigError, GridConfig, HorizonConfig, SampleConfig
 from occ_forecast_ros.convert.kitti import (convert_kitti, lidar_poses, read_calib_tr, read_poses,
                                             read_scan)
-from occ_forecast_ros.io.frames import Frame
+from occ_forecast_ros.io.frames import Frame, Sample
 from occ_forecast_ros.core.samples import SampleBuilder, make_sample, reference_pose, remove_ego
 from occ_forecast_ros.io.transforms import invert, make_transform, transform_points
 from occ_forecast_ros.core.voxelize import voxelize
@@ -338,3 +338,17 @@ def test_online_and_offline_pick_the_same_frames_of_an_irregular_stream(tol):
     assert refused and not set(refused) & set(offline)
     if tol == 0.05:  # t0 = 0.7 s wants 0.5 and 0.6 s: 0.55 s is the nearest to both
         assert T0 + int(0.7 * S) in refused
+
+
+def test_newest_returns_are_the_t0_sweeps_rows_in_any_order():
+    o = np.zeros((3, 3), np.float32)
+    rows = np.array([[0, 0, 0, 0], [1, 1, 1, 2], [2, 2, 2, 1], [3, 3, 3, 2]], np.float32)
+    for order, want in (([0, 2, 1, 3], [[1, 1, 1], [3, 3, 3]]),   # make_sample's: the tail
+                        ([1, 0, 2, 3], [[1, 1, 1], [3, 3, 3]]),   # rows apart
+                        ([0, 2], np.zeros((0, 3)))):              # no t0 return
+        s = Sample(stamp_ns=1, input_points=rows[order], input_origins=o,
+                   output_points=np.zeros((0, 4), np.float32), output_origins=o[:1],
+                   T_ref_output=np.eye(4)[None], T_world_ref=np.eye(4),
+                   input_stamps_ns=np.arange(3), output_stamps_ns=np.array([3]))
+        np.testing.assert_array_equal(s.newest_returns(),
+                                      np.asarray(want, np.float32).reshape(-1, 3))

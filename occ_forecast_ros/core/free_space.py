@@ -87,8 +87,7 @@ def seen_by_newest_sweep(sample: Sample, grid: GridConfig, max_rays: int = MAX_R
 
     Rays run from that sweep's origin to its returns, in the sample's reference frame.
     """
-    newest = sample.input_points[:, 3] == sample.n_input - 1
-    returns = np.ascontiguousarray(sample.input_points[newest, :3], dtype=np.float32)
+    returns = np.ascontiguousarray(sample.newest_returns(), dtype=np.float32)
     nz, ny, nx = grid.shape_zyx
     hit = np.zeros((nz, ny, nx), dtype=bool)
     columns = np.zeros((ny, nx), dtype=bool)

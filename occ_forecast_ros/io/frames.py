@@ -84,6 +84,18 @@ class Sample:
     def n_output(self) -> int:
         return len(self.output_origins)
 
+    def newest_returns(self) -> np.ndarray:
+        """
+        Return the t0 sweep's returns (time index n_input - 1), (K, 3) float32.
+
+        make_sample writes each sweep's rows in turn, so they are the rows' tail: a view
+        then, where the boolean mask's rows cost 3 ms for 5 sweeps of 123k returns.
+        """
+        newest = np.flatnonzero(self.input_points[:, 3] == self.n_input - 1)
+        if len(newest) and newest[-1] - newest[0] + 1 == len(newest):
+            return self.input_points[newest[0]:newest[-1] + 1, :3]
+        return self.input_points[newest, :3]
+
     def output_rays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Future query rays: (origins (K,3), end points (K,3), time index (K,) int64)."""
         t = self.output_points[:, 3].astype(np.int64)

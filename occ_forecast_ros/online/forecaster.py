@@ -642,8 +642,7 @@ class Forecaster:
         inputs = [*inputs[:-1], self._levelled(inputs[-1])]
         sample = samples.make_sample(inputs, None, cfg, output_poses_world=future_poses_world)
         if grid.frame == "level_base":  # the t0 sweep's share of returns on the road, in the grid
-            newest = sample.input_points[:, 3] == h.n_input - 1
-            self.road_fraction = road_fraction(sample.input_points[newest], grid.z_range)
+            self.road_fraction = road_fraction(sample.newest_returns(), grid.z_range)
         timings["prepare"] = _ms_since(t_start)
 
         seen = None
