@@ -8,12 +8,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+
 from helpers.bags import write_street_bag
 from helpers.checkpoints import make_checkpoint
 from helpers.configs import node_config
 from helpers.node import PATIENT_WAITS, all_forecasts_in, node_command, replay
 from helpers.processes import start, stop
 from helpers.ros_env import isolated_ros_env, ros_context, spin_until
+from occ_forecast_ros.ros import node as node_mod
 from occ_forecast_ros.ros.lifecycle_client import LifecycleClient
 from occ_forecast_ros.ros.recorder import ForecastRecorder
 from occ_forecast_ros.ros.session import process_usage
@@ -102,3 +107,31 @@ def test_configure_failure_is_reported_and_the_node_stays_up(tmp_path: Path):
     log = node_log.read_text()
     assert code == 0, log
     assert log.count(f"configure failed: checkpoint {missing} does not exist") == 2, log
+
+
+def test_ctrl_c_while_the_executor_makes_its_wait_set_is_a_clean_end(monkeypatch):
+    """A shutdown of the context under a spin (rclpy's SIGINT handler): RCLError, not exit 1."""
+    invalid = RCLError("failed to initialize wait set: the given context is not valid, "
+                       "either rcl_init() was not called or rcl_shutdown() was called.")
+
+    def spin_into(shut_down: bool):
+        def spin(node):
+            if shut_down:  # what the handler does, then the executor's next wait set
+                rclpy.shutdown(context=node.context)
+            raise invalid
+        return spin
+
+    for shut_down in (True, False):
+        context = rclpy.context.Context()
+        rclpy.init(context=context)
+        node = rclpy.create_node("spin_until_shutdown_test", context=context)
+        monkeypatch.setattr(node_mod.rclpy, "spin", spin_into(shut_down))
+        try:
+            if shut_down:
+                node_mod.spin_until_shutdown(node)  # ends like ExternalShutdownException
+            else:  # the context still valid: a real error, which the caller sees
+                with pytest.raises(RCLError, match="failed to initialize wait set"):
+                    node_mod.spin_until_shutdown(node)
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)

@@ -714,6 +714,21 @@ def with_default_params_file(argv: list[str]) -> list[str]:
     return [argv[0], "--ros-args", "--params-file", str(default), "--", *argv[1:]]
 
 
+def spin_until_shutdown(node: Node) -> None:
+    """Spin ``node`` until Ctrl-C or its context's shutdown, however rclpy reports the end."""
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RCLError:
+        # rclpy's SIGINT handler shuts the context down; an executor making its next wait
+        # set at that moment fails on the invalid context ("failed to initialize wait
+        # set: the given context is not valid") instead of raising
+        # ExternalShutdownException (seen in a test run: exit code 1). The same shutdown.
+        if rclpy.ok(context=node.context):
+            raise
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
     # The renderer's numba kernels and torch both run OpenMP teams on the worker thread;
@@ -729,12 +744,10 @@ def main(argv: list[str] | None = None) -> int:
         node.get_logger().info(f"Fast DDS profile: {transport}")
         if node.p.autostart:
             node.start()
-        rclpy.spin(node)
+        spin_until_shutdown(node)
     except StartupError as exc:
         print(f"forecaster: error: {exc}", file=sys.stderr, flush=True)
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
     finally:
         if node is not None:
             node.destroy_node()
