@@ -748,6 +748,8 @@ def main(argv: list[str] | None = None) -> int:
     except StartupError as exc:
         print(f"forecaster: error: {exc}", file=sys.stderr, flush=True)
         return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass  # during start-up (the spin ends these itself)
     finally:
         if node is not None:
             node.destroy_node()
