@@ -93,8 +93,9 @@
     # future sensor poses: constant_velocity (from the last two poses) or stationary (one of
     #   constant_velocity, stationary)
     motion_model: constant_velocity
-    # ray pattern of ~/output/future_points: empty = the last observed scan's pattern, or a
-    #   LiDAR model name (hdl32e, hdl64e, vlp16, vlp32c, os1-64, ...)
+    # ray pattern of ~/output/future_points: empty = the pattern of the first scan in the
+    #   cloud's frame (again when the frame or the history changes), or a LiDAR model name
+    #   (hdl32e, hdl64e, vlp16, vlp32c, os1-64, ...)
     sensor: ""
     # cap on rendered rays per future step (the pattern is thinned evenly); 0 = every ray of
     #   the sensor model (range [0, 1e+07])

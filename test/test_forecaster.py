@@ -297,6 +297,37 @@ def test_observed_ray_pattern_by_default(config):
     assert sum(len(p) for p in out.future_points) > 0
 
 
+def test_the_observed_pattern_is_made_as_frames_come_not_in_the_forecast(config, monkeypatch):
+    # The pattern of a 64-beam scan costs about 60 ms; the first forecast paid it before.
+    vlp = sensors.get_sensor("vlp16")
+    o, d, rings = vlp.ray_pattern()
+    pts = (o + d * 6.0).astype(np.float32)
+    made = []
+    real = sensors.sensor_from_scan
+    monkeypatch.setattr(sensors, "sensor_from_scan",
+                        lambda *a, **k: made.append(1) or real(*a, **k))
+    fc = Forecaster(WallModel(config, x_wall=5.0), config, free_space="keep", max_rays=300)
+
+    def add(stamp_s: float, frame_id: str = "lidar") -> Frame:
+        f = frame(stamp_s, points=pts)
+        f.fields, f.frame_id = {"ring": rings}, frame_id
+        fc.add_frame(f)
+        return f
+
+    first = add(1.0)
+    assert len(made) == 1 and fc.sensor_for(first).n_beams == 16
+    assert len(fc._ray_pattern(fc.sensor_for(first))[1]) == 300  # thinned at once, too
+    for k in (1, 2):
+        add(1.0 + 0.1 * k)
+    out = fc.forecast()
+    assert len(made) == 1  # the forecast made none
+    assert sum(len(p) for p in out.future_points) > 0
+    add(1.3, frame_id="other_lidar")  # another frame id: its own pattern
+    assert len(made) == 2
+    add(0.5, frame_id="other_lidar")  # stamps went back: the history and pattern restart
+    assert len(made) == 3
+
+
 def test_bev_values_and_helpers():
     prob = np.array([[0.0, 0.504], [0.996, 1.0]])
     observed = np.array([[True, True], [False, True]])

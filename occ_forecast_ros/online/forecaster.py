@@ -233,9 +233,10 @@ class Forecaster:
     model: an OccupancyNet built for `config` (put in eval mode here).
     config: the checkpoint's Config (grid, horizon, samples).
     device: torch device for the network and the renderer.
-    sensor: ray pattern of the rendered future scans: None = the last observed pattern
-        (sensors.sensor_from_scan of the newest scan, refreshed when the frame id changes
-        or the history is reset), a sensor name (sensors.get_sensor) or a SensorModel.
+    sensor: ray pattern of the rendered future scans: None = the observed pattern
+        (sensors.sensor_from_scan of the first scan added under a frame id, again when the
+        frame id changes or the history is reset), a sensor name (sensors.get_sensor) or a
+        SensorModel.
     forecast_period_s: cadence; 0 = forecast every frame, otherwise at most one forecast
         per period of input time (`due`).
     motion_model: "constant_velocity" (extrapolate the last two poses) or "stationary".
@@ -322,6 +323,7 @@ class Forecaster:
         self._observed_sensor = None
         self._observed_sensor_frame_id: str | None = None
         self._pattern = None  # (sensor, max_rays, origins, directions) of _ray_pattern
+        self._pattern_lock = threading.Lock()
         h = config.horizon
         # Time span the oldest input needs, plus one period of slack for the selection.
         self.history_span_ns = int((h.input_span_s + h.tolerance_s + h.input_period_s) * 1e9)
@@ -497,6 +499,8 @@ class Forecaster:
         if outcome == "reset" and self.self_check is not None:
             self.self_check.forget()
         self._fit_ground(frame)
+        if self.fixed_sensor is None:
+            self.sensor_for(frame)
         return outcome
 
     def _fit_ground(self, frame: Frame) -> None:
@@ -579,19 +583,29 @@ class Forecaster:
 
     # ---------------------------------------------------------------- forecasting
     def sensor_for(self, frame: Frame) -> "sensors.SensorModel | None":
-        """Return the ray pattern of the rendered scans (see the class docstring)."""
+        """
+        Return the ray pattern of the rendered scans (see the class docstring).
+
+        add_frame calls it on every frame, so that an observed pattern and its thinned rays
+        are made from the first scan of a frame id, while the history is still too short
+        to forecast: on a 123k-return HDL-64E scan they cost about 60 ms, which the first
+        forecast paid before (BENCHMARKS.md "Node on dense LiDARs").
+        """
         if self.fixed_sensor is not None:
             return self.fixed_sensor
-        refresh = (self._observed_sensor is None
-                   or self._observed_sensor_frame_id != frame.frame_id)
-        if refresh and len(frame.points) >= 100:
-            try:
-                self._observed_sensor = sensors.sensor_from_scan(frame.points,
-                                                                 frame.fields.get("ring"))
-                self._observed_sensor_frame_id = frame.frame_id
-            except ValueError:
-                pass  # a degenerate scan: keep the previous pattern (or none yet)
-        return self._observed_sensor
+        with self._pattern_lock:  # add_frame's thread and the forecasting one
+            refresh = (self._observed_sensor is None
+                       or self._observed_sensor_frame_id != frame.frame_id)
+            if refresh and len(frame.points) >= 100:
+                try:
+                    observed = sensors.sensor_from_scan(frame.points, frame.fields.get("ring"))
+                except ValueError:
+                    observed = None  # a degenerate scan: keep the previous pattern (or none)
+                if observed is not None:
+                    self._ray_pattern(observed)
+                    self._observed_sensor = observed
+                    self._observed_sensor_frame_id = frame.frame_id
+            return self._observed_sensor
 
     def future_poses(self, inputs: Sequence[Frame], future_stamps_ns: np.ndarray) -> np.ndarray:
         """(T, 4, 4) world poses of the sensor at the future stamps."""

@@ -151,8 +151,9 @@ SECTIONS: tuple[tuple[str, tuple[ParamSpec, ...]], ...] = (
                   "future sensor poses: constant_velocity (from the last two poses) or stationary",
                   choices=MOTION_MODELS),
         ParamSpec("sensor", "",
-                  "ray pattern of ~/output/future_points: empty = the last observed scan's "
-                  "pattern, or a LiDAR model name (hdl32e, hdl64e, vlp16, vlp32c, os1-64, ...)"),
+                  "ray pattern of ~/output/future_points: empty = the pattern of the first "
+                  "scan in the cloud's frame (again when the frame or the history changes), or a "
+                  "LiDAR model name (hdl32e, hdl64e, vlp16, vlp32c, os1-64, ...)"),
         ParamSpec("max_rays", 20000,
                   "cap on rendered rays per future step (the pattern is thinned evenly); 0 = every"
                   " ray of the sensor model", range=(0, 10_000_000)),
