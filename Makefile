@@ -120,13 +120,16 @@ clean:
 # again. Everything goes to runs/real-drive/ (ignored: the data's licence is
 # non-commercial, so nothing made from it is committed).
 REAL_DRIVE_SCANS ?= ../shared/data/kitti_raw_drive_pcd
+REAL_FAST_SCANS ?= ../shared/data/kitti_raw_drive_fast_pcd
 real-drive: venv
 	$(PY) tools/real_drive.py --scans $(REAL_DRIVE_SCANS) --out runs/real-drive
 
 # The shipped checkpoints on the real drive's test sweeps in every form real logs come in
 # (tools/real_forms.py): 10 Hz as recorded and 2 Hz keyframes, each as they are, thinned to
-# about 13k returns and with base_link at the LiDAR facing backwards. AGAINST=report.json
+# about 13k returns and with base_link at the LiDAR facing backwards; and a second, faster
+# drive (REAL_FAST_SCANS) at 10 Hz. AGAINST=report.json
 # of an earlier run gates on it: a checkpoint worse there by more than 2 % fails.
 real-forms: venv
-	$(PY) tools/real_forms.py --scans $(REAL_DRIVE_SCANS) --out runs/real-forms \
+	$(PY) tools/real_forms.py --scans $(REAL_DRIVE_SCANS) --fast-scans $(REAL_FAST_SCANS) \
+		--out runs/real-forms \
 		$(if $(AGAINST),--against $(AGAINST))

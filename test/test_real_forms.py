@@ -59,6 +59,10 @@ def test_every_form_scored_and_a_worse_candidate_stopped(shared_data, tmp_path, 
     report = json.loads((out / "report.json").read_text())
     assert set(report["checkpoints"]) == {"cpu-2hz-1s"}
     assert tool.forms_of(0.2) == [f for f in tool.FORMS if f.startswith("10 Hz")]
+    # The fast drive is a form of 10 Hz horizons only (22 sweeps hold no 2 Hz sample).
+    assert tool.forms_of(0.2, fast_drive=True) == [*tool.forms_of(0.2), tool.FAST_FORM]
+    assert tool.forms_of(0.5, fast_drive=True) == tool.forms_of(0.5)
+    assert not (out / "fast.mcap").exists()  # converted only for a checkpoint scored on it
     assert list(report["checkpoints"]["cpu-2hz-1s"]["forms"]) == tool.forms_of(0.5)
     assert sorted(p.name for p in out.glob("form_*.mcap")) == [f"form_{k}.mcap" for k in (3, 4, 5)]
     for forms in report["checkpoints"].values():

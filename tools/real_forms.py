@@ -2,6 +2,7 @@
 `make real-forms`: checkpoints scored on the real drive in every form real logs come in.
 
     .venv/bin/python tools/real_forms.py [--scans ../shared/data/kitti_raw_drive_pcd]
+        [--fast-scans ../shared/data/kitti_raw_drive_fast_pcd]
         [--out runs/real-forms] [--checkpoint models/cpu-1s.pt ...] [--test 60:100]
         [--against runs/real-forms-before/report.json] [--record models/real_forms.json]
 
@@ -13,6 +14,10 @@ scored (`occ-forecast evaluate`, paper protocol, logged poses) on the forms of i
 rate: a 10 Hz horizon on the 10 Hz forms, a 2 Hz one on the keyframe forms. The report
 gives, per checkpoint and form, the mean near-field L1 over the horizon of the network
 alone (what the node publishes), the model + past returns, and both baselines.
+
+A second real drive, twice as fast (8 m/s; `--fast-scans`, all 22 sweeps), is a form of
+its own for the 10 Hz horizons: where the car moves fast the past scans go stale sooner,
+and no checkpoint trains on it.
 
 --against an earlier report.json: the gate of the loop. A checkpoint (by preset name) whose
 network alone is worse than there by more than 2 % on any form fails, and so does the run
@@ -32,6 +37,9 @@ sys.path.insert(0, str(REPO / "tools"))
 
 from real_drive import DEFAULT_SCANS, _cpu_name, _span, link_sweeps, run_step  # noqa: E402
 
+DEFAULT_FAST_SCANS = DEFAULT_SCANS.parent / "kitti_raw_drive_fast_pcd"
+FAST_FORM = "fast drive (8 m/s), 10 Hz"  # a form of its own drive, for 10 Hz horizons
+
 METHODS = ("model", "model_past", "ray_tracing", "voxel_ray_tracing")
 TOLERANCE = 0.02  # a candidate may be this much worse than the one it replaces, no more
 THIN_TO = 13000   # returns of a SLAM keyframe (an OS1-64's voxel-downsampled keyframes)
@@ -47,10 +55,16 @@ FORMS = {
 }
 
 
-def forms_of(input_period_s: float) -> list[str]:
-    """Return the forms a horizon is scored on: those of the slowest rate that still feeds it."""
+def forms_of(input_period_s: float, fast_drive: bool = False) -> list[str]:
+    """
+    Return the forms a horizon is scored on: those of the slowest rate that still feeds it.
+
+    fast_drive: the fast drive's form too, where that rate is 10 Hz (its 22 sweeps hold no
+    sample of a 2 Hz horizon).
+    """
     fits = [period for _, period in FORMS.values() if period <= input_period_s + 1e-9]
-    return [name for name, (_, period) in FORMS.items() if fits and period == max(fits)]
+    names = [name for name, (_, period) in FORMS.items() if fits and period == max(fits)]
+    return names + [FAST_FORM] if fast_drive and fits and max(fits) == 0.1 else names
 
 
 def write_forms(test_bag: Path, out: Path, names: list[str]) -> dict[str, Path]:
@@ -99,6 +113,9 @@ def table(report: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scans", type=Path, default=DEFAULT_SCANS)
+    parser.add_argument("--fast-scans", type=Path, default=DEFAULT_FAST_SCANS,
+                        help="the second, faster drive (every sweep is scored); "
+                        "'' = leave it out")
     parser.add_argument("--out", type=Path, default=REPO / "runs" / "real-forms")
     parser.add_argument("--checkpoint", type=Path, action="append",
                         help="checkpoint to score (repeatable; default the shipped two)")
@@ -122,16 +139,29 @@ def main(argv: list[str] | None = None) -> int:
                          "--rate", str(args.rate), "--overwrite", "--quiet"],
              out / "convert.log", times)
     configs = {ckpt: load_checkpoint(ckpt).config for ckpt in checkpoints}
+    fast = bool(str(args.fast_scans or "")) and any(
+        FAST_FORM in forms_of(c.horizon.input_period_s, True) for c in configs.values())
+    if fast:  # only for a checkpoint that is scored on it
+        from occ_forecast_ros.io.scans import scan_files
+
+        link_sweeps(args.fast_scans, (0, len(scan_files(args.fast_scans))), out / "scans_fast")
+        run_step("convert the fast drive",
+                 ["convert", "pcd", str(out / "scans_fast"), "--out", str(out / "fast.mcap"),
+                  "--rate", str(args.rate), "--overwrite", "--quiet"],
+                 out / "convert_fast.log", times)
     wanted = [f for c in configs.values() for f in forms_of(c.horizon.input_period_s)]
     start = time.perf_counter()
     bags = write_forms(test_bag, out, wanted)
     times["forms"] = time.perf_counter() - start
+    if fast:
+        bags[FAST_FORM] = out / "fast.mcap"
     report = {"scans": str(args.scans), "test": "%d-%d" % (args.test[0], args.test[1] - 1),
+              "fast_scans": str(args.fast_scans) if fast else "",
               "protocol": "paper, logged poses, mean near-field L1 (m) over the horizon",
               "cpu": _cpu_name(), "checkpoints": {}}
     for ckpt, config in configs.items():
         entry = {"checkpoint": str(ckpt), "forms": {}}
-        for k, form in enumerate(forms_of(config.horizon.input_period_s)):
+        for k, form in enumerate(forms_of(config.horizon.input_period_s, fast)):
             target = out / f"eval_{config.name}_{k}"
             run_step(f"{config.name}: {form}",
                      ["evaluate", "--no-progress", "--plots", "1", "--device", "cpu",
