@@ -299,7 +299,8 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
             print(f"resuming from {ckpt_path}: epoch {epoch}, step {step} "
                   f"({step_in_epoch} steps into the epoch)", flush=True)
     elif opts.resume and info.is_main:
-        print(f"--resume: {ckpt_path} does not exist yet; starting from scratch", flush=True)
+        start = "the --init weights" if opts.init_from is not None else "scratch"
+        print(f"--resume: {ckpt_path} does not exist yet; starting from {start}", flush=True)
 
     ddp_model: torch.nn.Module = model
     if info.enabled:
