@@ -89,18 +89,10 @@ heldout-drives: venv
 # Trains the shipped CPU checkpoints (cpu-1s, then cpu-2hz-1s) on the mixed-world drives
 # and the bundled street-world bag, every 2nd sample window (the last 10% of each drive is
 # validation), and exports their weights (float16) with their training curves to models/:
-# about 30 minutes on 2 cores with the real-LiDAR stage below (BENCHMARKS.md "Learning").
-# One after the other on 2 threads, as the shipped ones were trained: both at once on 2
-# threads each ended no sooner, and on 1 thread each gave other, weaker weights.
-# Rerunning resumes runs/train-*/.
-# Then cpu-1s learns from real LiDAR too: one epoch more, from its exported weights, on the
-# real KITTI drive's first 6 s (sweeps 0-59 of REAL_DRIVE_SCANS, converted as `make
-# real-drive` converts them; `make real-forms` scores sweeps 60-99 and a second drive)
-# beside the same simulated data, the real windows listed 4 times (8 % of the samples):
-# docs/training.md "Real LiDAR in the shipped cpu-1s".
+# 23-31 minutes on 2 cores (BENCHMARKS.md "Learning"). One after the other on 2 threads,
+# as the shipped ones were trained: both at once on 2 threads each ended no sooner, and on
+# 1 thread each gave other, weaker weights. Rerunning resumes runs/train-*/.
 TRAIN_ARGS := --val-fraction 0.1 --stride 2 --threads 2 --checkpoint-every 50 --resume
-REAL_TRAIN := runs/real-drive/train.mcap
-REAL_TRAIN_ARGS := --epochs 1 --stride 2 --val-fraction 0 --threads 2 --checkpoint-every 50 --resume
 train-demo: train-drives
 	for preset in cpu-1s cpu-2hz-1s; do \
 		$(PY) -m occ_forecast_ros.cli train --preset $$preset $(TRAIN_ARGS) --out runs/train-$$preset \
@@ -109,11 +101,6 @@ train-demo: train-drives
 			|| exit 1; \
 		cp runs/train-$$preset/training_curves.png models/$$preset.training_curves.png; \
 	done
-	$(PY) tools/real_drive.py --scans $(REAL_DRIVE_SCANS) --out runs/real-drive --convert-only
-	$(PY) -m occ_forecast_ros.cli train --init models/cpu-1s.pt $(REAL_TRAIN_ARGS) \
-		--out runs/train-cpu-1s-real $(REAL_TRAIN) $(REAL_TRAIN) $(REAL_TRAIN) $(REAL_TRAIN) \
-		$(DRIVES)/train bags/sim_train.mcap
-	$(PY) -m occ_forecast_ros.cli export runs/train-cpu-1s-real/model.pt models/cpu-1s.pt
 	$(MAKE) int8
 
 # Each shipped checkpoint's int8 network (models/<preset>.int8/, occ-forecast quantize),
