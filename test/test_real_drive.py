@@ -41,12 +41,3 @@ def test_recipe_on_a_few_real_sweeps(shared_data, tmp_path, capsys):
     text = (out / "report.md").read_text()
     assert "| shipped `cpu-1s` |" in text and "| fine-tuned |" in text
     assert "[fine-tune]" in capsys.readouterr().out
-
-
-def test_convert_only_leaves_the_training_bag_for_train_demo(shared_data, tmp_path):
-    out = tmp_path / "real-drive"
-    tool = load_tool("real_drive")
-    assert tool.main(["--scans", str(shared_data / "kitti_raw_drive_pcd"), "--out", str(out),
-                      "--train", "0:20", "--convert-only"]) == 0
-    assert (out / "train.mcap").is_file() and not (out / "test.mcap").exists()
-    assert not (out / "eval_shipped").exists() and not (out / "report.json").exists()

@@ -3,7 +3,6 @@
 
     .venv/bin/python tools/real_drive.py [--scans ../shared/data/kitti_raw_drive_pcd]
         [--out runs/real-drive] [--train 0:60] [--test 60:100] [--epochs 4] [--stride 1]
-        [--convert-only]
 
 The steps, each an `occ-forecast` command run as a user would run it, timed:
 
@@ -14,9 +13,6 @@ The steps, each an `occ-forecast` command run as a user would run it, timed:
    protocol, logged poses);
 3. fine-tune it on the training bag only (`train --init`);
 4. score the fine-tuned model on the test bag again.
-
---convert-only converts the training sweeps only and stops: `make train-demo` takes the
-training bag from it.
 
 Everything it writes (bags, checkpoints, metrics, report.md, report.json) goes under --out,
 which git ignores: the scans' licence (KITTI: CC BY-NC-SA) forbids shipping what is made
@@ -146,23 +142,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-steps", type=int, default=0, help="train at most N steps")
     parser.add_argument("--plots", type=int, default=3, help="samples to plot per evaluation")
     parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--convert-only", action="store_true",
-                        help="convert the training sweeps only, then stop")
     args = parser.parse_args(argv)
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     times: dict[str, float] = {}
     bags = {}
-    parts = (("train", args.train),) + (() if args.convert_only else (("test", args.test),))
-    for part, span in parts:
+    for part, span in (("train", args.train), ("test", args.test)):
         link_sweeps(args.scans, span, out / f"scans_{part}")
         bags[part] = out / f"{part}.mcap"
         run_step(f"convert {part}", ["convert", "pcd", str(out / f"scans_{part}"), "--out",
                                      str(bags[part]), "--rate", str(args.rate), "--overwrite",
                                      "--quiet"], out / f"convert_{part}.log", times)
-    if args.convert_only:
-        return 0
     evaluate = ["evaluate", "--no-progress", "--stride", str(args.stride), "--max-samples",
                 str(args.max_samples), "--plots", str(args.plots), "--device", "cpu"]
     run_step("score shipped", [*evaluate, "--checkpoint", str(args.checkpoint), "--out",
