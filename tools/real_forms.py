@@ -113,7 +113,8 @@ def table(report: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scans", type=Path, default=DEFAULT_SCANS)
-    parser.add_argument("--fast-scans", type=Path, default=DEFAULT_FAST_SCANS,
+    # str, not Path: Path("") is ".", so '' could not mean "leave it out"
+    parser.add_argument("--fast-scans", default=str(DEFAULT_FAST_SCANS),
                         help="the second, faster drive (every sweep is scored); "
                         "'' = leave it out")
     parser.add_argument("--out", type=Path, default=REPO / "runs" / "real-forms")
@@ -133,28 +134,31 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     times: dict[str, float] = {}
-    link_sweeps(args.scans, args.test, out / "scans_test")
-    test_bag = out / "test.mcap"
-    run_step("convert", ["convert", "pcd", str(out / "scans_test"), "--out", str(test_bag),
-                         "--rate", str(args.rate), "--overwrite", "--quiet"],
-             out / "convert.log", times)
+
+    def convert(name: str, scans: Path, span: tuple[int, int], part: str, log: str) -> Path:
+        """Link sweeps span of scans under out/scans_<part>, convert them to out/<part>.mcap."""
+        link_sweeps(scans, span, out / f"scans_{part}")
+        run_step(name, ["convert", "pcd", str(out / f"scans_{part}"), "--out",
+                        str(out / f"{part}.mcap"), "--rate", str(args.rate), "--overwrite",
+                        "--quiet"], out / log, times)
+        return out / f"{part}.mcap"
+
+    test_bag = convert("convert", args.scans, args.test, "test", "convert.log")
     configs = {ckpt: load_checkpoint(ckpt).config for ckpt in checkpoints}
-    fast = bool(str(args.fast_scans or "")) and any(
+    fast = bool(args.fast_scans) and any(
         FAST_FORM in forms_of(c.horizon.input_period_s, True) for c in configs.values())
     if fast:  # only for a checkpoint that is scored on it
         from occ_forecast_ros.io.scans import scan_files
 
-        link_sweeps(args.fast_scans, (0, len(scan_files(args.fast_scans))), out / "scans_fast")
-        run_step("convert the fast drive",
-                 ["convert", "pcd", str(out / "scans_fast"), "--out", str(out / "fast.mcap"),
-                  "--rate", str(args.rate), "--overwrite", "--quiet"],
-                 out / "convert_fast.log", times)
+        fast_scans = Path(args.fast_scans)
+        fast_bag = convert("convert the fast drive", fast_scans,
+                           (0, len(scan_files(fast_scans))), "fast", "convert_fast.log")
     wanted = [f for c in configs.values() for f in forms_of(c.horizon.input_period_s)]
     start = time.perf_counter()
     bags = write_forms(test_bag, out, wanted)
     times["forms"] = time.perf_counter() - start
     if fast:
-        bags[FAST_FORM] = out / "fast.mcap"
+        bags[FAST_FORM] = fast_bag
     report = {"scans": str(args.scans), "test": "%d-%d" % (args.test[0], args.test[1] - 1),
               "fast_scans": str(args.fast_scans) if fast else "",
               "protocol": "paper, logged poses, mean near-field L1 (m) over the horizon",
