@@ -329,6 +329,10 @@ class TrainConfig:
     # thin_edge_m, as SLAM keyframes are; 0 = off (the paper's training).
     thin_inputs: float = 0.0
     thin_edge_m: tuple[float, float] = (0.2, 0.8)
+    # Height augmentation (core/height_shift.shift_heights): every training sample's heights
+    # move by one draw, uniform in +-height_jitter_m, as an error of the LiDAR-height
+    # estimate would move them; 0 = off (the paper's training).
+    height_jitter_m: float = 0.0
 
     @property
     def final_learning_rate(self) -> float:
@@ -347,6 +351,7 @@ class TrainConfig:
         _check_int("train.num_workers", self.num_workers, 0, 64)
         _check_int("train.seed", self.seed, 0, 2**31 - 1)
         _check_range("train.thin_inputs", self.thin_inputs, 0.0, 1.0)
+        _check_range("train.height_jitter_m", self.height_jitter_m, 0.0, 1.0)
         if len(self.thin_edge_m) != 2:
             raise ConfigError(f"train.thin_edge_m = {self.thin_edge_m!r} must be [min, max]")
         lo, hi = (float(v) for v in self.thin_edge_m)

@@ -31,6 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--thin-inputs", type=float, default=None, metavar="SHARE",
                         help="override train.thin_inputs: this share of the training samples "
                              "has its input sweeps voxel-filtered (density augmentation)")
+    parser.add_argument("--height-jitter", type=float, default=None, metavar="M",
+                        help="override train.height_jitter_m: every training sample's heights "
+                             "move by a draw in +-M metres (height augmentation)")
     parser.add_argument("--stride", type=int, default=1, help="use every N-th sample window")
     parser.add_argument("--stream", action="store_true",
                         help="decode bags while training (bounded memory) instead of caching "
@@ -77,7 +80,7 @@ def config_from_args(args: argparse.Namespace):
     overrides = {k: v for k, v in {
         "loss": args.loss, "epochs": args.epochs, "batch_size": args.batch_size,
         "learning_rate": args.lr, "rays_per_sample": args.rays_per_sample, "seed": args.seed,
-        "thin_inputs": args.thin_inputs,
+        "thin_inputs": args.thin_inputs, "height_jitter_m": args.height_jitter,
     }.items() if v is not None}
     if overrides:
         train_dict = {**config.to_dict()["train"], **overrides}

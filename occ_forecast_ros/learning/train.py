@@ -49,6 +49,7 @@ from ..choices import AMP_MODES
 from ..config import Config, ConfigError, TrainConfig
 from ..core.batch import Batch, collate_samples
 from ..core.samples import DatasetError, LogOptions
+from ..core.height_shift import shift_heights
 from ..core.thinning import thin_inputs
 from .dataset import BagSampleStream, ConcatSamples, load_samples, ray_rng, split_by_time
 from ..device import resolve_device
@@ -347,7 +348,7 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
                         opts.progress and info.is_main)
         for chunk in bar:
             t0 = time.perf_counter()
-            samples = [thinned(s, tc, epoch, index) for index, s in chunk]
+            samples = [augmented(s, tc, epoch, index) for index, s in chunk]
             # One generator per (epoch, sample): the ray subset never depends on order.
             rng = ray_rng(tc.seed, epoch, chunk[0][0])
             batch = collate_samples(samples, config, device, tc.rays_per_sample, rng)
@@ -407,6 +408,25 @@ def train(config: Config, train_data: Sequence[Sample] | BagSampleStream,
             dist.barrier()
     return TrainResult(model=model, history=history, val_history=val_history,
                        step=step, epoch=epoch)
+
+
+def augmented(sample: Sample, tc: TrainConfig, epoch: int, index: int) -> Sample:
+    """Return the training sample as its augmentations leave it: thinned, then shifted."""
+    return height_shifted(thinned(sample, tc, epoch, index), tc, epoch, index)
+
+
+def height_shifted(sample: Sample, tc: TrainConfig, epoch: int, index: int) -> Sample:
+    """
+    Return the training sample with its heights moved by up to ``tc.height_jitter_m``.
+
+    The height augmentation (core/height_shift.shift_heights): the shift, uniform in
+    +-height_jitter_m, is drawn from its own generator of (seed, epoch, sample), apart
+    from the thinning's, so a resumed run shifts the same samples by the same amounts.
+    """
+    if tc.height_jitter_m <= 0:
+        return sample
+    rng = np.random.default_rng([tc.seed, epoch, index, 2])
+    return shift_heights(sample, float(rng.uniform(-tc.height_jitter_m, tc.height_jitter_m)))
 
 
 def thinned(sample: Sample, tc: TrainConfig, epoch: int, index: int) -> Sample:
