@@ -116,13 +116,17 @@ clean:
 	rm -rf $(VENV) build install log demo_out .pytest_cache
 
 # The real-drive recipe (tools/real_drive.py) on the 100 KITTI sweeps of ../shared/data:
-# convert with LiDAR odometry, score cpu-1s on sweeps 60-99, fine-tune on 0-59, score
-# again. Everything goes to runs/real-drive/ (ignored: the data's licence is
+# convert with LiDAR odometry, score cpu-1s on sweeps 60-99, fine-tune on 0-59 beside the
+# simulated drives it was trained on (`make train-drives` first, where they are missing),
+# score again. Everything goes to runs/real-drive/ (ignored: the data's licence is
 # non-commercial, so nothing made from it is committed).
 REAL_DRIVE_SCANS ?= ../shared/data/kitti_raw_drive_pcd
 REAL_FAST_SCANS ?= ../shared/data/kitti_raw_drive_fast_pcd
 real-drive: venv
-	$(PY) tools/real_drive.py --scans $(REAL_DRIVE_SCANS) --out runs/real-drive
+	$(foreach s,$(TRAIN_SEEDS),test -f $(DRIVES)/train/mixed_$(s).mcap &&) true \
+		|| $(MAKE) train-drives
+	$(PY) tools/real_drive.py --scans $(REAL_DRIVE_SCANS) --out runs/real-drive \
+		--beside $(DRIVES)/train bags/sim_train.mcap
 
 # The shipped checkpoints on the real drive's test sweeps in every form real logs come in
 # (tools/real_forms.py): 10 Hz as recorded and 2 Hz keyframes, each as they are, thinned to

@@ -2,7 +2,8 @@
 `make real-drive`: the whole recipe on a real drive that comes as a folder of scans.
 
     .venv/bin/python tools/real_drive.py [--scans ../shared/data/kitti_raw_drive_pcd]
-        [--out runs/real-drive] [--train 0:60] [--test 60:100] [--epochs 4] [--stride 1]
+        [--out runs/real-drive] [--train 0:60] [--test 60:100] [--epochs 1] [--stride 1]
+        [--beside runs/drives/train bags/sim_train.mcap] [--repeat 4] [--height-jitter 0.05]
 
 The steps, each an `occ-forecast` command run as a user would run it, timed:
 
@@ -11,7 +12,11 @@ The steps, each an `occ-forecast` command run as a user would run it, timed:
    height from the ground estimate);
 2. score the shipped checkpoint on the test bag against both baselines (`evaluate`, paper
    protocol, logged poses);
-3. fine-tune it on the training bag only (`train --init`);
+3. fine-tune it on the training bag's windows, listed --repeat times, beside the simulated
+   bags it was trained on (`train --init --height-jitter`): real windows alone make the
+   network forget the other LiDARs, and without the height augmentation it learns where
+   this one mount's height estimate puts the road within a layer (docs/training.md
+   "Fine-tuning on your own logs");
 4. score the fine-tuned model on the test bag again.
 
 Everything it writes (bags, checkpoints, metrics, report.md, report.json) goes under --out,
@@ -97,6 +102,12 @@ def write_report(out: Path, before: dict, after: dict, times: dict[str, float],
         "conversion. "
         f"Mount: {mount['note']}.",
         "",
+        f"Fine-tuned: {settings['epochs']} epoch(s) on the training sweeps' windows (every "
+        f"2nd), listed {settings['repeat']} times"
+        + (" beside " + ", ".join(f"`{b}`" for b in settings["beside"])
+           if settings["beside"] else "")
+        + f"; heights jittered by up to {settings['height_jitter_m']:g} m.",
+        "",
         "Paper protocol, logged poses, near-field L1 (m): model / model + past returns / "
         "paper's ray tracing / voxel ray tracing, per horizon (s) and the mean over the "
         "horizon.",
@@ -136,7 +147,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=10.0, help="sweeps per second")
     parser.add_argument("--train", type=_span, default=(0, 60), metavar="FIRST:END")
     parser.add_argument("--test", type=_span, default=(60, 100), metavar="FIRST:END")
-    parser.add_argument("--epochs", type=int, default=4)
+    parser.add_argument("--epochs", type=int, default=1)
+    parser.add_argument("--beside", type=Path, nargs="*", metavar="BAG",
+                        default=[REPO / "runs" / "drives" / "train",
+                                 REPO / "bags" / "sim_train.mcap"],
+                        help="bags or folders of bags the fine-tuning trains on beside the "
+                             "real windows (default: the shipped cpu-1s's training data); "
+                             "none: the real windows alone")
+    parser.add_argument("--repeat", type=int, default=4,
+                        help="the real training bag listed N times beside them")
+    parser.add_argument("--height-jitter", type=float, default=0.05, metavar="M",
+                        help="the fine-tuning's height augmentation (train --height-jitter)")
     parser.add_argument("--stride", type=int, default=1, help="evaluate every N-th window")
     parser.add_argument("--max-samples", type=int, default=0, help="evaluate at most N")
     parser.add_argument("--max-steps", type=int, default=0, help="train at most N steps")
@@ -144,6 +165,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
 
+    missing = [str(p) for p in args.beside if not p.exists()]
+    if missing:
+        raise SystemExit(f"--beside: {', '.join(missing)} not found (the simulated training "
+                         "drives come from `make train-drives`)")
+    if args.repeat < 1:
+        raise SystemExit(f"--repeat {args.repeat} must be at least 1")
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     times: dict[str, float] = {}
@@ -159,9 +186,13 @@ def main(argv: list[str] | None = None) -> int:
     run_step("score shipped", [*evaluate, "--checkpoint", str(args.checkpoint), "--out",
                                str(out / "eval_shipped"), str(bags["test"])],
              out / "eval_shipped.log", times)
+    # Every 2nd window, as the shipped checkpoints were trained; the test sweeps are the
+    # validation that counts, so nothing of the training sweeps is held out.
     train = ["train", "--init", str(args.checkpoint), "--epochs", str(args.epochs),
-             "--val-fraction", "0.1", "--threads", str(args.threads), "--no-progress",
-             "--device", "cpu", "--out", str(out / "finetune"), str(bags["train"])]
+             "--stride", "2", "--val-fraction", "0", "--height-jitter", str(args.height_jitter),
+             "--threads", str(args.threads), "--no-progress", "--device", "cpu",
+             "--checkpoint-every", "50", "--out", str(out / "finetune"),
+             *[str(bags["train"])] * args.repeat, *(str(p) for p in args.beside)]
     if args.max_steps:
         train += ["--max-steps", str(args.max_steps)]
     run_step("fine-tune", train, out / "finetune.log", times)
@@ -173,6 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     after = json.loads((out / "eval_finetuned" / "metrics.json").read_text())
     settings = {"scans": str(args.scans), "train": "%d-%d" % (args.train[0], args.train[1] - 1),
                 "test": "%d-%d" % (args.test[0], args.test[1] - 1), "epochs": args.epochs,
+                "repeat": args.repeat, "beside": [str(p) for p in args.beside],
+                "height_jitter_m": args.height_jitter,
                 "stride": args.stride, "checkpoint": str(args.checkpoint), "cpu": _cpu_name()}
     print(write_report(out, before, after, times, settings))
     return 0
