@@ -23,7 +23,7 @@ from occ_forecast_ros.sim.raycast import NO_HIT, cast_rays
 from occ_forecast_ros.sim.rig import LidarMount, draw_rig, mixture_sensor_names
 from occ_forecast_ros.sim.simulate import simulate
 from occ_forecast_ros.sim.world import (BUILDING, CANOPY, CURB_STONE, EXTINCTION, GROUND, HEDGE,
-                                        PARKED_CAR, SLOPE, Primitives, World)
+                                        PARKED_CAR, SLOPE, Primitives, World, ground_relief)
 
 GRIDS = {0.2: GridConfig((-25.0, 25.0), (-25.0, 25.0), (-3.2, 3.2), 0.2),
          0.4: GridConfig((-40.0, 40.0), (-40.0, 40.0), (-4.0, 4.0), 0.4)}
@@ -91,6 +91,51 @@ def test_water_gives_no_return_and_the_bank_does():
     np.testing.assert_allclose(dist[behind], 3.0 / np.sin(np.radians(10.0)), rtol=1e-9)
 
 
+def relief_height(relief: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Return the relief's height at xy (N, 2), summed by hand as ground_relief defines it."""
+    phase = xy @ relief[:, :2].T + relief[:, 2]
+    return np.sin(phase) @ relief[:, 3]
+
+
+def test_ground_relief_returns_lie_on_its_surface_and_none_is_the_plane():
+    relief = ground_relief(7, 0.05)
+    assert relief.shape == (4, 4)
+    # Drawn from its own stream: the rest of the drive is that of the plane.
+    plane = World.generate(7, 2.0, 10.0)
+    waved = World.generate(7, 2.0, 10.0, ground_relief_m=0.05)
+    np.testing.assert_array_equal(plane.ego_xy, waved.ego_xy)
+    np.testing.assert_array_equal(plane.static.boxes, waved.static.boxes)
+    np.testing.assert_array_equal(waved.relief, relief)
+    assert len(plane.relief) == 0
+    sample = relief_height(relief, np.random.default_rng(0).uniform(-500, 500, (20000, 2)))
+    assert 0.04 < sample.std() < 0.06  # the standard deviation asked for
+    # Steep and grazing rays alike (2 to 60 deg down, 2 m up: 2-57 m away) end on it.
+    for elevation in (-60.0, -10.0, -4.0, -2.0):
+        origins, dirs = horizontal_fan(720, origin=(3.0, -4.0, 2.0),
+                                       elevation=np.radians(elevation))
+        dist, cls, cosi = cast_rays(origins, dirs, empty_prims(), 100.0, relief=relief)
+        assert np.all(cls == GROUND)
+        hits = origins + dist[:, None] * dirs
+        np.testing.assert_allclose(hits[:, 2], relief_height(relief, hits[:, :2]), atol=1e-5)
+        flat, _, flat_cos = cast_rays(origins, dirs, empty_prims(), 100.0)
+        np.testing.assert_allclose(flat, 2.0 / np.sin(np.radians(-elevation)), rtol=1e-12)
+        # The relief's slopes tilt the incidence a little, the plane's is the elevation's.
+        np.testing.assert_allclose(flat_cos, np.sin(np.radians(-elevation)), rtol=1e-12)
+        assert np.abs(cosi - flat_cos).max() < 0.05
+    # No relief at all: the plane, to the bit.
+    again, _, again_cos = cast_rays(origins, dirs, empty_prims(), 100.0, relief=np.zeros((0, 4)))
+    np.testing.assert_array_equal(again, flat)
+    np.testing.assert_array_equal(again_cos, flat_cos)
+
+
+def test_ground_relief_bad_values_name_the_flag(tmp_path, capsys):
+    assert main(["simulate", "--out", str(tmp_path / "x.mcap"), "--ground-relief", "0.8",
+                 "--duration", "1", "--quiet"]) == 2
+    assert "--ground-relief 0.8 must be in [0, 0.5] m" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="ground relief -0.1 m must be in"):
+        ground_relief(0, -0.1)
+
+
 def test_every_return_on_new_primitives_lies_in_their_ground_truth():
     """
     Every return on slopes, canopies, hedges and curbs lies in their ground truth.
@@ -127,12 +172,12 @@ def test_every_return_on_new_primitives_lies_in_their_ground_truth():
     assert points[cls[hit] == SLOPE, 2].max() > 1.0
 
 
-@pytest.fixture(scope="module")
-def mixed_bag(tmp_path_factory) -> Path:
+@pytest.fixture(scope="module", params=[0.0, 0.05], ids=["plane", "relief"])
+def mixed_bag(tmp_path_factory, request) -> Path:
     out = tmp_path_factory.mktemp("mixed") / "mixed.mcap"
     simulate(out, seed=11, duration_s=3.0, sensor="vlp32c", azimuth_count=900, progress=False,
              world="mixed", mount_height="random", mount_yaw_deg="random",
-             mount_tilt_deg="random")
+             mount_tilt_deg="random", ground_relief_m=request.param)
     return out
 
 

@@ -55,6 +55,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="drop returns beyond this range (default: the sensor's maximum)")
     parser.add_argument("--no-compress", action="store_true",
                         help="write uncompressed mcap chunks")
+    parser.add_argument("--ground-relief", type=float, default=0.0, metavar="M",
+                        help="the ground's height varies by M (standard deviation, waves of "
+                             "20-100 m; 0: a plane, default)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing bag")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -74,6 +77,8 @@ def run(args: argparse.Namespace) -> int:
     if args.duration <= 0 or args.rate <= 0:
         raise UsageError(f"--duration ({args.duration}) and --rate ({args.rate}) must be "
                          "positive")
+    if not 0.0 <= args.ground_relief <= 0.5:
+        raise UsageError(f"--ground-relief {args.ground_relief:g} must be in [0, 0.5] m")
     if args.azimuth_count is not None and args.azimuth_count < 1:
         raise UsageError(f"--azimuth-count {args.azimuth_count} must be >= 1")
     summary = simulate(args.out, seed=args.seed, duration_s=args.duration, sensor=args.sensor,
@@ -81,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
                        azimuth_count=args.azimuth_count, compress=not args.no_compress,
                        overwrite=args.overwrite, progress=not args.quiet, world=args.world,
                        mount_height=args.mount_height, mount_yaw_deg=args.mount_yaw_deg,
-                       mount_tilt_deg=args.mount_tilt_deg, base_height=args.base_height)
+                       mount_tilt_deg=args.mount_tilt_deg, base_height=args.base_height,
+                       ground_relief_m=args.ground_relief)
     print(json.dumps({"out": str(args.out), **summary}, default=float))
     return 0

@@ -60,7 +60,7 @@ def simulate_sweep(world: World, k: int, sensor: SensorModel, T_base_lidar: np.n
     u_int = rng.normal(0.0, 3.0, n)
     ray_keys = rng.integers(0, 2 ** 63, n, dtype=np.uint64)  # depths in porous vegetation
     dist, cls, cosi = cast_rays(origins, dirs, prims, max_range, water=world.water,
-                                ray_keys=ray_keys)
+                                ray_keys=ray_keys, relief=world.relief)
     keep = (cls != NO_HIT) & (u_drop >= noise.dropout)
     keep &= ~((cosi < 0.1) & (u_drop < noise.dropout + noise.grazing_dropout))
     rng_m = dist + noise_m

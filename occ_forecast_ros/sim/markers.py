@@ -55,17 +55,19 @@ def _marker(types, stamp_ns: int, ns: str, obj_id: int, kind: int, centre, yaw: 
 
 def primitives_to_markers(prims: Primitives, stamp_ns: int, margin: float,
                           ground_extent: tuple[float, float, float, float] | None = None,
-                          ground_tiles: np.ndarray | None = None):
+                          ground_tiles: np.ndarray | None = None, ground_crest: float = 0.0):
     """
     Build a rosbags MarkerArray of the primitives grown by margin, and the ground.
 
     The ground is the slab under an (x_min, y_min, x_max, y_max) extent, or the (T, 4) tiles
     x0, y0, x1, y1 of a ground with holes (water), each grown by margin in x and y.
+    ground_crest: the highest the ground's relief rises (World.relief); the slab reaches it,
+    so that every ground return still lies inside.
     """
     types = jazzy_typestore().types
     cube, cylinder = CUBE, CYLINDER
     markers = []
-    top, bottom = margin, -GROUND_THICKNESS
+    top, bottom = margin + ground_crest, -GROUND_THICKNESS
     if ground_extent is not None:
         x0, y0, x1, y1 = ground_extent
         markers.append(_marker(types, stamp_ns, CLASS_NAMES[GROUND], GROUND_ID, cube,

@@ -1,9 +1,9 @@
 """
 Analytic ray casting against the world's primitives (numba, parallel over rays).
 
-Exact intersections: the ground plane z = 0 (except over water), oriented boxes (slab
-test in the box frame), tilted boxes (slopes and ramps: yaw, then pitch) and vertical
-capped cylinders. A ray that starts inside a solid reports no hit on it (the ego vehicle
+Exact intersections: the ground plane z = 0 or its relief (except over water), oriented
+boxes (slab test in the box frame), tilted boxes (slopes and ramps: yaw, then pitch) and
+vertical capped cylinders. A ray that starts inside a solid reports no hit on it (the ego vehicle
 is not a primitive, but agents may brush past the sensor).
 
 Porous primitives (classes with a positive EXTINCTION, vegetation) are not solid: a ray
@@ -152,9 +152,42 @@ def _cylinder_hit(ox, oy, oz, dx, dy, dz, cyl):
     return t0, ta > t_side0
 
 
+@numba.njit(cache=True)
+def _ground_hit(ox, oy, oz, dx, dy, dz, relief):
+    """
+    Where a descending ray meets the ground z = h(x, y), and |cos| of its incidence there.
+
+    h is the sum of the relief's waves (kx, ky, phase, amplitude): amplitude *
+    sin(kx x + ky y + phase); no waves: the plane z = 0. Newton's method from the plane's
+    intersection (the relief's slopes are a few per cent, far below a ray's grazing angle
+    within range, so it converges in a few steps); inf where it does not.
+    """
+    t = -oz / dz
+    if relief.shape[0] == 0:
+        return t, -dz
+    gx, gy = 0.0, 0.0
+    for _ in range(12):
+        hx, hy = ox + t * dx, oy + t * dy
+        h, gx, gy = 0.0, 0.0, 0.0
+        for w in range(relief.shape[0]):
+            phase = relief[w, 0] * hx + relief[w, 1] * hy + relief[w, 2]
+            h += relief[w, 3] * np.sin(phase)
+            c = relief[w, 3] * np.cos(phase)
+            gx += c * relief[w, 0]
+            gy += c * relief[w, 1]
+        slope = dz - (gx * dx + gy * dy)  # d/dt of the ray's height above the ground
+        if slope >= -1e-9:
+            return np.inf, 0.0
+        step = (oz + t * dz - h) / slope
+        t -= step
+        if abs(step) < 1e-6:
+            return t, abs(dz - gx * dx - gy * dy) / np.sqrt(1.0 + gx * gx + gy * gy)
+    return np.inf, 0.0
+
+
 @numba.njit(parallel=True, cache=True)
-def _cast(origins, dirs, boxes, cylinders, extinction, water, keys, sector_start, sector_items,
-          n_sectors, max_range, out_t, out_obj, out_cos):
+def _cast(origins, dirs, boxes, cylinders, extinction, water, relief, keys, sector_start,
+          sector_items, n_sectors, max_range, out_t, out_obj, out_cos):
     n = origins.shape[0]
     nb = boxes.shape[0]
     for i in numba.prange(n):
@@ -163,8 +196,8 @@ def _cast(origins, dirs, boxes, cylinders, extinction, water, keys, sector_start
         best = max_range
         obj = -1
         cosi = 0.0
-        if dz < -1e-9:  # ground plane z = 0
-            t = -oz / dz
+        if dz < -1e-9:  # the ground: the plane z = 0, or its relief
+            t, c_ground = _ground_hit(ox, oy, oz, dx, dy, dz, relief)
             if 0.0 < t < best:
                 hx, hy = ox + t * dx, oy + t * dy
                 wet = False
@@ -173,7 +206,7 @@ def _cast(origins, dirs, boxes, cylinders, extinction, water, keys, sector_start
                         wet = True
                         break
                 if not wet:  # water gives no return: the ray goes on (it is open space)
-                    best, obj, cosi = t, -2, -dz
+                    best, obj, cosi = t, -2, c_ground
         az = np.arctan2(dy, dx)
         sec = int((az + np.pi) / (2 * np.pi) * n_sectors)
         if sec >= n_sectors:
@@ -252,8 +285,8 @@ def _azimuth_sectors(centre_xy: np.ndarray, prim_xy: np.ndarray, prim_radius: np
 
 
 def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_range: float,
-              water: np.ndarray | None = None, ray_keys: np.ndarray | None = None
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+              water: np.ndarray | None = None, ray_keys: np.ndarray | None = None,
+              relief: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     Return the first hit of every ray (world frame).
 
@@ -263,6 +296,8 @@ def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_rang
     water: (W, 4) rectangles x0, y0, x1, y1 where the ground gives no return.
     ray_keys: (R,) uint64 seeds of the rays' depths in porous primitives (needed only
     when prims holds some; zeros otherwise).
+    relief: (K, 4) waves kx, ky (rad/m), phase, amplitude (m) whose sum is the ground's
+    height (World.relief); None or none: the plane z = 0.
     """
     # Yawed boxes and tilted slopes alike as (centre, size, rotation row-major).
     yawed = np.concatenate([prims.boxes, np.zeros((len(prims.boxes), 1))], axis=1)
@@ -290,9 +325,12 @@ def cast_rays(origins: np.ndarray, dirs: np.ndarray, prims: Primitives, max_rang
         ray_keys = np.zeros(n, np.uint64)
     water = (np.zeros((0, 4)) if water is None
              else np.ascontiguousarray(water, np.float64).reshape(-1, 4))
+    relief = (np.zeros((0, 4)) if relief is None
+              else np.ascontiguousarray(relief, np.float64).reshape(-1, 4))
     start, items = _azimuth_sectors(centre, prim_xy, prim_r, N_SECTORS, spread)
     _cast(origins, np.ascontiguousarray(dirs, np.float64), boxes, cyl,
-          np.ascontiguousarray(extinction), water, np.ascontiguousarray(ray_keys, np.uint64),
+          np.ascontiguousarray(extinction), water, relief,
+          np.ascontiguousarray(ray_keys, np.uint64),
           start, items, N_SECTORS, float(max_range), t, obj, cosi)
     cls = np.full(n, NO_HIT, np.int64)
     hit_obj = obj >= 0

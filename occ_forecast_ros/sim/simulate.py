@@ -35,7 +35,7 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
              compress: bool = True, overwrite: bool = False, progress: bool = True,
              world: str = "street", mount_height: float | str = 1.85,
              mount_yaw_deg: float | str = 0.0, mount_tilt_deg: float | str = 0.0,
-             base_height: float | str = 0.0) -> dict:
+             base_height: float | str = 0.0, ground_relief_m: float = 0.0) -> dict:
     """
     Simulate `duration_s` seconds of driving at `rate_hz` sweeps per second into the bag `out`.
 
@@ -47,6 +47,8 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
     REP 105 has it), or "sensor": at the LiDAR (an identity mount, as SLAM and LiDAR
     odometry tools write it). The sweeps are the same whatever it is; only /odom, /tf
     and /tf_static change.
+    ground_relief_m: the ground's height varies by this much (standard deviation,
+    World.generate), the ego still driving on z = 0; 0: the plane.
     compress: zstd-compress the mcap chunks (what keeps the bundled bags small).
     Deterministic: the same arguments give a byte-identical bag. Returns a summary dict
     (frames, points, objects, seconds per frame).
@@ -61,7 +63,8 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
     T_base_written = (T_base_lidar.copy() if base_height == "sensor"
                       else make_transform(t=(0.0, 0.0, float(base_height))))
     layout = world
-    world = World.generate(seed, duration_s, rate_hz, layout=layout)
+    world = World.generate(seed, duration_s, rate_hz, layout=layout,
+                           ground_relief_m=ground_relief_m)
     period_ns = int(round(1e9 / rate_hz))
     stamps = START_STAMP_NS + period_ns * np.arange(world.n_frames, dtype=np.int64)
     t_start = time.perf_counter()
@@ -80,7 +83,7 @@ def simulate(out: str | Path, seed: int = 0, duration_s: float = 60.0,
         slab = (lo[0], lo[1], hi[0], hi[1]) if world.ground_tiles is None else None
         bag.write(GROUND_TRUTH_STATIC_TOPIC, MARKER_ARRAY_TYPE,
                   primitives_to_markers(world.static, int(stamps[0]), GROUND_TRUTH_MARGIN, slab,
-                                        world.ground_tiles),
+                                        world.ground_tiles, float(world.relief[:, 3].sum())),
                   int(stamps[0]))
         moving = _moving_only(world)
         frames = range(world.n_frames)

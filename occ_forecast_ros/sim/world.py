@@ -52,6 +52,9 @@ class World:
     # boxes (None: one slab under the whole drive, the street world).
     water: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     ground_tiles: np.ndarray | None = None
+    # The ground's height as a sum of waves (kx, ky, phase, amplitude; raycast.cast_rays);
+    # none: the plane z = 0.
+    relief: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def n_frames(self) -> int:
@@ -79,13 +82,15 @@ class World:
 
     @classmethod
     def generate(cls, seed: int, duration_s: float, rate_hz: float, *, n_cars: int | None = None,
-                 n_pedestrians: int | None = None, layout: str = "street") -> "World":
+                 n_pedestrians: int | None = None, layout: str = "street",
+                 ground_relief_m: float = 0.0) -> "World":
         """
         Generate the world of a seed: a drive of duration_s seconds sampled at rate_hz.
 
         layout: "street" (facades along every street, the bundled bags' world) or "mixed"
         (sim/mixed_world.py: open areas, vegetation, water, slopes; cyclists; traffic from
-        sparse to dense).
+        sparse to dense). ground_relief_m: the standard deviation of the ground's height
+        (ground_relief; 0: the plane z = 0, and the same bytes as without it).
         """
         if layout not in WORLD_LAYOUTS:
             raise ValueError(
@@ -151,8 +156,41 @@ class World:
         if layout == "mixed":
             info["n_cyclists"] = sum(a.cls == CYCLIST for a in agents)
             info["traffic_density"] = density
+        relief = ground_relief(int(seed), ground_relief_m)
+        if len(relief):
+            info["ground_relief_m"] = float(ground_relief_m)
         return cls(int(seed), times, static, agents, ego_xy, ego_yaw, ego_speed, info, water,
-                   ground_tiles)
+                   ground_tiles, relief)
+
+
+#: Waves in a drive's ground relief, and the range of their wavelengths (m): the grades,
+#: crowns and dips of real roads over tens of metres, a few per cent of slope at most.
+RELIEF_WAVES = 4
+RELIEF_WAVELENGTH_M = (20.0, 100.0)
+
+
+def ground_relief(seed: int, std_m: float) -> np.ndarray:
+    """
+    Return the ground's relief of a seed: (RELIEF_WAVES, 4) kx, ky, phase, amplitude.
+
+    Real roads are not the plane a ground fit gives: on the real KITTI drive 3-25 m from
+    the car, 90 % of the returns within 0.4 m of the fitted road lie more than 2 cm off
+    it (the simulated plane: 9-16 %; docs/simulator.md "Ground relief"). Waves of random
+    direction and wavelength whose sum has the standard deviation ``std_m``, from their
+    own stream of the seed (every other draw of the drive stays as it was); std_m 0: no
+    waves.
+    """
+    if not 0.0 <= std_m <= 0.5:
+        raise ValueError(f"ground relief {std_m} m must be in [0, 0.5]")
+    if std_m == 0.0:
+        return np.zeros((0, 4))
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x6E1]))
+    wavelength = rng.uniform(*RELIEF_WAVELENGTH_M, RELIEF_WAVES)
+    heading = rng.uniform(0.0, 2 * np.pi, RELIEF_WAVES)
+    k = 2 * np.pi / wavelength
+    amplitude = np.full(RELIEF_WAVES, std_m * np.sqrt(2.0 / RELIEF_WAVES))
+    return np.stack([k * np.cos(heading), k * np.sin(heading),
+                     rng.uniform(0.0, 2 * np.pi, RELIEF_WAVES), amplitude], axis=1)
 
 
 def _static_scene(seed: int, blocks: list[tuple[int, int]]) -> Primitives:
