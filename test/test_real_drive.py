@@ -5,8 +5,9 @@ tools/real_drive.py runs each step as the `occ-forecast` command a user would ru
 of the 100 real KITTI sweeps of ../shared/data (22 to train on, 20 to score), with one
 training step and one scored sample, so that the recipe's plumbing is checked on real
 scans in every test run; `make real-drive` runs the same code on the whole drive. The
-fine-tuning trains on the real windows, listed four times, beside simulated bags, with
-the height augmentation; simulated bags that are not there are named before anything runs.
+fine-tuning trains on the real windows (here counted twice) beside simulated bags, with
+the height augmentation; simulated bags that are not there, and a bad jitter, are named
+before anything runs.
 """
 from __future__ import annotations
 
@@ -28,7 +29,8 @@ def test_recipe_on_a_few_real_sweeps(shared_data, tmp_path, capsys):
     tool = load_tool("real_drive")
     assert tool.main(["--scans", str(shared_data / "kitti_raw_drive_pcd"), "--out", str(out),
                       "--train", "0:22", "--test", "22:42", "--epochs", "1", "--max-steps", "1",
-                      "--max-samples", "1", "--plots", "0", "--beside", str(sim)]) == 0
+                      "--max-samples", "1", "--plots", "0", "--beside", str(sim),
+                      "--repeat", "2"]) == 0
     report = json.loads((out / "report.json").read_text())
     assert list(report["times_s"]) == STEPS and all(t > 0 for t in report["times_s"].values())
     assert len(list((out / "scans_train").iterdir())) == 22
@@ -49,7 +51,7 @@ def test_recipe_on_a_few_real_sweeps(shared_data, tmp_path, capsys):
     assert "heights jittered by up to 0.05 m" in text
     command = next(line for line in capsys.readouterr().out.splitlines()
                    if line.startswith("[fine-tune] occ-forecast train"))
-    assert command.split().count(str(out / "train.mcap")) == 4
+    assert command.split().count(str(out / "train.mcap")) == 2
     assert command.split().count(str(sim)) == 1 and "--height-jitter 0.05" in command
     assert "height_jitter_m: 0.05" in (out / "finetune" / "config.yaml").read_text()
 
@@ -60,4 +62,8 @@ def test_missing_simulated_bags_are_named_before_anything_runs(shared_data, tmp_
                                          r"train-drives"):
         tool.main(["--scans", str(shared_data / "kitti_raw_drive_pcd"), "--out",
                    str(tmp_path / "out"), "--beside", str(tmp_path / "nowhere.mcap")])
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(SystemExit, match=r"--height-jitter 2 must be in \[0, 1\] m"):
+        tool.main(["--scans", str(shared_data / "kitti_raw_drive_pcd"), "--out",
+                   str(tmp_path / "out"), "--beside", "--height-jitter", "2"])
     assert not (tmp_path / "out").exists()

@@ -162,3 +162,19 @@ def test_init_refuses_a_checkpoint_of_another_config(tmp_path, capsys):
     assert cli_main(["train", "--init", str(missing), "--out", str(tmp_path / "o"),
                      str(tmp_path)]) == 2
     assert f"{missing}: no such checkpoint file" in capsys.readouterr().err
+
+
+def test_a_bag_listed_twice_counts_twice_cached_and_streamed(tmp_path):
+    """A bag listed N times trains on its samples N times (decoded once when cached)."""
+    from occ_forecast_ros.learning.train import training_data
+
+    bag = tmp_path / "drive.mcap"
+    simulate(bag, seed=2, duration_s=2.0, sensor="vlp16", azimuth_count=360, progress=False)
+    config = load_config("cpu-1s")
+    once, _ = training_data([bag], config, val_fraction=0.0, progress=False)
+    twice, _ = training_data([bag, bag], config, val_fraction=0.0, progress=False)
+    assert len(once) > 0
+    assert len(twice) == 2 * len(once)
+    assert twice.parts[0] is twice.parts[1]  # one decoding, shared
+    streamed = training_data([bag, bag], config, stream=True, progress=False)[0]
+    assert sum(1 for _ in streamed) == len(twice)

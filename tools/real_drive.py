@@ -3,7 +3,7 @@
 
     .venv/bin/python tools/real_drive.py [--scans ../shared/data/kitti_raw_drive_pcd]
         [--out runs/real-drive] [--train 0:60] [--test 60:100] [--epochs 1] [--stride 1]
-        [--beside runs/drives/train bags/sim_train.mcap] [--repeat 4] [--height-jitter 0.05]
+        [--beside runs/drives/train bags/sim_train.mcap] [--repeat 1] [--height-jitter 0.05]
 
 The steps, each an `occ-forecast` command run as a user would run it, timed:
 
@@ -12,7 +12,7 @@ The steps, each an `occ-forecast` command run as a user would run it, timed:
    height from the ground estimate);
 2. score the shipped checkpoint on the test bag against both baselines (`evaluate`, paper
    protocol, logged poses);
-3. fine-tune it on the training bag's windows, listed --repeat times, beside the simulated
+3. fine-tune it on the training bag's windows (counted --repeat times), beside the simulated
    bags it was trained on (`train --init --height-jitter`): real windows alone make the
    network forget the other LiDARs, and without the height augmentation it learns where
    this one mount's height estimate puts the road within a layer (docs/training.md
@@ -103,7 +103,7 @@ def write_report(out: Path, before: dict, after: dict, times: dict[str, float],
         f"Mount: {mount['note']}.",
         "",
         f"Fine-tuned: {settings['epochs']} epoch(s) on the training sweeps' windows (every "
-        f"2nd), listed {settings['repeat']} times"
+        f"2nd), counted {settings['repeat']} time(s)"
         + (" beside " + ", ".join(f"`{b}`" for b in settings["beside"])
            if settings["beside"] else "")
         + f"; heights jittered by up to {settings['height_jitter_m']:g} m.",
@@ -154,8 +154,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="bags or folders of bags the fine-tuning trains on beside the "
                              "real windows (default: the shipped cpu-1s's training data); "
                              "none: the real windows alone")
-    parser.add_argument("--repeat", type=int, default=4,
-                        help="the real training bag listed N times beside them")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="the real training bag's windows count N times beside them")
     parser.add_argument("--height-jitter", type=float, default=0.05, metavar="M",
                         help="the fine-tuning's height augmentation (train --height-jitter)")
     parser.add_argument("--stride", type=int, default=1, help="evaluate every N-th window")
@@ -171,6 +171,8 @@ def main(argv: list[str] | None = None) -> int:
                          "drives come from `make train-drives`)")
     if args.repeat < 1:
         raise SystemExit(f"--repeat {args.repeat} must be at least 1")
+    if not 0.0 <= args.height_jitter <= 1.0:
+        raise SystemExit(f"--height-jitter {args.height_jitter:g} must be in [0, 1] m")
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     times: dict[str, float] = {}

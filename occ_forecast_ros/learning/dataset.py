@@ -108,20 +108,29 @@ class ConcatSamples(Sequence):
 
 def load_samples(bags: Sequence[str | Path], config: Config, stride: int = 1,
                  progress: bool = False, log: LogOptions | None = None
-                 ) -> dict[Path, CachedSamples]:
+                 ) -> list[CachedSamples]:
     """
-    Load the samples of every bag, frames cached in memory, keyed by bag path (in order).
+    Load the samples of every bag, frames cached in memory, one entry per bag as listed.
 
-    log: how the frames are posed and levelled (core/samples.LogOptions); with progress,
-    each bag's pose source and LiDAR height are printed.
+    A bag listed N times gives N entries (its samples count N times, as BagSampleStream
+    reads it N times), decoded once and shared. log: how the frames are posed and
+    levelled (core/samples.LogOptions); with progress, each bag's pose source and LiDAR
+    height are printed.
     """
-    out: dict[Path, CachedSamples] = {}
+    loaded: dict[Path, CachedSamples] = {}
+    out: list[CachedSamples] = []
     for bag in resolve_bags(bags):
-        frames = frames_from_bag(bag, log, config.grid)
-        out[bag] = CachedSamples.from_frames(frames, config, stride, bag)
-        if progress:
-            print(frames.describe(), flush=True)
-            print(f"{bag}: {len(out[bag].frames)} frames, {len(out[bag])} samples", flush=True)
+        if bag not in loaded:
+            frames = frames_from_bag(bag, log, config.grid)
+            loaded[bag] = CachedSamples.from_frames(frames, config, stride, bag)
+            if progress:
+                print(frames.describe(), flush=True)
+                print(f"{bag}: {len(loaded[bag].frames)} frames, {len(loaded[bag])} samples",
+                      flush=True)
+        elif progress:
+            print(f"{bag}: listed again, its {len(loaded[bag])} samples count once more",
+                  flush=True)
+        out.append(loaded[bag])
     return out
 
 

@@ -528,17 +528,14 @@ def training_data(bags: Sequence[str | Path], config: Config, *, stride: int = 1
     validation is val_bags or the last val_fraction (default 0.1) of every bag's time line.
     """
     if stream:
-        val = (ConcatSamples(list(load_samples(val_bags, config, log=log).values()))
-               if val_bags else [])
+        val = ConcatSamples(load_samples(val_bags, config, log=log)) if val_bags else []
         return BagSampleStream(bags, config, seed=config.train.seed, stride=stride, log=log), val
     if val_bags:
-        train_data = ConcatSamples(list(load_samples(bags, config, stride, progress,
-                                                     log).values()))
-        return train_data, ConcatSamples(list(load_samples(val_bags, config, 1, progress,
-                                                           log).values()))
+        train_data = ConcatSamples(load_samples(bags, config, stride, progress, log))
+        return train_data, ConcatSamples(load_samples(val_bags, config, 1, progress, log))
     fraction = 0.1 if val_fraction is None else val_fraction
     if not 0.0 <= fraction < 1.0:
         raise ConfigError(f"--val-fraction = {fraction} must be in [0, 1)")
     parts = [split_by_time(samples, fraction)
-             for samples in load_samples(bags, config, stride, progress, log).values()]
+             for samples in load_samples(bags, config, stride, progress, log)]
     return ConcatSamples([tr for tr, _ in parts]), ConcatSamples([va for _, va in parts])
