@@ -23,7 +23,8 @@ from occ_forecast_ros.sim.raycast import NO_HIT, cast_rays
 from occ_forecast_ros.sim.rig import LidarMount, draw_rig, mixture_sensor_names
 from occ_forecast_ros.sim.simulate import simulate
 from occ_forecast_ros.sim.world import (BUILDING, CANOPY, CURB_STONE, EXTINCTION, GROUND, HEDGE,
-                                        PARKED_CAR, SLOPE, Primitives, World, ground_relief)
+                                        PARKED_CAR, SLOPE, Primitives, World, ground_relief,
+                                        MAX_RELIEF_M)
 
 GRIDS = {0.2: GridConfig((-25.0, 25.0), (-25.0, 25.0), (-3.2, 3.2), 0.2),
          0.4: GridConfig((-40.0, 40.0), (-40.0, 40.0), (-4.0, 4.0), 0.4)}
@@ -122,16 +123,26 @@ def test_ground_relief_returns_lie_on_its_surface_and_none_is_the_plane():
         # The relief's slopes tilt the incidence a little, the plane's is the elevation's.
         np.testing.assert_allclose(flat_cos, np.sin(np.radians(-elevation)), rtol=1e-12)
         assert np.abs(cosi - flat_cos).max() < 0.05
-    # No relief at all: the plane, to the bit.
-    again, _, again_cos = cast_rays(origins, dirs, empty_prims(), 100.0, relief=np.zeros((0, 4)))
-    np.testing.assert_array_equal(again, flat)
-    np.testing.assert_array_equal(again_cos, flat_cos)
+    # The first crossing, not a later one, on the steepest relief allowed: against a march
+    # of 1 cm steps along grazing rays (0.8-3 deg down from 1.85 m: 35-130 m away).
+    for seed in range(5):
+        steep = ground_relief(seed, MAX_RELIEF_M)
+        fan_o, fan_d = horizontal_fan(360, origin=(0.0, 0.0, 1.85),
+                                      elevation=np.radians(-0.8 - 2.2 * (seed / 4)))
+        got, cls, _ = cast_rays(fan_o, fan_d, empty_prims(), 150.0, relief=steep)
+        t = np.arange(0.0, 150.0, 0.01)
+        pts = fan_o[:, None, :] + t[None, :, None] * fan_d[:, None, :]
+        below = pts[..., 2] <= relief_height(steep, pts[..., :2].reshape(-1, 2)).reshape(
+            pts.shape[:2])
+        first = np.where(below.any(axis=1), t[np.argmax(below, axis=1)], np.inf)
+        hit = np.isfinite(first)
+        assert np.all(cls[hit] == GROUND) and np.all(np.abs(got[hit] - first[hit]) < 0.02)
 
 
 def test_ground_relief_bad_values_name_the_flag(tmp_path, capsys):
     assert main(["simulate", "--out", str(tmp_path / "x.mcap"), "--ground-relief", "0.8",
                  "--duration", "1", "--quiet"]) == 2
-    assert "--ground-relief 0.8 must be in [0, 0.5] m" in capsys.readouterr().err
+    assert "--ground-relief 0.8 must be in [0, 0.05] m" in capsys.readouterr().err
     with pytest.raises(ValueError, match="ground relief -0.1 m must be in"):
         ground_relief(0, -0.1)
 

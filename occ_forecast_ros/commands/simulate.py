@@ -57,7 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write uncompressed mcap chunks")
     parser.add_argument("--ground-relief", type=float, default=0.0, metavar="M",
                         help="the ground's height varies by M (standard deviation, waves of "
-                             "20-100 m; 0: a plane, default)")
+                             "20-100 m, at most 0.05; 0: a plane, default)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing bag")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -77,8 +77,11 @@ def run(args: argparse.Namespace) -> int:
     if args.duration <= 0 or args.rate <= 0:
         raise UsageError(f"--duration ({args.duration}) and --rate ({args.rate}) must be "
                          "positive")
-    if not 0.0 <= args.ground_relief <= 0.5:
-        raise UsageError(f"--ground-relief {args.ground_relief:g} must be in [0, 0.5] m")
+    from ..sim.world import MAX_RELIEF_M
+
+    if not 0.0 <= args.ground_relief <= MAX_RELIEF_M:
+        raise UsageError(f"--ground-relief {args.ground_relief:g} must be in "
+                         f"[0, {MAX_RELIEF_M:g}] m")
     if args.azimuth_count is not None and args.azimuth_count < 1:
         raise UsageError(f"--azimuth-count {args.azimuth_count} must be >= 1")
     summary = simulate(args.out, seed=args.seed, duration_s=args.duration, sensor=args.sensor,

@@ -61,13 +61,13 @@ def primitives_to_markers(prims: Primitives, stamp_ns: int, margin: float,
 
     The ground is the slab under an (x_min, y_min, x_max, y_max) extent, or the (T, 4) tiles
     x0, y0, x1, y1 of a ground with holes (water), each grown by margin in x and y.
-    ground_crest: the highest the ground's relief rises (World.relief); the slab reaches it,
-    so that every ground return still lies inside.
+    ground_crest: the most the ground's relief rises or falls (World.relief); the slab
+    reaches that far up and down, so that every ground return still lies inside.
     """
     types = jazzy_typestore().types
     cube, cylinder = CUBE, CYLINDER
     markers = []
-    top, bottom = margin + ground_crest, -GROUND_THICKNESS
+    top, bottom = margin + ground_crest, -GROUND_THICKNESS - ground_crest
     if ground_extent is not None:
         x0, y0, x1, y1 = ground_extent
         markers.append(_marker(types, stamp_ns, CLASS_NAMES[GROUND], GROUND_ID, cube,

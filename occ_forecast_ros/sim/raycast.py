@@ -159,8 +159,8 @@ def _ground_hit(ox, oy, oz, dx, dy, dz, relief):
 
     h is the sum of the relief's waves (kx, ky, phase, amplitude): amplitude *
     sin(kx x + ky y + phase); no waves: the plane z = 0. Newton's method from the plane's
-    intersection (the relief's slopes are a few per cent, far below a ray's grazing angle
-    within range, so it converges in a few steps); inf where it does not.
+    intersection; inf where it does not converge. world.MAX_RELIEF_M bounds the relief
+    so that this finds the first crossing (test_sim_mixed checks it against a march).
     """
     t = -oz / dz
     if relief.shape[0] == 0:

@@ -167,6 +167,11 @@ class World:
 #: crowns and dips of real roads over tens of metres, a few per cent of slope at most.
 RELIEF_WAVES = 4
 RELIEF_WAVELENGTH_M = (20.0, 100.0)
+#: The largest standard deviation drawn: its slopes (at most 4.4 %) stay below what the
+#: ray cast's Newton step from the plane resolves to the first crossing; at 0.1 m about 1 %
+#: of the grazing rays would miss the ground or hit it late. Real roads spread by about
+#: this much around their fitted plane (docs/simulator.md "Ground relief").
+MAX_RELIEF_M = 0.05
 
 
 def ground_relief(seed: int, std_m: float) -> np.ndarray:
@@ -180,8 +185,8 @@ def ground_relief(seed: int, std_m: float) -> np.ndarray:
     own stream of the seed (every other draw of the drive stays as it was); std_m 0: no
     waves.
     """
-    if not 0.0 <= std_m <= 0.5:
-        raise ValueError(f"ground relief {std_m} m must be in [0, 0.5]")
+    if not 0.0 <= std_m <= MAX_RELIEF_M:
+        raise ValueError(f"ground relief {std_m} m must be in [0, {MAX_RELIEF_M}]")
     if std_m == 0.0:
         return np.zeros((0, 4))
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x6E1]))
