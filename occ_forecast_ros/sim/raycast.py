@@ -3,8 +3,8 @@ Analytic ray casting against the world's primitives (numba, parallel over rays).
 
 Exact intersections: the ground plane z = 0 or its relief (except over water), oriented
 boxes (slab test in the box frame), tilted boxes (slopes and ramps: yaw, then pitch) and
-vertical capped cylinders. A ray that starts inside a solid reports no hit on it (the ego vehicle
-is not a primitive, but agents may brush past the sensor).
+vertical capped cylinders. A ray that starts inside a solid reports no hit on it (the ego
+vehicle is not a primitive, but agents may brush past the sensor).
 
 Porous primitives (classes with a positive EXTINCTION, vegetation) are not solid: a ray
 entering one stops inside it after an exponentially distributed optical depth, so it
@@ -165,7 +165,6 @@ def _ground_hit(ox, oy, oz, dx, dy, dz, relief):
     t = -oz / dz
     if relief.shape[0] == 0:
         return t, -dz
-    gx, gy = 0.0, 0.0
     for _ in range(12):
         hx, hy = ox + t * dx, oy + t * dy
         h, gx, gy = 0.0, 0.0, 0.0
