@@ -86,6 +86,17 @@ def test_auto_times_every_candidate_and_keeps_the_fastest(tiny):
     assert report["cpu"]["model"] and json.dumps(report)
 
 
+def test_openvino_leaves_its_threads_free_to_move_between_cores(tiny):
+    # The LATENCY hint pins OpenVINO's threads by default; the node shares its cores with
+    # the LiDAR driver and its own other threads (BENCHMARKS.md "Node on dense LiDARs").
+    config, model = tiny
+    x = engines.example_input(config)
+    engine = engines.build_engine(model, x, "openvino", "fp32", threads=2)
+    assert engine.compiled.get_property("ENABLE_CPU_PINNING") is False
+    assert engine.compiled.get_property("INFERENCE_NUM_THREADS") == 2
+    torch.testing.assert_close(engine(x), engines.TorchEngine(model)(x), atol=1e-4, rtol=1e-4)
+
+
 def test_a_candidate_that_fails_is_skipped_and_named(tiny, monkeypatch):
     config, model = tiny
     x = engines.example_input(config)
