@@ -214,8 +214,8 @@ class OpenVinoEngine(Engine):
         self.model = model  # what is compiled, and what save() writes
         # ENABLE_CPU_PINNING off: the LATENCY hint binds the inference threads to cores,
         # which the LiDAR driver, the node's other threads and its subscribers share; bound,
-        # a thread waits for its core instead of moving (on the real HDL-64E drive, 2
-        # cores: p95 lower in 6 of 6 alternated replays, BENCHMARKS.md "Node on dense
+        # a thread waits for its core instead of moving (on the whole real HDL-64E drive,
+        # 2 cores: p95 lower in 8 of 8 alternated replays, BENCHMARKS.md "Node on dense
         # LiDARs").
         config: dict[str, Any] = {"PERFORMANCE_HINT": "LATENCY", "NUM_STREAMS": 1,
                                   "ENABLE_CPU_PINNING": False,
